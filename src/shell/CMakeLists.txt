@@ -1,0 +1,18 @@
+# The reduced-shell library: geometry, energy, equilibria, surface, forces.
+# No OpenFOAM here (by design): it is tested and benchmarked on its own.
+file(GLOB SNAPFOAM_SHELL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_library(snapfoamShell ${SNAPFOAM_SHELL_SOURCES})
+add_library(snapfoam::shell ALIAS snapfoamShell)
+target_include_directories(snapfoamShell PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(snapfoamShell PUBLIC Eigen3::Eigen)
+target_compile_options(snapfoamShell PRIVATE -Wall -Wextra -Wpedantic)
+
+find_package(CGAL REQUIRED)
+if(TRUE)
+  target_link_libraries(snapfoamShell PUBLIC CGAL::CGAL)
+endif()
+find_package(NLopt REQUIRED)
+if(TRUE)
+  target_link_libraries(snapfoamShell PUBLIC NLopt::nlopt)
+  target_compile_definitions(snapfoamShell PUBLIC SNAPFOAM_HAVE_NLOPT=1)
+endif()

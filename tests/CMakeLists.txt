@@ -1,0 +1,6 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+file(GLOB SNAPFOAM_SHELL_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shell/*.cpp)
+add_executable(shellTests ${SNAPFOAM_SHELL_TESTS})
+target_link_libraries(shellTests PRIVATE snapfoam::shell GTest::gtest_main)
+gtest_discover_tests(shellTests DISCOVERY_TIMEOUT 60)
