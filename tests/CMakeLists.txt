@@ -4,3 +4,7 @@ file(GLOB SNAPFOAM_SHELL_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/she
 add_executable(shellTests ${SNAPFOAM_SHELL_TESTS})
 target_link_libraries(shellTests PRIVATE snapfoam::shell GTest::gtest_main)
 gtest_discover_tests(shellTests DISCOVERY_TIMEOUT 60)
+
+if(SNAPFOAM_WITH_OPENFOAM)
+  add_subdirectory(foamCoupling)
+endif()

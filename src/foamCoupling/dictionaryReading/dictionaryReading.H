@@ -1,0 +1,79 @@
+/*---------------------------------------------------------------------------*\
+  snapfoam: reduced shell model of a pre-stressed aileron coupled to OpenFOAM
+-------------------------------------------------------------------------------
+License
+    This file is part of snapfoam.
+
+    snapfoam is free software: you can redistribute it and/or modify it
+    under the terms of the GNU General Public License as published by the
+    Free Software Foundation, either version 3 of the License, or (at your
+    option) any later version.
+
+    snapfoam is distributed in the hope that it will be useful, but WITHOUT
+    ANY WARRANTY; without even the implied warranty of MERCHANTABILITY or
+    FITNESS FOR A PARTICULAR PURPOSE.  See the GNU General Public License
+    for more details.
+
+    You should have received a copy of the GNU General Public License
+    along with snapfoam.  If not, see <https://www.gnu.org/licenses/>.
+
+    SPDX-License-Identifier: GPL-3.0-or-later
+
+Namespace
+    Foam::snapfoam
+
+Description
+    Strict readers for the numeric entries of snapfoam's input dictionaries.
+
+    Unlike dictionary::get<scalar>, each reader insists on exactly the
+    expected value and stops with a FatalIOError that names the keyword,
+    the value as written and the dictionary file when the entry is missing,
+    is a sub-dictionary, is not a number (or not a list of numbers), has
+    trailing tokens, is not finite, or is out of range. Keywords are looked
+    up like dictionary::get does (no recursion into parent dictionaries,
+    pattern keys match).
+
+    Lists may be written as (a b c), N(a b c) or N{a}.
+
+SourceFiles
+    dictionaryReading.C
+
+\*---------------------------------------------------------------------------*/
+
+#ifndef snapfoam_dictionaryReading_H
+#define snapfoam_dictionaryReading_H
+
+#include "dictionary.H"
+#include "scalarList.H"
+
+// * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
+
+namespace Foam
+{
+namespace snapfoam
+{
+
+//- A finite scalar (a label is accepted as a scalar)
+scalar readFiniteScalar(const dictionary& dict, const word& key);
+
+//- A finite scalar > 0
+scalar readPositiveScalar(const dictionary& dict, const word& key);
+
+//- An integer > 0 (a value written with a decimal point or exponent is
+//- rejected, not rounded)
+label readPositiveLabel(const dictionary& dict, const word& key);
+
+//- A list of finite scalars (possibly empty)
+scalarList readScalarList(const dictionary& dict, const word& key);
+
+
+// * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
+
+} // End namespace snapfoam
+} // End namespace Foam
+
+// * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
+
+#endif
+
+// ************************************************************************* //
