@@ -113,17 +113,21 @@ StepResult quasiStaticStep(const ShellEnergyModel& model, const Eigen::Ref<const
         opt.set_maxeval(options.maxIterations * 10);
         std::vector<double> x(q.data(), q.data() + n);
         double value = 0;
-        nlopt::result r;
         try {
-            r = opt.optimize(x, value);
+            const nlopt::result r = opt.optimize(x, value);
+            msg << "LD_LBFGS result " << static_cast<int>(r);
+            q = Eigen::Map<Eigen::VectorXd>(x.data(), n);
         } catch (const nlopt::roundoff_limited&) {
-            r = nlopt::ROUNDOFF_LIMITED;  // common at machine precision; the polish below decides
+            // Common at machine precision; the Newton polish below decides.
+            msg << "LD_LBFGS stopped at roundoff";
+            q = Eigen::Map<Eigen::VectorXd>(x.data(), n);
         } catch (const std::exception& e) {
-            throw ConvergenceError(std::string("quasi-static step: NLopt LD_LBFGS failed: ") + e.what());
+            // L-BFGS gave up (e.g. far from any minimum, where the quartic
+            // dominates); Newton continues from the start and says so.
+            msg << "LD_LBFGS failed (" << e.what() << "), Newton continued from the start";
         }
-        q = Eigen::Map<Eigen::VectorXd>(x.data(), n);
         out.iterations = opt.get_numevals();
-        msg << "LD_LBFGS result " << static_cast<int>(r) << " after " << out.iterations << " evaluations; ";
+        msg << " after " << out.iterations << " evaluations; ";
         // L-BFGS never sees the Hessian: check definiteness along the path by
         // the Newton polish's own test at the end, and on a straight segment.
         for (int k = 1; k < 20; ++k) {
