@@ -8,9 +8,9 @@
 #
 #   snapfoam_add_foam_app(shellEquilibria LINK snapfoam::shell OpenFOAM::forces)
 #
-# snapfoam::shell is the reduced-shell library (Eigen, CGAL, NLopt). In a translation unit
-# that says `using namespace Foam;` (fvCFD.H does), write ::snapfoam::shell::..., since
-# Foam::snapfoam (the coupling helpers) makes a bare snapfoam:: ambiguous there.
+# snapfoam::shell is the reduced-shell library (Eigen, CGAL, NLopt); the OpenFOAM-side
+# helpers live in Foam::shellCoupling, so snapfoam::shell stays unambiguous next to
+# `using namespace Foam;`.
 
 set(SNAPFOAM_APPS_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 

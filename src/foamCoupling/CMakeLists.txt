@@ -18,7 +18,7 @@ list(REMOVE_DUPLICATES SNAPFOAM_FOAM_COUPLING_DIRS)
 add_library(snapfoamFoamCoupling SHARED ${SNAPFOAM_FOAM_COUPLING_SOURCES})
 add_library(snapfoam::foamCoupling ALIAS snapfoamFoamCoupling)
 target_include_directories(snapfoamFoamCoupling PUBLIC ${SNAPFOAM_FOAM_COUPLING_DIRS})
-target_link_libraries(snapfoamFoamCoupling PUBLIC OpenFOAM::OpenFOAM)
+target_link_libraries(snapfoamFoamCoupling PUBLIC OpenFOAM::OpenFOAM snapfoam::shell)
 # OpenFOAM's own warning set (wmake c++WARN); OpenFOAM headers are system headers here.
 target_compile_options(snapfoamFoamCoupling PRIVATE
   -Wall -Wextra -Wold-style-cast -Wnon-virtual-dtor -Wno-unused-parameter

@@ -154,7 +154,7 @@ public:
 
 // * * * * * * * * * * * * * * * Global Functions  * * * * * * * * * * * * * //
 
-Foam::scalar Foam::snapfoam::readFiniteScalar
+Foam::scalar Foam::shellCoupling::readFiniteScalar
 (
     const dictionary& dict,
     const word& key
@@ -172,7 +172,7 @@ Foam::scalar Foam::snapfoam::readFiniteScalar
 }
 
 
-Foam::scalar Foam::snapfoam::readPositiveScalar
+Foam::scalar Foam::shellCoupling::readPositiveScalar
 (
     const dictionary& dict,
     const word& key
@@ -194,7 +194,7 @@ Foam::scalar Foam::snapfoam::readPositiveScalar
 }
 
 
-Foam::label Foam::snapfoam::readPositiveLabel
+Foam::label Foam::shellCoupling::readPositiveLabel
 (
     const dictionary& dict,
     const word& key
@@ -219,7 +219,7 @@ Foam::label Foam::snapfoam::readPositiveLabel
 }
 
 
-Foam::scalarList Foam::snapfoam::readScalarList
+Foam::scalarList Foam::shellCoupling::readScalarList
 (
     const dictionary& dict,
     const word& key

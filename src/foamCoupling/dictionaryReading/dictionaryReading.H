@@ -20,7 +20,7 @@ License
     SPDX-License-Identifier: GPL-3.0-or-later
 
 Namespace
-    Foam::snapfoam
+    Foam::shellCoupling
 
 Description
     Strict readers for the numeric entries of snapfoam's input dictionaries.
@@ -50,7 +50,7 @@ SourceFiles
 
 namespace Foam
 {
-namespace snapfoam
+namespace shellCoupling
 {
 
 //- A finite scalar (a label is accepted as a scalar)
@@ -69,7 +69,7 @@ scalarList readScalarList(const dictionary& dict, const word& key);
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 
-} // End namespace snapfoam
+} // End namespace shellCoupling
 } // End namespace Foam
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //

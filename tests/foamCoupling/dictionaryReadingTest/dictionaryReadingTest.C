@@ -23,7 +23,7 @@ Application
     dictionaryReadingTest
 
 Description
-    Test driver for Foam::snapfoam::read* (dictionaryReading.H): reads one
+    Test driver for Foam::shellCoupling::read* (dictionaryReading.H): reads one
     keyword of a dictionary file with the named reader and prints it, or
     fails the way the reader fails (FatalIOError, exit code 1).
 
@@ -67,19 +67,19 @@ int main(int argc, char *argv[])
     Info<< key << " = ";
     if (reader == "finiteScalar")
     {
-        Info<< snapfoam::readFiniteScalar(dict, key) << endl;
+        Info<< shellCoupling::readFiniteScalar(dict, key) << endl;
     }
     else if (reader == "positiveScalar")
     {
-        Info<< snapfoam::readPositiveScalar(dict, key) << endl;
+        Info<< shellCoupling::readPositiveScalar(dict, key) << endl;
     }
     else if (reader == "positiveLabel")
     {
-        Info<< snapfoam::readPositiveLabel(dict, key) << endl;
+        Info<< shellCoupling::readPositiveLabel(dict, key) << endl;
     }
     else if (reader == "scalarList")
     {
-        Info<< snapfoam::readScalarList(dict, key) << endl;
+        Info<< shellCoupling::readScalarList(dict, key) << endl;
     }
     else
     {

@@ -1,0 +1,194 @@
+/*---------------------------------------------------------------------------*\
+  snapfoam: reduced shell model of a pre-stressed aileron coupled to OpenFOAM
+-------------------------------------------------------------------------------
+License
+    This file is part of snapfoam, GPL-3.0-or-later (see the repository).
+\*---------------------------------------------------------------------------*/
+
+#include "shellModelDictionary.H"
+
+#include "dictionaryReading.H"
+#include "error.H"
+
+#include "Error.hpp"
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+namespace sh = ::snapfoam::shell;
+
+// * * * * * * * * * * * * * * * Global Functions  * * * * * * * * * * * * * //
+
+const Foam::dictionary& Foam::shellCoupling::requireSubDict
+(
+    const dictionary& dict,
+    const word& key
+)
+{
+    const dictionary* sub = dict.findDict(key);
+    if (!sub)
+    {
+        FatalIOErrorInFunction(dict)
+            << "Missing sub-dictionary '" << key << "' in " << dict.name()
+            << nl << exit(FatalIOError);
+    }
+    return *sub;
+}
+
+
+Foam::label Foam::shellCoupling::readNonNegativeLabel
+(
+    const dictionary& dict,
+    const word& key
+)
+{
+    const scalar v = readFiniteScalar(dict, key);
+    if (v < 0 || v != std::floor(v))
+    {
+        FatalIOErrorInFunction(dict)
+            << "Entry '" << key << "' in " << dict.name()
+            << ": value " << v << " is not a non-negative integer" << nl
+            << exit(FatalIOError);
+    }
+    return label(v);
+}
+
+
+Foam::scalarList Foam::shellCoupling::readState
+(
+    const dictionary& dict,
+    const word& key,
+    label size
+)
+{
+    const scalarList q = readScalarList(dict, key);
+    if (q.size() != size)
+    {
+        FatalIOErrorInFunction(dict)
+            << "Entry '" << key << "' in " << dict.name() << " has "
+            << q.size() << " values, the kinematics has " << size
+            << " coordinates" << nl << exit(FatalIOError);
+    }
+    return q;
+}
+
+
+namespace
+{
+
+// A shell-library InputError as a FatalIOError on the dictionary it came from
+[[noreturn]] void fail(const Foam::dictionary& dict, const std::string& what)
+{
+    FatalIOErrorInFunction(dict)
+        << "Invalid shell model in " << dict.name() << ": " << what.c_str()
+        << Foam::nl << Foam::exit(Foam::FatalIOError);
+    std::abort();
+}
+
+sh::Stiffness readStiffness(const Foam::dictionary& dict)
+{
+    using namespace Foam::shellCoupling;
+    const Foam::word model = dict.get<Foam::word>("model");
+    try
+    {
+        if (model == "normalised")
+        {
+            return sh::Stiffness::fromNormalised
+            (
+                readPositiveScalar(dict, "A11"),
+                readPositiveScalar(dict, "D11"),
+                readFiniteScalar(dict, "nu"),
+                readPositiveScalar(dict, "beta"),
+                readPositiveScalar(dict, "gamma")
+            );
+        }
+        if (model == "laminate")
+        {
+            sh::PlyProperties ply;
+            ply.E1 = readPositiveScalar(dict, "E1");
+            ply.E2 = readPositiveScalar(dict, "E2");
+            ply.G12 = readPositiveScalar(dict, "G12");
+            ply.nu12 = readFiniteScalar(dict, "nu12");
+            const Foam::scalarList angles = readScalarList(dict, "stacking");
+            return sh::stiffnessFromLaminate
+            (
+                ply,
+                readPositiveScalar(dict, "plyThickness"),
+                std::vector<double>(angles.begin(), angles.end())
+            );
+        }
+    }
+    catch (const sh::InputError& e)
+    {
+        fail(dict, e.what());
+    }
+    FatalIOErrorInFunction(dict)
+        << "Unknown stiffness model '" << model << "' in " << dict.name()
+        << " (valid: normalised, laminate)" << Foam::nl
+        << Foam::exit(Foam::FatalIOError);
+    std::abort();
+}
+
+sh::Kinematics readKinematics(const Foam::dictionary& dict)
+{
+    using namespace Foam::shellCoupling;
+    std::vector<sh::PolynomialTerm> terms;
+    for (const Foam::entry& e : dict)
+    {
+        if (!e.isDict())
+        {
+            FatalIOErrorInFunction(dict)
+                << "Entry '" << e.keyword() << "' in " << dict.name()
+                << " must be a sub-dictionary { xPower; yPower; coefficient; }"
+                << Foam::nl << Foam::exit(Foam::FatalIOError);
+        }
+        const Foam::dictionary& t = e.dict();
+        sh::PolynomialTerm term;
+        term.name = e.keyword();
+        term.xPower = int(readNonNegativeLabel(t, "xPower"));
+        term.yPower = int(readNonNegativeLabel(t, "yPower"));
+        term.coefficient = readFiniteScalar(t, "coefficient");
+        terms.push_back(term);
+    }
+    try
+    {
+        return sh::Kinematics(terms);
+    }
+    catch (const sh::InputError& e)
+    {
+        fail(dict, e.what());
+    }
+}
+
+} // End anonymous namespace
+
+
+Foam::shellCoupling::shellModelInputs Foam::shellCoupling::readShellModel
+(
+    const dictionary& dict
+)
+{
+    shellModelInputs in;
+    const dictionary& planform = requireSubDict(dict, "planform");
+    in.parameters.planform.Lx = readPositiveScalar(planform, "Lx");
+    in.parameters.planform.Ly = readPositiveScalar(planform, "Ly");
+    const dictionary& natural = requireSubDict(dict, "naturalShape");
+    in.parameters.natural.h1 = readFiniteScalar(natural, "h1");
+    in.parameters.natural.h2 = readFiniteScalar(natural, "h2");
+    in.parameters.stiffness = readStiffness(requireSubDict(dict, "stiffness"));
+    in.kinematics = readKinematics(requireSubDict(dict, "kinematics"));
+    const dictionary& membrane = requireSubDict(dict, "membrane");
+    in.airyOrder = int(readNonNegativeLabel(membrane, "airyOrder"));
+    try
+    {
+        in.parameters.validate();
+    }
+    catch (const sh::InputError& e)
+    {
+        fail(dict, e.what());
+    }
+    return in;
+}
+
+// ************************************************************************* //
