@@ -37,3 +37,8 @@ fi
 # Both cores of the machine, unless the caller says otherwise.
 SNAPFOAM_JOBS="${SNAPFOAM_JOBS:-$(nproc 2>/dev/null || echo 2)}"
 export SNAPFOAM_JOBS
+
+# Debian's python3 has the matplotlib/numpy Allwmake installs; a python3 earlier on PATH
+# (pyenv, venv) may not. Plot scripts run with this interpreter.
+SNAPFOAM_PYTHON="${SNAPFOAM_PYTHON:-/usr/bin/python3}"
+export SNAPFOAM_PYTHON

@@ -1,0 +1,153 @@
+/*---------------------------------------------------------------------------*\
+  snapfoam: reduced shell model of a pre-stressed aileron coupled to OpenFOAM
+-------------------------------------------------------------------------------
+License
+    This file is part of snapfoam, GPL-3.0-or-later (see the repository).
+
+Application
+    shellEquilibria
+
+Description
+    Every equilibrium of the clamped reduced shell under a tip dead load, its
+    stability, and the bistability thresholds F1 (the opened branch appears)
+    and F2 (the curled branch ends), located at the folds. Also traces the
+    same force applied at the tip of the large-rotation surface.
+
+    Reads constant/shellProperties (see shellModelDictionary.H) and its
+    sub-dictionary
+
+    \verbatim
+    equilibria
+    {
+        firstLoad             0;     // N, load sweep written to branches.csv
+        lastLoad              40;
+        nLoads                601;
+        thresholdMaxLoad      60;    // N, search range of F1, F2
+        largeRotationMaxLoad  60;    // N, continuation range
+    }
+    \endverbatim
+
+    Writes postProcessing/shellEquilibria/{branches.csv, thresholds.json,
+    largeRotationBranch.csv, branches.png}.
+
+Usage
+    shellEquilibria [-case DIR] [-printEnergy] [-noPlot]
+
+\*---------------------------------------------------------------------------*/
+
+#include "argList.H"
+#include "Time.H"
+#include "IOdictionary.H"
+#include "OSspecific.H"
+
+#include "dictionaryReading.H"
+#include "shellModelDictionary.H"
+
+#include "EquilibriumStudy.hpp"
+#include "Error.hpp"
+
+#include <cstdlib>
+#include <iostream>
+
+using namespace Foam;
+namespace sh = ::snapfoam::shell;
+
+int main(int argc, char* argv[])
+{
+    argList::addNote
+    (
+        "All equilibria of the reduced shell under a tip load, their stability"
+        " and the bistability thresholds F1, F2"
+    );
+    argList::noParallel();
+    argList::addBoolOption("printEnergy", "print the energy polynomial's coefficients");
+    argList::addBoolOption("noPlot", "do not run the plotting script");
+
+    #include "setRootCase.H"
+    #include "createTime.H"
+
+    IOdictionary properties
+    (
+        IOobject
+        (
+            "shellProperties",
+            runTime.constant(),
+            runTime,
+            IOobject::MUST_READ,
+            IOobject::NO_WRITE
+        )
+    );
+    const shellCoupling::shellModelInputs inputs =
+        shellCoupling::readShellModel(properties);
+
+    const dictionary& eqDict = shellCoupling::requireSubDict(properties, "equilibria");
+    sh::EquilibriumStudyOptions options;
+    options.firstLoad = shellCoupling::readFiniteScalar(eqDict, "firstLoad");
+    options.lastLoad = shellCoupling::readFiniteScalar(eqDict, "lastLoad");
+    options.loadCount = int(shellCoupling::readPositiveLabel(eqDict, "nLoads"));
+    options.thresholdMaxLoad = shellCoupling::readPositiveScalar(eqDict, "thresholdMaxLoad");
+    options.largeRotationMaxLoad = shellCoupling::readPositiveScalar(eqDict, "largeRotationMaxLoad");
+
+    const fileName outDir = runTime.path()/"postProcessing"/"shellEquilibria";
+    mkDir(outDir);
+
+    try
+    {
+        options.validate();
+        const sh::ShellEnergyModel model(inputs.parameters, inputs.kinematics, inputs.airyOrder);
+        if (args.found("printEnergy"))
+        {
+            std::vector<std::string> names;
+            for (const auto& t : model.kinematics().terms()) names.push_back(t.name);
+            Info<< "Elastic energy (J), q in SI units:" << endl;
+            model.total().print(std::cout, names);
+        }
+        Info<< "Sweeping " << options.loadCount << " loads in [" << options.firstLoad
+            << ", " << options.lastLoad << "] N, Airy order " << inputs.airyOrder
+            << ", " << model.size() << " coordinates" << endl;
+
+        const sh::EquilibriumStudyResult result = sh::runEquilibriumStudy(model, options);
+        sh::writeBranchesCsv(outDir/"branches.csv", model, result);
+        sh::writeLargeRotationCsv(outDir/"largeRotationBranch.csv", model, result);
+        sh::writeThresholdsJson(outDir/"thresholds.json", model, result);
+        if (result.sweep.rejectedRoots > 0)
+        {
+            WarningInFunction
+                << result.sweep.rejectedRoots << " candidate roots failed the"
+                << " Newton polish and were not reported" << endl;
+        }
+        Info<< nl << sh::summarise(model, result).c_str() << endl;
+    }
+    catch (const sh::InputError& e)
+    {
+        FatalErrorInFunction << "Invalid input: " << e.what() << exit(FatalError);
+    }
+    catch (const sh::ConvergenceError& e)
+    {
+        FatalErrorInFunction << "Did not converge: " << e.what() << exit(FatalError);
+    }
+
+    if (!args.found("noPlot"))
+    {
+        // Debian's python3 carries the matplotlib that Allwmake installs
+        // (a python3 earlier on PATH may not); SNAPFOAM_PYTHON overrides.
+        const char* python = std::getenv("SNAPFOAM_PYTHON");
+        const std::string command =
+            std::string("\"") + (python ? python : "/usr/bin/python3") + "\" \""
+          + SNAPFOAM_SCRIPTS_DIR + "/plotBranches.py\" \""
+          + std::string(outDir) + "\"";
+        if (std::system(command.c_str()) != 0)
+        {
+            FatalErrorInFunction
+                << "The plot script failed: " << command.c_str() << nl
+                << "(the CSV and JSON results are written; -noPlot skips the plot)"
+                << exit(FatalError);
+        }
+    }
+
+    Info<< "Wrote " << outDir/"branches.csv" << ", thresholds.json, "
+        << "largeRotationBranch.csv, branches.png" << nl << "End" << endl;
+    return 0;
+}
+
+// ************************************************************************* //
