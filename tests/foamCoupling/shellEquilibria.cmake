@@ -1,0 +1,48 @@
+# shellEquilibria on the paper's shell, and its errors for bad input: one case
+# directory per variant of constant/shellProperties, made at configure time.
+# SPDX-License-Identifier: GPL-3.0-or-later
+
+set(good_planform "Lx 0.33; Ly 0.15;")
+set(good_stiffness "model normalised; A11 4.59e7; D11 3.82; nu 0.851; beta 1; gamma 0.858;")
+set(good_equilibria "equilibria { firstLoad 0; lastLoad 40; nLoads 201; thresholdMaxLoad 60; largeRotationMaxLoad 40; }")
+
+# snapfoam_equilibria_case(<variant> <planform> <stiffness> <equilibria>)
+function(snapfoam_equilibria_case variant PLANFORM STIFFNESS EQUILIBRIA)
+  set(dir ${CMAKE_CURRENT_BINARY_DIR}/shellEquilibriaCases/${variant})
+  file(COPY ${CMAKE_CURRENT_SOURCE_DIR}/shellEquilibriaCase/system DESTINATION ${dir})
+  configure_file(${CMAKE_CURRENT_SOURCE_DIR}/shellEquilibriaCase/shellProperties.in
+                 ${dir}/constant/shellProperties @ONLY)
+endfunction()
+
+snapfoam_equilibria_case(paper "${good_planform}" "${good_stiffness}" "${good_equilibria}")
+snapfoam_equilibria_case(missingLx "Ly 0.15;" "${good_stiffness}" "${good_equilibria}")
+snapfoam_equilibria_case(negativeLy "Lx 0.33; Ly -0.15;" "${good_stiffness}" "${good_equilibria}")
+snapfoam_equilibria_case(badPoisson "${good_planform}"
+  "model normalised; A11 4.59e7; D11 3.82; nu 1.2; beta 1; gamma 0.858;" "${good_equilibria}")
+snapfoam_equilibria_case(unbalancedLaminate "${good_planform}"
+  "model laminate; E1 1.3e11; E2 9e9; G12 5e9; nu12 0.3; plyThickness 1.25e-4; stacking (0 90);" "${good_equilibria}")
+snapfoam_equilibria_case(noEquilibria "${good_planform}" "${good_stiffness}" "")
+snapfoam_equilibria_case(nanLoad "${good_planform}" "${good_stiffness}"
+  "equilibria { firstLoad 0; lastLoad nan; nLoads 201; thresholdMaxLoad 60; largeRotationMaxLoad 40; }")
+
+set(app $<TARGET_FILE:shellEquilibria>)
+set(cases ${CMAKE_CURRENT_BINARY_DIR}/shellEquilibriaCases)
+# The run itself: monostable, both thresholds, the outputs written (the plot too).
+snapfoam_foam_test(shellEquilibria.paper success
+  "monostable.*F2 \\(snap-through.*= [0-9.]+ N.*F1 \\(snap-back.*= [0-9.]+ N.*branches.png.*End"
+  ${app} -case ${cases}/paper)
+set_tests_properties(foamCoupling.shellEquilibria.paper PROPERTIES
+  ENVIRONMENT "${SNAPFOAM_FOAM_TEST_ENVIRONMENT};SNAPFOAM_PYTHON=/usr/bin/python3;PWD=${CMAKE_CURRENT_BINARY_DIR}")
+add_test(NAME foamCoupling.shellEquilibria.outputs
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/shellEquilibriaCase/checkOutputs.py
+          ${cases}/paper/postProcessing/shellEquilibria)
+set_tests_properties(foamCoupling.shellEquilibria.outputs PROPERTIES DEPENDS foamCoupling.shellEquilibria.paper)
+
+snapfoam_foam_test(shellEquilibria.missingLx failure "Missing entry 'Lx'" ${app} -case ${cases}/missingLx -noPlot)
+snapfoam_foam_test(shellEquilibria.negativeLy failure "Entry 'Ly'.*value '-0.15' is not positive"
+  ${app} -case ${cases}/negativeLy -noPlot)
+snapfoam_foam_test(shellEquilibria.badPoisson failure "not positive definite" ${app} -case ${cases}/badPoisson -noPlot)
+snapfoam_foam_test(shellEquilibria.unbalancedLaminate failure "B != 0" ${app} -case ${cases}/unbalancedLaminate -noPlot)
+snapfoam_foam_test(shellEquilibria.noEquilibria failure "Missing sub-dictionary 'equilibria'"
+  ${app} -case ${cases}/noEquilibria -noPlot)
+snapfoam_foam_test(shellEquilibria.nanLoad failure "lastLoad" ${app} -case ${cases}/nanLoad -noPlot)
