@@ -19,6 +19,8 @@ add_library(snapfoamFoamCoupling SHARED ${SNAPFOAM_FOAM_COUPLING_SOURCES})
 add_library(snapfoam::foamCoupling ALIAS snapfoamFoamCoupling)
 target_include_directories(snapfoamFoamCoupling PUBLIC ${SNAPFOAM_FOAM_COUPLING_DIRS})
 target_link_libraries(snapfoamFoamCoupling PUBLIC OpenFOAM::OpenFOAM snapfoam::shell)
+# shellForces (a function object loaded by the solvers) needs finiteVolume.
+target_link_libraries(snapfoamFoamCoupling PUBLIC OpenFOAM::finiteVolume)
 # OpenFOAM's own warning set (wmake c++WARN); OpenFOAM headers are system headers here.
 target_compile_options(snapfoamFoamCoupling PRIVATE
   -Wall -Wextra -Wold-style-cast -Wnon-virtual-dtor -Wno-unused-parameter

@@ -83,3 +83,4 @@ snapfoam_foam_test(read.listSize failure "Entry 'wrongSizeList'.*declares 3 valu
 snapfoam_foam_test(read.scalarAsList failure "Entry 'positive'.*is not a list of numbers"
   ${reader} scalarList positive)
 include(${CMAKE_CURRENT_SOURCE_DIR}/shellEquilibria.cmake)
+include(${CMAKE_CURRENT_SOURCE_DIR}/shellForces.cmake)

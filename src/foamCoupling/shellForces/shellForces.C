@@ -1,0 +1,875 @@
+/*---------------------------------------------------------------------------*\
+  snapfoam: reduced shell model of a pre-stressed aileron coupled to OpenFOAM
+-------------------------------------------------------------------------------
+License
+    This file is part of snapfoam, GPL-3.0-or-later (see the repository).
+\*---------------------------------------------------------------------------*/
+
+#include "shellForces.H"
+
+#include "addToRunTimeSelectionTable.H"
+#include "dictionaryReading.H"
+#include "shellModelDictionary.H"
+#include "volFields.H"
+#include "solutionControl.H"
+#include "IFstream.H"
+#include "OSspecific.H"
+#include "Pstream.H"
+#include "ListListOps.H"
+
+#include "Error.hpp"
+#include "GeneralisedForces.hpp"
+#include "ShellSurface.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <limits>
+#include <sstream>
+#include <string>
+
+namespace sh = ::snapfoam::shell;
+
+// * * * * * * * * * * * * * * Static Data Members * * * * * * * * * * * * * //
+
+namespace Foam
+{
+namespace functionObjects
+{
+    defineTypeNameAndDebug(shellForces, 0);
+    addToRunTimeSelectionTable(functionObject, shellForces, dictionary);
+}
+}
+
+
+// * * * * * * * * * * * * * * * Local Functions * * * * * * * * * * * * * * //
+
+namespace
+{
+
+double seconds
+(
+    std::chrono::steady_clock::time_point a,
+    std::chrono::steady_clock::time_point b
+)
+{
+    return std::chrono::duration<double>(b - a).count();
+}
+
+
+// A dictionary from a file, relative paths against the (undecomposed) case
+Foam::dictionary readDictionaryFile
+(
+    const Foam::dictionary& fromDict,
+    const Foam::word& key,
+    const Foam::fileName& file,
+    const Foam::fileName& casePath
+)
+{
+    const Foam::fileName path = file.isAbsolute() ? file : casePath/file;
+    Foam::IFstream is(path);
+    if (!is.good())
+    {
+        FatalIOErrorInFunction(fromDict)
+            << "Cannot read " << path << " (entry '" << key << "' in "
+            << fromDict.name() << ")" << Foam::nl
+            << Foam::exit(Foam::FatalIOError);
+    }
+    Foam::dictionary dict(is);
+    dict.name() = path;
+    return dict;
+}
+
+
+std::string jsonNumber(double v)
+{
+    if (!std::isfinite(v))
+    {
+        return "null";
+    }
+    std::ostringstream s;
+    s << std::setprecision(15) << v;
+    return s.str();
+}
+
+
+std::string jsonString(const std::string& v)
+{
+    std::string out = "\"";
+    for (const char c : v)
+    {
+        if (c == '"' || c == '\\')
+        {
+            out += '\\';
+        }
+        out += c;
+    }
+    return out + "\"";
+}
+
+} // End anonymous namespace
+
+
+// * * * * * * * * * * * * * Private Member Functions  * * * * * * * * * * * //
+
+void Foam::functionObjects::shellForces::readShell(const dictionary& dict)
+{
+    const fileName casePath = time_.globalPath();
+
+    const dictionary propsDict
+    (
+        readDictionaryFile
+        (
+            dict, "shellProperties", shellPropertiesFile_, casePath
+        )
+    );
+    const shellCoupling::shellModelInputs in =
+        shellCoupling::readShellModel(propsDict);
+
+    const dictionary stateDict
+    (
+        readDictionaryFile(dict, "stateFile", stateFile_, casePath)
+    );
+    q_ = shellCoupling::readState
+    (
+        stateDict, stateEntry_, label(in.kinematics.size())
+    );
+
+    const label n = in.kinematics.size();
+    coordinateNames_.setSize(n);
+    oddInY_.setSize(n);
+    for (label j = 0; j < n; ++j)
+    {
+        const sh::PolynomialTerm& t = in.kinematics.term(int(j));
+        coordinateNames_[j] = word(t.name);
+        oddInY_[j] = (t.yPower % 2 == 1);
+    }
+
+    const sh::SurfaceModel model =
+        surfaceModelName_ == "shallow"
+      ? sh::SurfaceModel::Shallow
+      : sh::SurfaceModel::LargeRotation;
+
+    Eigen::VectorXd q(n);
+    for (label j = 0; j < n; ++j)
+    {
+        q[j] = q_[j];
+    }
+
+    try
+    {
+        const sh::ShellSurface surface
+        (
+            in.kinematics, in.parameters.planform, model
+        );
+        const sh::SurfaceState state = surface.state(q);
+
+        sh::ForceMappingOptions mapping;
+        mapping.distanceTolerance = distanceTolerance_;
+        mapping.planformTolerance = planformTolerance_;
+        mapping.validate();
+
+        // Only the master maps faces
+        if (Pstream::master())
+        {
+            const auto t0 = std::chrono::steady_clock::now();
+            projector_.reset(new sh::SurfaceProjector(state));
+            projectorSeconds_ =
+                seconds(t0, std::chrono::steady_clock::now());
+        }
+    }
+    catch (const sh::InputError& e)
+    {
+        FatalIOErrorInFunction(stateDict)
+            << "Invalid shell state in " << stateDict.name() << ": "
+            << e.what() << nl << exit(FatalIOError);
+    }
+}
+
+
+Foam::functionObjects::shellForces::evaluation
+Foam::functionObjects::shellForces::evaluate()
+{
+    const volScalarField& p = lookupObject<volScalarField>(pName_);
+
+    // Kinematic pressure times rhoInf; a pressure in Pa as it is
+    const scalar factor = (p.dimensions() == dimPressure) ? 1.0 : rhoInf_;
+
+    label nLocal = 0;
+    for (const label patchi : patchIDs_)
+    {
+        nLocal += mesh_.boundary()[patchi].size();
+    }
+    pointField centres(nLocal);
+    vectorField areas(nLocal);
+    scalarField pressures(nLocal);
+    label i = 0;
+    for (const label patchi : patchIDs_)
+    {
+        const fvPatch& pp = mesh_.boundary()[patchi];
+        const vectorField& Cf = pp.Cf();
+        const vectorField& Sf = pp.Sf();
+        const scalarField& pf = p.boundaryField()[patchi];
+        forAll(pf, facei)
+        {
+            centres[i] = Cf[facei];
+            areas[i] = Sf[facei];
+            pressures[i] = factor*pf[facei];
+            ++i;
+        }
+    }
+
+    // Gather to the master, in processor order
+    List<pointField> allCentres(Pstream::nProcs());
+    List<vectorField> allAreas(Pstream::nProcs());
+    List<scalarField> allPressures(Pstream::nProcs());
+    allCentres[Pstream::myProcNo()] = centres;
+    allAreas[Pstream::myProcNo()] = areas;
+    allPressures[Pstream::myProcNo()] = pressures;
+    Pstream::gatherList(allCentres);
+    Pstream::gatherList(allAreas);
+    Pstream::gatherList(allPressures);
+
+    evaluation e;
+    e.iteration = time_.timeIndex();
+    e.residualP = initialResidual(pName_);
+    e.residualU = initialResidual(UName_);
+
+    if (Pstream::master())
+    {
+        const auto t0 = std::chrono::steady_clock::now();
+
+        // Faces in gathered order: processor by processor, patch by patch
+        std::vector<sh::FaceLoad> faces;
+        {
+            std::size_t n = 0;
+            for (const pointField& C : allCentres)
+            {
+                n += C.size();
+            }
+            faces.reserve(n);
+        }
+        forAll(allCentres, proci)
+        {
+            const pointField& C = allCentres[proci];
+            const vectorField& S = allAreas[proci];
+            const scalarField& P = allPressures[proci];
+            forAll(C, facei)
+            {
+                sh::FaceLoad f;
+                f.centre = Eigen::Vector3d(C[facei].x(), C[facei].y(), C[facei].z());
+                f.areaVector = Eigen::Vector3d(S[facei].x(), S[facei].y(), S[facei].z());
+                f.pressure = P[facei];
+                faces.push_back(f);
+            }
+        }
+
+        const bool remap =
+            cachedFaces_ != label(faces.size()) || mesh_.changing();
+        const bool check = !remap && !cacheChecked_;
+
+        sh::GeneralisedForceResult r;
+        try
+        {
+            if (remap || check)
+            {
+                // The shell library's accumulator: maps every face
+                sh::ForceMappingOptions mapping;
+                mapping.distanceTolerance = distanceTolerance_;
+                mapping.planformTolerance = planformTolerance_;
+                sh::GeneralisedForceAccumulator acc(*projector_, mapping);
+                acc.add(faces);
+                r = acc.result();
+            }
+            if (remap)
+            {
+                // The mesh is static in a steady solve: keep dS/dq of
+                // every face for the following iterations
+                const sh::SurfaceState& state = projector_->state();
+                virtualDisplacements_.resize(3*faces.size(), q_.size());
+                for (std::size_t k = 0; k < faces.size(); ++k)
+                {
+                    const sh::MaterialProjection mp =
+                        projector_->project(faces[k].centre);
+                    virtualDisplacements_.middleRows(3*k, 3) =
+                        state.virtualDisplacements(mp.x, mp.y);
+                }
+                cachedFaces_ = label(faces.size());
+                cachedDiagnostics_ = r.diagnostics;
+                ++mappings_;
+            }
+            else
+            {
+                sh::GeneralisedForceResult c;
+                c.generalised = Eigen::VectorXd::Zero(q_.size());
+                for (std::size_t k = 0; k < faces.size(); ++k)
+                {
+                    const Eigen::Vector3d f =
+                        faces[k].pressure*faces[k].areaVector;
+                    c.totalForce += f;
+                    c.generalised.noalias() +=
+                        virtualDisplacements_.middleRows(3*k, 3).transpose()*f;
+                }
+                c.diagnostics = cachedDiagnostics_;
+                if (check)
+                {
+                    // Once: the cached sum against the full mapping
+                    cacheChecked_ = true;
+                    const scalar scale =
+                        std::max(r.generalised.norm(), VSMALL);
+                    cacheDeviation_ =
+                        (c.generalised - r.generalised).norm()/scale;
+                    Info<< type() << ' ' << name()
+                        << ": cached face mapping vs full mapping, relative"
+                        << " difference of F " << cacheDeviation_ << endl;
+                }
+                r = c;
+            }
+        }
+        catch (const sh::InputError& err)
+        {
+            FatalErrorInFunction
+                << "shellForces " << name() << " at iteration "
+                << e.iteration << ": " << err.what() << nl
+                << "    patches " << patchNames_ << exit(FatalError);
+        }
+
+        const scalar m = mirrorY_ ? 2.0 : 1.0;
+        e.force = vector
+        (
+            m*r.totalForce[0],
+            mirrorY_ ? 0.0 : r.totalForce[1],
+            m*r.totalForce[2]
+        );
+        e.generalised.setSize(r.generalised.size());
+        forAll(e.generalised, j)
+        {
+            e.generalised[j] =
+                mirrorY_
+              ? (oddInY_[j] ? 0.0 : 2.0*r.generalised[j])
+              : r.generalised[j];
+        }
+        e.faces = r.diagnostics.faces;
+        e.outsidePlanform = r.diagnostics.outsidePlanform;
+        e.farFromSurface = r.diagnostics.farFromSurface;
+        e.maxDistance = r.diagnostics.maxDistance;
+        e.rmsDistance = r.diagnostics.rmsDistance;
+
+        mappingSeconds_ += seconds(t0, std::chrono::steady_clock::now());
+    }
+
+    return e;
+}
+
+
+Foam::scalar Foam::functionObjects::shellForces::windowVariation() const
+{
+    if (label(history_.size()) < window_)
+    {
+        return -1;
+    }
+    const std::size_t n = history_.front().size();
+    std::vector<scalar> lo(history_.front()), hi(history_.front());
+    std::vector<scalar> mean(n, 0.0);
+    for (const std::vector<scalar>& h : history_)
+    {
+        for (std::size_t k = 0; k < n; ++k)
+        {
+            lo[k] = std::min(lo[k], h[k]);
+            hi[k] = std::max(hi[k], h[k]);
+            mean[k] += h[k]/scalar(history_.size());
+        }
+    }
+    // Entry 0 is the drag, 1.. the generalised forces
+    scalar largestF = 0;
+    for (std::size_t k = 1; k < n; ++k)
+    {
+        largestF = std::max(largestF, std::abs(mean[k]));
+    }
+    scalar variation = 0;
+    for (std::size_t k = 0; k < n; ++k)
+    {
+        const scalar range = hi[k] - lo[k];
+        if (range == 0)
+        {
+            continue;
+        }
+        const scalar scale =
+            k == 0
+          ? std::abs(mean[k])
+          : std::max(std::abs(mean[k]), 1e-3*largestF);
+        if (scale == 0)
+        {
+            return GREAT;
+        }
+        variation = std::max(variation, range/scale);
+    }
+    return variation;
+}
+
+
+Foam::scalar Foam::functionObjects::shellForces::initialResidual
+(
+    const word& fieldName
+) const
+{
+    const dictionary& perf = mesh_.solverPerformanceDict();
+    const entry* ePtr = perf.findEntry(fieldName, keyType::LITERAL);
+    if (!ePtr)
+    {
+        return -1;
+    }
+    return solutionControl::maxResidual(mesh_, *ePtr).first();
+}
+
+
+void Foam::functionObjects::shellForces::writeFileHeader(Ostream& os) const
+{
+    writeHeader(os, "shellForces: pressure force on the shell and its generalised forces");
+    writeHeaderValue(os, "patches", patchNames_);
+    writeHeaderValue(os, "rhoInf", rhoInf_);
+    writeHeaderValue(os, "surfaceModel", surfaceModelName_);
+    writeHeaderValue(os, "q", q_);
+    writeHeaderValue
+    (
+        os,
+        "mirrorY",
+        string
+        (
+            mirrorY_
+          ? "yes: half shell meshed, values are for the whole shell"
+            " (2 x half; side force and F of terms odd in y are 0)"
+          : "no"
+        )
+    );
+    writeHeaderValue(os, "distanceTolerance", distanceTolerance_);
+    writeHeaderValue(os, "window", window_);
+    writeHeaderValue(os, "tolerance", tolerance_);
+    writeCommented(os, "Iteration");
+    writeTabbed(os, "drag");
+    writeTabbed(os, "lift");
+    writeTabbed(os, "side");
+    for (const word& n : coordinateNames_)
+    {
+        writeTabbed(os, "F_" + n);
+    }
+    writeTabbed(os, "faces");
+    writeTabbed(os, "outsidePlanform");
+    writeTabbed(os, "farFromSurface");
+    writeTabbed(os, "maxDistance");
+    writeTabbed(os, "variation");
+    writeTabbed(os, "converged");
+    os << endl;
+}
+
+
+void Foam::functionObjects::shellForces::writeLine(const evaluation& e)
+{
+    if (!Pstream::master())
+    {
+        return;
+    }
+    if (!writeToFile())
+    {
+        return;
+    }
+    OFstream& os = file();
+    if (!writtenHeader_)
+    {
+        writeFileHeader(os);
+        writtenHeader_ = true;
+    }
+    os  << e.iteration
+        << tab << e.force.x() << tab << e.force.z() << tab << e.force.y();
+    for (const scalar F : e.generalised)
+    {
+        os << tab << F;
+    }
+    os  << tab << e.faces << tab << e.outsidePlanform
+        << tab << e.farFromSurface << tab << e.maxDistance
+        << tab << e.variation << tab << (converged_ ? 1 : 0) << endl;
+}
+
+
+void Foam::functionObjects::shellForces::writeResult(const word& why)
+{
+    finalWritten_ = true;
+    if (!Pstream::master())
+    {
+        return;
+    }
+    const evaluation& e = last_;
+    std::ostringstream s;
+    s << "{\n";
+    s << "  \"functionObject\": " << jsonString(name()) << ",\n";
+    s << "  \"converged\": " << (converged_ ? "true" : "false") << ",\n";
+    s << "  \"convergedBy\": " << jsonString(reason_) << ",\n";
+    s << "  \"writtenAt\": " << jsonString(why) << ",\n";
+    s << "  \"iterations\": " << executed_ << ",\n";
+    s << "  \"lastIteration\": " << e.iteration << ",\n";
+    s << "  \"time\": " << jsonNumber(time_.value()) << ",\n";
+    s << "  \"drag\": " << jsonNumber(e.force.x()) << ",\n";
+    s << "  \"lift\": " << jsonNumber(e.force.z()) << ",\n";
+    s << "  \"side\": " << jsonNumber(e.force.y()) << ",\n";
+    s << "  \"forceUnits\": \"N, whole shell\",\n";
+    s << "  \"generalisedForces\": [";
+    forAll(e.generalised, j)
+    {
+        s << (j ? ", " : "") << "{\"name\": " << jsonString(coordinateNames_[j])
+          << ", \"value\": " << jsonNumber(e.generalised[j]) << "}";
+    }
+    s << "],\n";
+    s << "  \"q\": [";
+    forAll(q_, j)
+    {
+        s << (j ? ", " : "") << "{\"name\": " << jsonString(coordinateNames_[j])
+          << ", \"value\": " << jsonNumber(q_[j]) << "}";
+    }
+    s << "],\n";
+    s << "  \"surfaceModel\": " << jsonString(surfaceModelName_) << ",\n";
+    s << "  \"mirrorY\": " << (mirrorY_ ? "true" : "false") << ",\n";
+    s << "  \"mirrorNote\": " << jsonString
+    (
+        mirrorY_
+      ? "half shell meshed (symmetry plane y = 0): drag, lift and F of terms"
+        " even in y are 2 x the half's; side force and F of terms odd in y"
+        " are 0"
+      : "whole shell meshed"
+    ) << ",\n";
+    s << "  \"mapping\": {\"faces\": " << e.faces
+      << ", \"outsidePlanform\": " << e.outsidePlanform
+      << ", \"farFromSurface\": " << e.farFromSurface
+      << ", \"maxDistance\": " << jsonNumber(e.maxDistance)
+      << ", \"rmsDistance\": " << jsonNumber(e.rmsDistance)
+      << ", \"distanceTolerance\": " << jsonNumber(distanceTolerance_)
+      << ", \"planformTolerance\": " << jsonNumber(planformTolerance_)
+      << "},\n";
+    s << "  \"window\": " << window_ << ",\n";
+    s << "  \"tolerance\": " << jsonNumber(tolerance_) << ",\n";
+    s << "  \"windowVariation\": "
+      << (e.variation < 0 ? std::string("null") : jsonNumber(e.variation))
+      << ",\n";
+    s << "  \"residualFloor\": " << jsonNumber(residualFloor_) << ",\n";
+    s << "  \"initialResiduals\": {\"p\": "
+      << (e.residualP < 0 ? std::string("null") : jsonNumber(e.residualP))
+      << ", \"U\": "
+      << (e.residualU < 0 ? std::string("null") : jsonNumber(e.residualU))
+      << "},\n";
+    s << "  \"faceMappings\": " << mappings_ << ",\n";
+    s << "  \"cachedMappingDeviation\": "
+      << (cacheChecked_ ? jsonNumber(cacheDeviation_) : std::string("null"))
+      << ",\n";
+    s << "  \"timing\": {\"projectorSeconds\": " << jsonNumber(projectorSeconds_)
+      << ", \"mappingSecondsPerExecute\": "
+      << jsonNumber(executed_ ? mappingSeconds_/executed_ : 0.0) << "},\n";
+    s << "  \"processors\": " << Pstream::nProcs() << "\n";
+    s << "}\n";
+
+    const fileName dir = baseFileDir()/prefix_;
+    mkDir(dir);
+    const fileName path = dir/"result.json";
+    std::ofstream out(path.c_str());
+    out << s.str();
+    out.close();
+    if (!out)
+    {
+        FatalErrorInFunction
+            << "Cannot write " << path << exit(FatalError);
+    }
+
+    Info<< type() << ' ' << name() << ": "
+        << (converged_ ? "converged" : "NOT converged")
+        << (reason_.empty() ? std::string() : " (" + reason_ + ")").c_str()
+        << " after " << executed_ << " iterations"
+        << (mirrorY_ ? " (whole shell from the mirrored half)" : "") << nl
+        << "    drag " << e.force.x() << " N, lift " << e.force.z()
+        << " N, side " << e.force.y() << " N" << nl
+        << "    generalised forces " << coordinateNames_ << ' '
+        << e.generalised << nl
+        << "    mapping: " << e.faces << " faces, " << e.outsidePlanform
+        << " outside the planform, " << e.farFromSurface
+        << " farther than " << distanceTolerance_ << " m (max "
+        << e.maxDistance << " m)" << nl
+        << "    written " << path << endl;
+}
+
+
+// * * * * * * * * * * * * * * * * Constructors  * * * * * * * * * * * * * * //
+
+Foam::functionObjects::shellForces::shellForces
+(
+    const word& name,
+    const Time& runTime,
+    const dictionary& dict
+)
+:
+    fvMeshFunctionObject(name, runTime, dict),
+    writeFile(mesh_, name, typeName, dict),
+    patchNames_(),
+    patchIDs_(),
+    pName_("p"),
+    UName_("U"),
+    rhoName_("rhoInf"),
+    rhoInf_(1),
+    mirrorY_(false),
+    surfaceModelName_("largeRotation"),
+    stateFile_("constant/shellState"),
+    stateEntry_("q"),
+    shellPropertiesFile_("constant/shellProperties"),
+    distanceTolerance_(2.5e-3),
+    planformTolerance_(1e-4),
+    window_(30),
+    tolerance_(2e-3),
+    minIterations_(30),
+    residualFloor_(0),
+    stopOnConvergence_(true),
+    writeInterval_(1),
+    projectorSeconds_(0),
+    executed_(0),
+    last_(),
+    converged_(false),
+    reason_(),
+    finalWritten_(false),
+    mappingSeconds_(0),
+    cachedFaces_(-1),
+    mappings_(0),
+    cacheChecked_(false),
+    cacheDeviation_(0)
+{
+    read(dict);
+}
+
+
+// * * * * * * * * * * * * * * * * Destructor  * * * * * * * * * * * * * * * //
+
+Foam::functionObjects::shellForces::~shellForces()
+{
+    // A run ended by another function object's writeAndEnd() calls no end()
+    if (executed_ > 0 && !finalWritten_)
+    {
+        writeResult("destructor");
+    }
+}
+
+
+// * * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * //
+
+bool Foam::functionObjects::shellForces::read(const dictionary& dict)
+{
+    if (projector_ || coordinateNames_.size())
+    {
+        Info<< type() << ' ' << name()
+            << ": the dictionary is read once per run; changes ignored"
+            << endl;
+        return true;
+    }
+
+    fvMeshFunctionObject::read(dict);
+    writeFile::read(dict);
+
+    using namespace shellCoupling;
+
+    patchNames_ = dict.get<wordRes>("patches");
+    patchIDs_ = mesh_.boundaryMesh().patchSet(patchNames_).sortedToc();
+    if (patchIDs_.empty())
+    {
+        FatalIOErrorInFunction(dict)
+            << "Entry 'patches' " << patchNames_ << " in " << dict.name()
+            << " matches no patch; the patches are "
+            << mesh_.boundaryMesh().names() << nl << exit(FatalIOError);
+    }
+
+    pName_ = dict.lookupOrDefault<word>("p", "p");
+    UName_ = dict.lookupOrDefault<word>("U", "U");
+    rhoName_ = dict.lookupOrDefault<word>("rho", "rhoInf");
+    if (rhoName_ != "rhoInf")
+    {
+        FatalIOErrorInFunction(dict)
+            << "Entry 'rho' in " << dict.name() << ": '" << rhoName_
+            << "' is not supported, only rhoInf (incompressible: kinematic"
+            << " p times rhoInf; a p field in Pa is used as it is)" << nl
+            << exit(FatalIOError);
+    }
+    rhoInf_ = readPositiveScalar(dict, "rhoInf");
+    mirrorY_ = dict.get<Switch>("mirrorY");
+
+    surfaceModelName_ = dict.get<word>("surfaceModel");
+    if (surfaceModelName_ != "largeRotation" && surfaceModelName_ != "shallow")
+    {
+        FatalIOErrorInFunction(dict)
+            << "Entry 'surfaceModel' in " << dict.name() << ": '"
+            << surfaceModelName_ << "' is not largeRotation or shallow" << nl
+            << exit(FatalIOError);
+    }
+
+    stateFile_ = dict.lookupOrDefault<fileName>("stateFile", "constant/shellState");
+    stateFile_.expand();
+    stateEntry_ = dict.lookupOrDefault<word>("stateEntry", "q");
+    shellPropertiesFile_ =
+        dict.lookupOrDefault<fileName>("shellProperties", "constant/shellProperties");
+    shellPropertiesFile_.expand();
+
+    distanceTolerance_ = readPositiveScalar(dict, "distanceTolerance");
+    if (dict.found("planformTolerance"))
+    {
+        planformTolerance_ = readPositiveScalar(dict, "planformTolerance");
+    }
+
+    window_ = readPositiveLabel(dict, "window");
+    if (window_ < 2)
+    {
+        FatalIOErrorInFunction(dict)
+            << "Entry 'window' in " << dict.name() << ": " << window_
+            << " iterations; at least 2 are needed" << nl
+            << exit(FatalIOError);
+    }
+    tolerance_ = readPositiveScalar(dict, "tolerance");
+    minIterations_ =
+        dict.found("minIterations")
+      ? readNonNegativeLabel(dict, "minIterations")
+      : window_;
+    residualFloor_ = 0;
+    if (dict.found("residualFloor"))
+    {
+        residualFloor_ = readFiniteScalar(dict, "residualFloor");
+        if (residualFloor_ < 0)
+        {
+            FatalIOErrorInFunction(dict)
+                << "Entry 'residualFloor' in " << dict.name() << ": "
+                << residualFloor_ << " is negative (0 disables it)" << nl
+                << exit(FatalIOError);
+        }
+    }
+    stopOnConvergence_ = dict.get<Switch>("stopOnConvergence");
+    writeInterval_ =
+        dict.found("writeInterval") ? readPositiveLabel(dict, "writeInterval") : 1;
+
+    readShell(dict);
+
+    Info<< type() << ' ' << name() << ':' << nl
+        << "    patches " << patchNames_ << " -> "
+        << UIndirectList<word>(mesh_.boundaryMesh().names(), patchIDs_)
+        << nl
+        << "    shell " << shellPropertiesFile_ << ", state " << stateFile_
+        << " q " << coordinateNames_ << ' ' << q_ << ", " << surfaceModelName_
+        << nl
+        << "    mirrorY " << mirrorY_
+        << (mirrorY_ ? " (values for the whole shell, 2 x the half)" : "")
+        << nl
+        << "    convergence: window " << window_ << ", tolerance "
+        << tolerance_ << ", minIterations " << minIterations_
+        << ", residualFloor " << residualFloor_ << ", stopOnConvergence "
+        << stopOnConvergence_ << nl;
+    if (Pstream::master())
+    {
+        Info<< "    surface projector built in " << projectorSeconds_ << " s"
+            << nl;
+    }
+    Info<< endl;
+
+    return true;
+}
+
+
+bool Foam::functionObjects::shellForces::execute()
+{
+    evaluation e = evaluate();
+    ++executed_;
+
+    bool converged = false;
+    word reason;
+    if (Pstream::master())
+    {
+        std::vector<scalar> h(1 + e.generalised.size());
+        h[0] = e.force.x();
+        forAll(e.generalised, j)
+        {
+            h[1 + j] = e.generalised[j];
+        }
+        history_.push_back(h);
+        while (label(history_.size()) > window_)
+        {
+            history_.pop_front();
+        }
+        e.variation = windowVariation();
+
+        if (executed_ >= minIterations_)
+        {
+            if (e.variation >= 0 && e.variation < tolerance_)
+            {
+                converged = true;
+                reason = "window";
+            }
+            else if
+            (
+                residualFloor_ > 0
+             && e.residualP >= 0 && e.residualP < residualFloor_
+             && e.residualU >= 0 && e.residualU < residualFloor_
+            )
+            {
+                converged = true;
+                reason = "residuals";
+            }
+        }
+    }
+    Pstream::scatter(converged);
+    Pstream::scatter(reason);
+
+    const bool newlyConverged = converged && !converged_;
+    converged_ = converged;
+    reason_ = reason;
+    last_ = e;
+
+    const bool stopNow = converged && stopOnConvergence_;
+    const bool lastIteration =
+        time_.value() >= time_.endTime().value() - 0.5*time_.deltaTValue();
+    if
+    (
+        executed_ % writeInterval_ == 0
+     || newlyConverged || stopNow || lastIteration
+    )
+    {
+        writeLine(e);
+        Log << type() << ' ' << name() << " iteration " << e.iteration
+            << ": drag " << e.force.x() << " lift " << e.force.z()
+            << " side " << e.force.y() << " F " << e.generalised
+            << " variation " << e.variation << nl;
+    }
+
+    if (newlyConverged)
+    {
+        Info<< type() << ' ' << name() << ": converged (" << reason
+            << ") at iteration " << e.iteration << endl;
+    }
+
+    if (stopNow)
+    {
+        writeResult("converged");
+        Info<< type() << ' ' << name()
+            << ": stopping the run, writing the final state" << endl;
+        const_cast<Time&>(time_).writeAndEnd();
+    }
+
+    return true;
+}
+
+
+bool Foam::functionObjects::shellForces::write()
+{
+    return true;
+}
+
+
+bool Foam::functionObjects::shellForces::end()
+{
+    if (executed_ > 0 && !finalWritten_)
+    {
+        writeResult("end");
+    }
+    return true;
+}
+
+
+// ************************************************************************* //

@@ -1,0 +1,362 @@
+/*---------------------------------------------------------------------------*\
+  snapfoam: reduced shell model of a pre-stressed aileron coupled to OpenFOAM
+-------------------------------------------------------------------------------
+License
+    This file is part of snapfoam.
+
+    snapfoam is free software: you can redistribute it and/or modify it
+    under the terms of the GNU General Public License as published by the
+    Free Software Foundation, either version 3 of the License, or (at your
+    option) any later version.
+
+    snapfoam is distributed in the hope that it will be useful, but WITHOUT
+    ANY WARRANTY; without even the implied warranty of MERCHANTABILITY or
+    FITNESS FOR A PARTICULAR PURPOSE.  See the GNU General Public License
+    for more details.
+
+    You should have received a copy of the GNU General Public License
+    along with snapfoam.  If not, see <https://www.gnu.org/licenses/>.
+
+    SPDX-License-Identifier: GPL-3.0-or-later
+
+Class
+    Foam::functionObjects::shellForces
+
+Group
+    grpForcesFunctionObjects
+
+Description
+    Pressure force on the reduced shell (the sheet of a baffle) and its
+    generalised forces F_j = sum_faces p Sf . dS/dq_j, with a convergence
+    monitor that can stop a steady solve.
+
+    At every execute() the pressure (kinematic p times rhoInf), the face
+    centres Cf and the area vectors Sf of the given patches are gathered to
+    the master, whose faces are mapped to material points of the shell
+    (one snapfoam::shell::SurfaceProjector per run: the shape does not
+    change during a steady solve) and summed into the generalised forces
+    (snapfoam::shell::GeneralisedForceAccumulator) and the total pressure
+    force. Sign: Sf points out of the fluid into the sheet on both sides of
+    a baffle, so the force on the sheet is +rho sum(p Sf), the same as the
+    pressure part of the built-in \c forces function object.
+
+    Drag is the x component, lift z, side force y, all in N.
+
+    With \c mirrorY only the half y >= 0 of a shell symmetric about the
+    plane y = 0 is meshed (a symmetry plane). The values reported are then
+    those of the whole shell: drag, lift and the generalised forces of the
+    terms even in y are twice the half's, the side force and the
+    generalised forces of terms odd in y are zero (the mirrored flow makes
+    them cancel). The output says so.
+
+    Convergence: over the last \c window iterations the relative variation
+    (max - min)/|mean| of the drag and of every generalised force is below
+    \c tolerance (for a generalised force the denominator is at least
+    1e-3 of the largest |mean F_k|, so that a force that is zero by
+    symmetry cannot block convergence), after at least \c minIterations
+    iterations; or the initial residuals of p and U are both below
+    \c residualFloor. With \c stopOnConvergence the final result is written
+    and the run ends through Time::writeAndEnd(), which also writes the
+    fields of the last iteration.
+
+    Output, in postProcessing/\<name\>/:
+    - \<startTime\>/shellForces.dat : one line per \c writeInterval
+      iterations (and the last one): iteration, drag, lift, side,
+      F_j..., faces, outsidePlanform, farFromSurface, maxDistance,
+      relative variation over the window, converged flag (0/1)
+    - result.json : the final result, written when converged and at the
+      end of the run (iteration cap): converged, stop reason, iterations,
+      drag, lift, side, generalisedForces (names and values, in kinematics
+      order), q, mirrorY, mapping diagnostics, window variation, final
+      initial residuals of p and U. A run that did not converge says
+      \c "converged": false.
+
+Usage
+    Example of function object specification:
+    \verbatim
+    libs    ("/abs/path/to/libsnapfoamFoamCoupling.so");
+
+    functions
+    {
+        shellForces
+        {
+            type            shellForces;
+            patches         (shell_top shell_bottom);
+            rho             rhoInf;
+            rhoInf          1.225;
+            mirrorY         no;
+            surfaceModel    largeRotation;
+            stateFile       "constant/shellState";
+            shellProperties "constant/shellProperties";
+            distanceTolerance 2.5e-3;
+            window          30;
+            tolerance       2e-3;
+            minIterations   50;
+            residualFloor   1e-5;
+            stopOnConvergence yes;
+            writeInterval   1;
+        }
+    }
+    \endverbatim
+
+    Where the entries comprise:
+    \table
+        Property     | Description                           | Required | Default
+        type         | Type name: shellForces                | yes      |
+        patches      | Patches of the sheet (both sides)     | yes      |
+        rho          | Density: rhoInf (incompressible)      | no       | rhoInf
+        rhoInf       | Free-stream density (kg/m^3)          | yes      |
+        mirrorY      | Half shell meshed, symmetry at y = 0  | yes      |
+        surfaceModel | largeRotation or shallow              | yes      |
+        stateFile    | Dictionary with the state \c q (...)  | no | constant/shellState
+        stateEntry   | Keyword of the state in stateFile     | no       | q
+        shellProperties | Shell model dictionary             | no | constant/shellProperties
+        distanceTolerance | A face farther from the surface is "far" (m) | yes |
+        planformTolerance | A face beyond the rim by more is "outside" (m) | no | 1e-4
+        window       | Iterations of the convergence window  | yes      |
+        tolerance    | Relative max-min over the window      | yes      |
+        minIterations | Iterations before convergence is tested | no  | window
+        residualFloor | Converged when p and U initial residuals are below it (0: off) | no | 0
+        stopOnConvergence | End the run when converged       | yes      |
+        writeInterval | Iterations between lines of shellForces.dat | no | 1
+        p            | Pressure field name                   | no       | p
+        U            | Velocity field name (residual)        | no       | U
+    \endtable
+
+    The pressure is kinematic (p/rho) as in simpleFoam, and multiplied by
+    rhoInf; a pressure field in Pa (compressible) is used as it is.
+
+Note
+    Numeric entries are read strictly (Foam::shellCoupling readers): a
+    missing or invalid entry is a FatalIOError naming it. Every face of the
+    patches is mapped; faces that land off the surface are counted
+    (farFromSurface, outsidePlanform) and reported, never dropped silently.
+
+See also
+    Foam::functionObjects::forces
+    Foam::shellCoupling::readShellModel
+
+SourceFiles
+    shellForces.C
+
+\*---------------------------------------------------------------------------*/
+
+#ifndef snapfoam_functionObjects_shellForces_H
+#define snapfoam_functionObjects_shellForces_H
+
+#include "fvMeshFunctionObject.H"
+#include "writeFile.H"
+#include "wordRes.H"
+#include "scalarList.H"
+#include "labelList.H"
+#include "Switch.H"
+#include "OFstream.H"
+
+#include "GeneralisedForces.hpp"
+
+#include <Eigen/Core>
+#include <deque>
+#include <memory>
+#include <vector>
+
+// * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
+
+namespace Foam
+{
+namespace functionObjects
+{
+
+/*---------------------------------------------------------------------------*\
+                        Class shellForces Declaration
+\*---------------------------------------------------------------------------*/
+
+class shellForces
+:
+    public fvMeshFunctionObject,
+    public writeFile
+{
+public:
+
+    //- One evaluation (whole-shell values when mirrorY)
+    struct evaluation
+    {
+        label iteration = -1;
+        vector force = Zero;
+        scalarList generalised;
+        label faces = 0;
+        label outsidePlanform = 0;
+        label farFromSurface = 0;
+        scalar maxDistance = 0;
+        scalar rmsDistance = 0;
+        scalar variation = -1;   // -1 until the window is full
+        scalar residualP = -1;
+        scalar residualU = -1;
+    };
+
+
+private:
+
+    // Private data
+
+        // Read from dictionary
+
+            //- Patches of the sheet
+            wordRes patchNames_;
+
+            //- Their indices
+            labelList patchIDs_;
+
+            word pName_;
+            word UName_;
+            word rhoName_;
+            scalar rhoInf_;
+            Switch mirrorY_;
+            word surfaceModelName_;
+            fileName stateFile_;
+            word stateEntry_;
+            fileName shellPropertiesFile_;
+            scalar distanceTolerance_;
+            scalar planformTolerance_;
+            label window_;
+            scalar tolerance_;
+            label minIterations_;
+            scalar residualFloor_;
+            Switch stopOnConvergence_;
+            label writeInterval_;
+
+        // The shell
+
+            //- Names of the coordinates, in kinematics order
+            wordList coordinateNames_;
+
+            //- Whether each coordinate is odd in y (zero when mirrored)
+            boolList oddInY_;
+
+            //- The state used
+            scalarList q_;
+
+            //- Face-to-material mapping (master only; built once)
+            std::unique_ptr<::snapfoam::shell::SurfaceProjector> projector_;
+
+            //- Seconds to build the projector
+            scalar projectorSeconds_;
+
+        // State of the run
+
+            //- Iterations executed in this run
+            label executed_;
+
+            //- Drag and generalised forces over the window (master)
+            std::deque<std::vector<scalar>> history_;
+
+            //- The latest evaluation
+            evaluation last_;
+
+            //- Converged, and why ("window", "residuals") or ""
+            bool converged_;
+            word reason_;
+
+            //- Final result written
+            bool finalWritten_;
+
+            //- Time spent mapping and summing (master), for the log
+            scalar mappingSeconds_;
+
+        // Face mapping cache (master): the mesh is static in a steady
+        // solve, so every face is mapped once and its dS/dq kept
+
+            //- Faces mapped (-1: none yet)
+            label cachedFaces_;
+
+            //- dS/dq of each face: rows 3k..3k+2 for face k
+            Eigen::MatrixXd virtualDisplacements_;
+
+            //- Diagnostics of the mapping
+            ::snapfoam::shell::ForceDiagnostics cachedDiagnostics_;
+
+            //- Times every face was mapped
+            label mappings_;
+
+            //- Cached sum checked once against the full accumulator
+            bool cacheChecked_;
+            scalar cacheDeviation_;
+
+
+    // Private Member Functions
+
+        //- Read the shell model, the state; check the surface model
+        void readShell(const dictionary& dict);
+
+        //- Gather, map and sum; the result on every processor
+        evaluation evaluate();
+
+        //- Window variation of drag and F_j (master), -1 until full
+        scalar windowVariation() const;
+
+        //- Initial residual of the named field, -1 if not solved
+        scalar initialResidual(const word& fieldName) const;
+
+        //- Header of shellForces.dat
+        void writeFileHeader(Ostream& os) const;
+
+        //- One line of shellForces.dat
+        void writeLine(const evaluation& e);
+
+        //- Write result.json (master) and a summary to Info
+        void writeResult(const word& why);
+
+        //- No copy construct
+        shellForces(const shellForces&) = delete;
+
+        //- No copy assignment
+        void operator=(const shellForces&) = delete;
+
+
+public:
+
+    //- Runtime type information
+    TypeName("shellForces");
+
+
+    // Constructors
+
+        //- Construct from Time and dictionary
+        shellForces
+        (
+            const word& name,
+            const Time& runTime,
+            const dictionary& dict
+        );
+
+
+    //- Destructor
+    virtual ~shellForces();
+
+
+    // Member Functions
+
+        //- Read the dictionary (once per run; a changed dictionary is
+        //- reported but the shell is not re-read)
+        virtual bool read(const dictionary& dict);
+
+        //- Gather, map, sum, log, test convergence (and end the run)
+        virtual bool execute();
+
+        //- Output is written by execute()
+        virtual bool write();
+
+        //- Write the final result at the end of the run
+        virtual bool end();
+};
+
+
+// * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
+
+} // End namespace functionObjects
+} // End namespace Foam
+
+// * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
+
+#endif
+
+// ************************************************************************* //

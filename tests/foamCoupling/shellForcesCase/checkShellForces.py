@@ -1,0 +1,164 @@
+#!/usr/bin/env python3
+# Checks of a shellForces run (tests/foamCoupling/shellForces.cmake).
+# SPDX-License-Identifier: GPL-3.0-or-later
+#
+#   checkShellForces.py run <case>          one run: forces match, mapping, result.json, sign
+#   checkShellForces.py compare <a> <b>     two runs (serial, -np 2) agree
+#
+# Sign of F_q1: q1 > 0 curls the shell (centreline angle theta = q1 x turns
+# the tip up and back, towards the oncoming flow). The flow along +x pushes
+# the upstream-facing concave side downstream, against dS/dq1 (which moves
+# the curled part back and up), so F_q1 = sum f . dS/dq1 < 0: the drag opens
+# (uncurls) the shell.
+import json
+import math
+import os
+import re
+import sys
+
+FORCE_TOLERANCE = 1e-8      # shellForces vs forces, same run, relative
+AGREEMENT = 2e-3            # serial vs parallel: the convergence tolerance
+
+
+def fail(message):
+    print("FAIL: " + message)
+    sys.exit(1)
+
+
+def dat_rows(path):
+    """Columns of a .dat file as lists of strings, comments skipped."""
+    rows = []
+    with open(path) as f:
+        for line in f:
+            if line.startswith("#") or not line.strip():
+                continue
+            rows.append(line)
+    return rows
+
+
+def shell_forces(case):
+    base = os.path.join(case, "postProcessing", "shellForces")
+    rows = {}
+    for line in dat_rows(os.path.join(base, "0", "shellForces.dat")):
+        v = line.split()
+        rows[int(v[0])] = [float(x) for x in v[1:]]
+    with open(os.path.join(base, "result.json")) as f:
+        result = json.load(f)
+    return rows, result
+
+
+def builtin_forces(case):
+    """Pressure force per iteration from OpenFOAM's forces function object."""
+    rows = {}
+    number = r"([-+0-9.eE]+)"
+    vec = r"\(\s*" + number + r"\s+" + number + r"\s+" + number + r"\s*\)"
+    pattern = re.compile(r"^\s*" + number + r"\s+" + vec + r"\s+" + vec)
+    for line in dat_rows(os.path.join(case, "postProcessing", "forces", "0", "force.dat")):
+        m = pattern.match(line)
+        if not m:
+            fail("cannot parse force.dat line: " + line)
+        g = [float(x) for x in m.groups()]
+        rows[int(round(g[0]))] = g[4:7]   # time, total(3), pressure(3)
+    return rows
+
+
+def check_run(case):
+    rows, result = shell_forces(case)
+    forces = builtin_forces(case)
+    nF = len(result["generalisedForces"])
+
+    # (1) total pressure force against the built-in forces, every iteration
+    common = sorted(set(rows) & set(forces))
+    if len(common) < 10:
+        fail("only %d iterations in both shellForces.dat and force.dat" % len(common))
+    worst = 0.0
+    for it in common:
+        drag, lift, side = rows[it][0:3]
+        mine = (drag, side, lift)
+        ref = forces[it]
+        norm = math.sqrt(sum(r * r for r in ref))
+        err = math.sqrt(sum((a - b) ** 2 for a, b in zip(mine, ref))) / norm
+        worst = max(worst, err)
+    print("(1) shellForces vs forces over %d iterations: max relative difference %.3g"
+          % (len(common), worst))
+    if worst > FORCE_TOLERANCE:
+        fail("total pressure force differs from forces by %.3g > %g" % (worst, FORCE_TOLERANCE))
+
+    # (2) every face mapped within tolerance, at every iteration and in the result
+    m = result["mapping"]
+    for it, v in rows.items():
+        faces, outside, far, maxDistance = v[3 + nF:7 + nF]
+        if faces != m["faces"] or outside != 0 or far != 0:
+            fail("iteration %d: faces %g, outside planform %g, far %g" % (it, faces, outside, far))
+    if m["faces"] <= 0 or m["outsidePlanform"] != 0 or m["farFromSurface"] != 0:
+        fail("mapping diagnostics " + json.dumps(m))
+    if not m["maxDistance"] < m["distanceTolerance"]:
+        fail("max distance %g >= tolerance %g" % (m["maxDistance"], m["distanceTolerance"]))
+    print("(2) mapping: %d faces, none outside the planform, none farther than %g m (max %.3g m)"
+          % (m["faces"], m["distanceTolerance"], m["maxDistance"]))
+
+    # (3) result.json: converged, finite, the sign of F_q1
+    if result["converged"] is not True:
+        fail("not converged: " + json.dumps(result))
+    values = [result["drag"], result["lift"], result["side"]] + \
+        [g["value"] for g in result["generalisedForces"]]
+    if not all(isinstance(x, (int, float)) and math.isfinite(x) for x in values):
+        fail("non-finite values in result.json: %s" % values)
+    names = [g["name"] for g in result["generalisedForces"]]
+    if names != [q["name"] for q in result["q"]] or names[0] != "q1":
+        fail("coordinate names " + str(names))
+    if not result["drag"] > 0:
+        fail("drag %g is not positive" % result["drag"])
+    F1 = result["generalisedForces"][0]["value"]
+    if not F1 < 0:
+        fail("F_q1 = %g: expected < 0 (the drag opens the curled shell, q1 > 0 curls)" % F1)
+    last = rows[max(rows)]
+    if abs(last[0] - result["drag"]) > 1e-12 * abs(result["drag"]) or last[-1] != 1:
+        fail("last line of shellForces.dat does not match result.json")
+    print("(3) converged (%s) after %d iterations, variation %.3g < %g; drag %.6g N, lift %.6g N, "
+          "side %.3g N; F = %s; F_q1 < 0 (opening)"
+          % (result["convergedBy"], result["iterations"], result["windowVariation"],
+             result["tolerance"], result["drag"], result["lift"], result["side"],
+             ", ".join("%s %.6g" % (g["name"], g["value"]) for g in result["generalisedForces"])))
+    print("    timing: projector %.3g s, mapping and sums %.3g s per execute"
+          % (result["timing"]["projectorSeconds"], result["timing"]["mappingSecondsPerExecute"]))
+
+
+def compare(a, b):
+    rowsA, resA = shell_forces(a)
+    rowsB, resB = shell_forces(b)
+    if resB["processors"] < 2:
+        fail(b + " did not run in parallel")
+    if not (resA["converged"] and resB["converged"]):
+        fail("both runs must converge")
+    if resA["mapping"]["faces"] != resB["mapping"]["faces"]:
+        fail("face counts differ: %d vs %d" % (resA["mapping"]["faces"], resB["mapping"]["faces"]))
+
+    def rel(x, y, scale):
+        return abs(x - y) / scale
+
+    # The final results, to the convergence tolerance
+    worst = rel(resA["drag"], resB["drag"], abs(resA["drag"]))
+    worst = max(worst, rel(resA["lift"], resB["lift"], abs(resA["lift"])))
+    scaleF = max(abs(g["value"]) for g in resA["generalisedForces"])
+    for ga, gb in zip(resA["generalisedForces"], resB["generalisedForces"]):
+        worst = max(worst, rel(ga["value"], gb["value"], max(abs(ga["value"]), 1e-3 * scaleF)))
+    # and the same iteration of both histories, which differ only by the linear solvers
+    it = min(max(rowsA), max(rowsB))
+    same = max(rel(x, y, max(abs(x), 1e-12)) for x, y in
+               zip(rowsA[it][0:2] + rowsA[it][3:4], rowsB[it][0:2] + rowsB[it][3:4]))
+    print("(4) serial vs -np 2: final results within %.3g (drag %.9g vs %.9g N, %d vs %d "
+          "iterations); drag, lift, F_q1 at iteration %d within %.3g"
+          % (worst, resA["drag"], resB["drag"], resA["iterations"], resB["iterations"], it, same))
+    if worst > AGREEMENT or same > AGREEMENT:
+        fail("serial and parallel differ by more than %g" % AGREEMENT)
+
+
+if __name__ == "__main__":
+    if len(sys.argv) == 3 and sys.argv[1] == "run":
+        check_run(sys.argv[2])
+    elif len(sys.argv) == 4 and sys.argv[1] == "compare":
+        compare(sys.argv[2], sys.argv[3])
+    else:
+        fail("usage: checkShellForces.py run <case> | compare <serial> <parallel>")
+    print("OK")
