@@ -84,3 +84,4 @@ snapfoam_foam_test(read.scalarAsList failure "Entry 'positive'.*is not a list of
   ${reader} scalarList positive)
 include(${CMAKE_CURRENT_SOURCE_DIR}/shellEquilibria.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/shellForces.cmake)
+include(${CMAKE_CURRENT_SOURCE_DIR}/snappyShell.cmake)
