@@ -11,6 +11,8 @@
 #                                  F_q1 < 0 (the drag opens the curled shell)
 #   shellForces.parallel(.check)   the same with decomposePar + mpirun -np 2
 #   shellForces.serialVsParallel   (4) the two agree to the convergence tolerance
+#   shellForces.mirror(.check)     mirrorY: the half y >= 0 (symmetry plane) gives the whole
+#                                  shell's values (2 x forces; side 0; close to the whole case)
 #   shellForces.missing.<key>      (5) a missing key is a FatalIOError naming it
 
 find_program(SNAPFOAM_SIMPLEFOAM simpleFoam)
@@ -60,6 +62,11 @@ if(SNAPFOAM_MPIRUN)
   set_tests_properties(foamCoupling.shellForces.serial foamCoupling.shellForces.parallel
     PROPERTIES RESOURCE_LOCK shellForcesCores)
 endif()
+
+shell_forces_test(mirror SETUP shellForcesMirror
+  COMMAND ${SHELL_FORCES_RUN} mirror ${SHELL_FORCES_WORK} $<TARGET_FILE:snapfoamFoamCoupling>)
+shell_forces_test(mirror.check REQUIRED "shellForcesMirror;shellForcesSerial"
+  COMMAND ${SHELL_FORCES_CHECK} mirror ${SHELL_FORCES_WORK}/mirror ${SHELL_FORCES_WORK}/serial)
 
 # (5) A missing key stops the run with a FatalIOError naming it (not a skipped function object)
 snapfoam_foam_test(shellForces.missing.patches failure

@@ -357,7 +357,12 @@ Foam::functionObjects::shellForces::evaluate()
         e.maxDistance = r.diagnostics.maxDistance;
         e.rmsDistance = r.diagnostics.rmsDistance;
 
-        mappingSeconds_ += seconds(t0, std::chrono::steady_clock::now());
+        const scalar dt = seconds(t0, std::chrono::steady_clock::now());
+        mappingSeconds_ += dt;
+        if (remap)
+        {
+            fullMappingSeconds_ = dt;
+        }
     }
 
     return e;
@@ -562,6 +567,7 @@ void Foam::functionObjects::shellForces::writeResult(const word& why)
       << (cacheChecked_ ? jsonNumber(cacheDeviation_) : std::string("null"))
       << ",\n";
     s << "  \"timing\": {\"projectorSeconds\": " << jsonNumber(projectorSeconds_)
+      << ", \"fullMappingSeconds\": " << jsonNumber(fullMappingSeconds_)
       << ", \"mappingSecondsPerExecute\": "
       << jsonNumber(executed_ ? mappingSeconds_/executed_ : 0.0) << "},\n";
     s << "  \"processors\": " << Pstream::nProcs() << "\n";
@@ -633,6 +639,7 @@ Foam::functionObjects::shellForces::shellForces
     reason_(),
     finalWritten_(false),
     mappingSeconds_(0),
+    fullMappingSeconds_(0),
     cachedFaces_(-1),
     mappings_(0),
     cacheChecked_(false),
@@ -867,6 +874,16 @@ bool Foam::functionObjects::shellForces::end()
     if (executed_ > 0 && !finalWritten_)
     {
         writeResult("end");
+
+        // The iteration cap: write the last fields too (with writeControl
+        // timeStep and writeInterval > endTime v1912 would not), so that a
+        // driver can restart or map from them
+        if (!time_.writeTime())
+        {
+            Info<< type() << ' ' << name()
+                << ": writing the fields of the last iteration" << endl;
+            const_cast<Time&>(time_).writeNow();
+        }
     }
     return true;
 }

@@ -68,8 +68,9 @@ Description
       end of the run (iteration cap): converged, stop reason, iterations,
       drag, lift, side, generalisedForces (names and values, in kinematics
       order), q, mirrorY, mapping diagnostics, window variation, final
-      initial residuals of p and U. A run that did not converge says
-      \c "converged": false.
+      initial residuals of p and U, timings. A run that did not converge
+      says \c "converged": false; at the iteration cap the fields of the
+      last iteration are written as well.
 
 Usage
     Example of function object specification:
@@ -262,6 +263,10 @@ private:
             //- Time spent mapping and summing (master), for the log
             scalar mappingSeconds_;
 
+            //- Time of the last full mapping (every face projected twice:
+            //- accumulator and cache)
+            scalar fullMappingSeconds_;
+
         // Face mapping cache (master): the mesh is static in a steady
         // solve, so every face is mapped once and its dS/dq kept
 
@@ -345,7 +350,9 @@ public:
         //- Output is written by execute()
         virtual bool write();
 
-        //- Write the final result at the end of the run
+        //- At the end of the run (iteration cap): write the final result
+        //- (converged false unless the criterion holds) and the fields
+        //- of the last iteration
         virtual bool end();
 };
 

@@ -4,6 +4,7 @@
 #
 #   checkShellForces.py run <case>          one run: forces match, mapping, result.json, sign
 #   checkShellForces.py compare <a> <b>     two runs (serial, -np 2) agree
+#   checkShellForces.py mirror <half> <full> mirrorY: whole-shell values from the half case
 #
 # Sign of F_q1: q1 > 0 curls the shell (centreline angle theta = q1 x turns
 # the tip up and back, towards the oncoming flow). The flow along +x pushes
@@ -62,8 +63,10 @@ def builtin_forces(case):
     return rows
 
 
-def check_run(case):
+def check_run(case, mirrored=False):
     rows, result = shell_forces(case)
+    if result["mirrorY"] != mirrored:
+        fail("mirrorY is %s in result.json" % result["mirrorY"])
     forces = builtin_forces(case)
     nF = len(result["generalisedForces"])
 
@@ -76,6 +79,11 @@ def check_run(case):
         drag, lift, side = rows[it][0:3]
         mine = (drag, side, lift)
         ref = forces[it]
+        if mirrored:
+            # whole shell = 2 x the half; the side force cancels
+            if side != 0:
+                fail("mirrorY: side force %g is not 0" % side)
+            ref = (2 * ref[0], 0.0, 2 * ref[2])
         norm = math.sqrt(sum(r * r for r in ref))
         err = math.sqrt(sum((a - b) ** 2 for a, b in zip(mine, ref))) / norm
         worst = max(worst, err)
@@ -154,11 +162,29 @@ def compare(a, b):
         fail("serial and parallel differ by more than %g" % AGREEMENT)
 
 
+def mirror(half, full):
+    check_run(half, mirrored=True)
+    _, resH = shell_forces(half)
+    _, resF = shell_forces(full)
+    if resH["mapping"]["faces"] * 2 != resF["mapping"]["faces"]:
+        print("    note: %d half faces vs %d whole" % (resH["mapping"]["faces"], resF["mapping"]["faces"]))
+    # Different meshes (snappyHexMesh of half the domain): agree to the mesh, not round-off
+    worst = max(abs(resH[k] - resF[k]) / abs(resF[k]) for k in ("drag", "lift"))
+    for gh, gf in zip(resH["generalisedForces"], resF["generalisedForces"]):
+        if gh["name"] == "q1":
+            worst = max(worst, abs(gh["value"] - gf["value"]) / abs(gf["value"]))
+    print("(mirror) half case x 2 vs whole case: drag, lift, F_q1 within %.3g" % worst)
+    if worst > 5e-3:
+        fail("mirrored half differs from the whole shell by %.3g > 5e-3" % worst)
+
+
 if __name__ == "__main__":
     if len(sys.argv) == 3 and sys.argv[1] == "run":
         check_run(sys.argv[2])
+    elif len(sys.argv) == 4 and sys.argv[1] == "mirror":
+        mirror(sys.argv[2], sys.argv[3])
     elif len(sys.argv) == 4 and sys.argv[1] == "compare":
         compare(sys.argv[2], sys.argv[3])
     else:
-        fail("usage: checkShellForces.py run <case> | compare <serial> <parallel>")
+        fail("usage: checkShellForces.py run <case> | compare <serial> <parallel> | mirror <half> <full>")
     print("OK")
