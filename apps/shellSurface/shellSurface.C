@@ -392,7 +392,11 @@ int main(int argc, char *argv[])
         );
         stateDict.note() = "state q of the shell (" + source + ")";
         stateDict.add("q", toList(q));
+        // Full precision whatever the case's writePrecision
+        const unsigned oldPrecision = IOstream::defaultPrecision();
+        IOstream::defaultPrecision(17);
         stateDict.regIOobject::write();
+        IOstream::defaultPrecision(oldPrecision);
         Info<< "Wrote " << stateDict.objectPath() << nl;
     }
 
