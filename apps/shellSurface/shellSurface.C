@@ -42,7 +42,8 @@ Description
         nx               80;             // cells along x (chordwise)
         ny               30;             // cells along y (whole span)
         curvatureGrading 0.5;            // [0, 1): 0 uniform in x
-        mirrorY          no;             // reflect the surface y -> -y
+        mirrorY          no;             // yes: the case is the half y >= 0
+                                         // (symmetry plane y = 0): as -halfY
         thickness        0;              // 0: sheet (baffle); > 0: thin solid
         halfYOverlap     0.002;          // optional, m (used by -halfY)
     }
@@ -56,10 +57,12 @@ Description
       otherwise        the entry `q (...)` of constant/shellState.
     -writeState writes the q used to constant/shellState.
 
-    -halfY writes only y in [-halfYOverlap, Ly/2] (the part of the sheet on
-    the y >= 0 side of a symmetry plane at y = 0, with a small overlap so
-    that the sheet crosses the plane cleanly); ny is then scaled to the
-    range. Sheets only (thickness 0).
+    -halfY (or mirrorY yes) writes only y in [-halfYOverlap, Ly/2] (the part
+    of the sheet on the y >= 0 side of a symmetry plane at y = 0, with a
+    small overlap so that the sheet crosses the plane cleanly); ny is then
+    scaled to the range. Sheets only (thickness 0). mirrorY means what it
+    means for the shellForces function object: only the half y >= 0 of the
+    y-symmetric shell is in the flow case.
 
 Usage
     shellSurface [-case dir] [-q '(q1 q3 q4)' | -unloaded] [-writeState]
@@ -275,7 +278,8 @@ int main(int argc, char *argv[])
     argList::addBoolOption
     (
         "halfY",
-        "Write only y in [-halfYOverlap, Ly/2] (symmetry plane at y = 0)"
+        "Write only y in [-halfYOverlap, Ly/2] (symmetry plane at y = 0;"
+        " also with mirrorY yes in the surface dictionary)"
     );
 
     #include "setRootCase.H"
@@ -299,11 +303,11 @@ int main(int argc, char *argv[])
     const surfaceInputs surf = readSurface(shellProperties, planform.Ly);
     const label nq = in.kinematics.size();
 
-    const bool halfY = args.found("halfY");
+    const bool halfY = args.found("halfY") || surf.mirrorY;
     if (halfY && surf.thickness > 0)
     {
         FatalErrorInFunction
-            << "-halfY writes a sheet only; the surface dictionary of "
+            << "-halfY (mirrorY) writes a sheet only; the surface dictionary of "
             << shellProperties.objectPath() << " has thickness "
             << surf.thickness << " (use 0)" << nl << exit(FatalError);
     }
@@ -425,11 +429,8 @@ int main(int argc, char *argv[])
         sh::ShellMesh mesh;
         if (halfY)
         {
-            // Material range whose image (after a possible mirror) is
-            // y in [-overlap, Ly/2]
-            const scalar half = 0.5*planform.Ly;
-            const scalar yMin = surf.mirrorY ? -half : -surf.halfYOverlap;
-            const scalar yMax = surf.mirrorY ? surf.halfYOverlap : half;
+            const scalar yMin = -surf.halfYOverlap;
+            const scalar yMax = 0.5*planform.Ly;
             const int nyHalf = std::max
             (
                 1,
@@ -452,11 +453,6 @@ int main(int argc, char *argv[])
             options.rejectSelfIntersection = surf.thickness > 0;
             mesh = sh::buildShellMesh(state, options);
         }
-        if (surf.mirrorY)
-        {
-            shellSurfaceTools::mirrorInY(mesh);
-        }
-
         // The mesh actually written (a thin solid may fold where the sheet
         // does not)
         if (const auto meshHit = sh::findMeshSelfIntersection(mesh))
@@ -492,7 +488,7 @@ int main(int argc, char *argv[])
         Info<< "Surface: " << surf.modelName << " model, "
             << label(mesh.number_of_faces()) << " triangles, "
             << label(mesh.number_of_vertices()) << " points"
-            << (surf.mirrorY ? ", mirrored in y" : "") << nl
+            << (halfY ? ", half span (symmetry plane y = 0)" : "") << nl
             << "    bounding box (" << lo[0] << ' ' << lo[1] << ' ' << lo[2]
             << ") (" << hi[0] << ' ' << hi[1] << ' ' << hi[2] << ")" << nl
             << "    centreline tip (" << tip[0] << ' ' << tip[1] << ' '

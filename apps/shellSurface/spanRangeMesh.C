@@ -9,8 +9,6 @@ License
 
 #include "Error.hpp"
 
-#include <CGAL/Polygon_mesh_processing/orientation.h>
-
 #include <cmath>
 #include <string>
 #include <vector>
@@ -91,15 +89,5 @@ sh::ShellMesh Foam::shellSurfaceTools::spanRangeSheet
     return mesh;
 }
 
-
-void Foam::shellSurfaceTools::mirrorInY(sh::ShellMesh& mesh)
-{
-    for (const auto vi : mesh.vertices())
-    {
-        const sh::MeshKernel::Point_3& p = mesh.point(vi);
-        mesh.point(vi) = sh::MeshKernel::Point_3(p.x(), -p.y(), p.z());
-    }
-    CGAL::Polygon_mesh_processing::reverse_face_orientations(mesh);
-}
 
 // ************************************************************************* //

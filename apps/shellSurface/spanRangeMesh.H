@@ -8,8 +8,8 @@ Namespace
     Foam::shellSurfaceTools
 
 Description
-    Helpers of the shellSurface utility that the shell library's mesh builder
-    (buildShellMesh) does not offer:
+    A helper of the shellSurface utility that the shell library's mesh
+    builder (buildShellMesh) does not offer (it has no y-range option):
 
     - spanRangeSheet: the zero-thickness sheet on a part yMin <= y <= yMax of
       the span (material coordinates), e.g. y in [-eps, Ly/2] for a case
@@ -17,9 +17,6 @@ Description
       same curvature-graded x-stations, two triangles per cell, counter-
       clockwise in (x, y) (face normals along +n), and the "v:material" and
       "v:offset" property maps, so the library writers (STL, VTP) accept it.
-
-    - mirrorInY: reflect a mesh in y (y -> -y) and reverse its faces, so that
-      the face normals stay the reflected normals.
 
 SourceFiles
     spanRangeMesh.C
@@ -47,9 +44,6 @@ namespace shellSurfaceTools
     double yMin,
     double yMax
 );
-
-//- Reflect in y and reverse the faces (in place)
-void mirrorInY(::snapfoam::shell::ShellMesh& mesh);
 
 } // End namespace shellSurfaceTools
 } // End namespace Foam
