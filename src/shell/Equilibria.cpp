@@ -112,32 +112,67 @@ EquilibriumFinder::EquilibriumFinder(const ShellEnergyModel& model)
         }
     }
     (void)factorial;
+
+    // Load-independent parts of G (see eliminationPolynomial for the algebra).
+    const Poly d = determinant(P_);
+    const PolyMatrix adj = adjugate(P_);
+    PolyMatrix dP(m, std::vector<Poly>(m));
+    for (std::size_t a = 0; a < m; ++a)
+        for (std::size_t b = 0; b < m; ++b) dP[a][b] = P_[a][b].derivative();
+    std::vector<Poly> df(m), u0(m);
+    for (std::size_t a = 0; a < m; ++a) {
+        df[a] = f_[a].derivative();
+        for (std::size_t b = 0; b < m; ++b) u0[a] = u0[a] + adj[a][b] * f_[b];
+    }
+    // bilinear(x, y) = x.P'.y for polynomial vectors
+    auto bilinear = [&](const std::vector<Poly>& x, const std::vector<Poly>& y) {
+        Poly r;
+        for (std::size_t a = 0; a < m; ++a)
+            for (std::size_t b = 0; b < m; ++b) r = r + x[a] * dP[a][b] * y[b];
+        return r;
+    };
+    auto column = [&](std::size_t b) {
+        std::vector<Poly> col(m);
+        for (std::size_t a = 0; a < m; ++a) col[a] = adj[a][b];
+        return col;
+    };
+    Poly dfu0;
+    for (std::size_t a = 0; a < m; ++a) dfu0 = dfu0 + df[a] * u0[a];
+    K0_ = d * d * e_.derivative() - d * dfu0 + bilinear(u0, u0) * 0.5;
+    Ks_ = d * d * -1.0;
+    K1_.assign(m, Poly());
+    K2_.assign(m, std::vector<Poly>(m));
+    for (std::size_t b = 0; b < m; ++b) {
+        const std::vector<Poly> Ab = column(b);
+        Poly dfA;
+        for (std::size_t a = 0; a < m; ++a) dfA = dfA + df[a] * Ab[a];
+        K1_[b] = d * dfA - bilinear(Ab, u0);
+        for (std::size_t c = 0; c < m; ++c) K2_[b][c] = bilinear(Ab, column(c)) * 0.5;
+    }
 }
 
 UnivariatePolynomial EquilibriumFinder::eliminationPolynomial(const Eigen::Ref<const Eigen::VectorXd>& Q) const
 {
     SNAPFOAM_ASSERT(Q.size() == n_, "load has the wrong size");
+    // The load shifts the linear terms (E - Q.q): f -> f - Q_p, e' -> e' - Q_s.
+    // With u = adj(P)(f - Q_p) and p = -u/d, d^2 dE/ds = d^2 e' - d f'.u + 1/2 u.P'.u,
+    // which expands to the precomputed K polynomials.
     const Eigen::VectorXd Qs = Q.cwiseProduct(scale_);
-    // The load shifts the linear terms: E - Q.q.
-    const Poly de = e_.derivative() - Poly({Qs[s_]});
+    std::vector<double> g = K0_.coefficients();
+    auto accumulate = [&g](const Poly& p, double w) {
+        const auto& c = p.coefficients();
+        if (g.size() < c.size()) g.resize(c.size(), 0.0);
+        for (std::size_t i = 0; i < c.size(); ++i) g[i] += w * c[i];
+    };
+    accumulate(Ks_, Qs[s_]);
     const std::size_t m = others_.size();
-    std::vector<Poly> f(m), df(m);
     for (std::size_t a = 0; a < m; ++a) {
-        f[a] = f_[a] - Poly({Qs[others_[a]]});
-        df[a] = f_[a].derivative();
+        const double qa = Qs[others_[a]];
+        if (qa == 0.0) continue;
+        accumulate(K1_[a], qa);
+        for (std::size_t b = 0; b < m; ++b) accumulate(K2_[a][b], qa * Qs[others_[b]]);
     }
-    const Poly d = determinant(P_);
-    const PolyMatrix adj = adjugate(P_);
-    // u = adj(P) f, p = -u / d;  d^2 dE/ds = d^2 e' - d f'.u + 1/2 u.P'.u
-    std::vector<Poly> u(m);
-    for (std::size_t a = 0; a < m; ++a)
-        for (std::size_t b = 0; b < m; ++b) u[a] = u[a] + adj[a][b] * f[b];
-    Poly fu, uPu;
-    for (std::size_t a = 0; a < m; ++a) {
-        fu = fu + df[a] * u[a];
-        for (std::size_t b = 0; b < m; ++b) uPu = uPu + u[a] * P_[a][b].derivative() * u[b];
-    }
-    return (d * d * de - d * fu + uPu * 0.5).trimmed(1e-15);
+    return Poly(std::move(g)).trimmed(1e-15);
 }
 
 double EquilibriumFinder::relativeResidual(const Eigen::VectorXd& qs, const Eigen::VectorXd& Qs) const

@@ -71,6 +71,11 @@ private:
     UnivariatePolynomial e_;
     std::vector<UnivariatePolynomial> f_;
     std::vector<std::vector<UnivariatePolynomial>> P_;
+    // G(Q) = K0 + Q_s Ks + sum_a Q_a K1[a] + sum_ab Q_a Q_b K2[a][b]: the load
+    // enters G at most quadratically, so these are built once.
+    UnivariatePolynomial K0_, Ks_;
+    std::vector<UnivariatePolynomial> K1_;
+    std::vector<std::vector<UnivariatePolynomial>> K2_;
 };
 
 }  // namespace snapfoam::shell

@@ -78,39 +78,78 @@ UnivariatePolynomial UnivariatePolynomial::trimmed(double relativeTolerance) con
 
 double UnivariatePolynomial::rootBound() const
 {
-    if (c_.size() <= 1) return 0.0;
+    // Fujiwara's bound 2 max |a_{n-k}/a_n|^(1/k) (the last term halved):
+    // much tighter than Cauchy's 1 + max |a_i/a_n| when the coefficients
+    // spread over many decades, which saves the bisections of a loose bracket.
+    const int n = degree();
+    if (n <= 0) return 0.0;
     const double lead = std::abs(c_.back());
     double m = 0.0;
-    for (std::size_t i = 0; i + 1 < c_.size(); ++i) m = std::max(m, std::abs(c_[i]) / lead);
-    return 1.0 + m;
+    for (int k = 1; k <= n; ++k) {
+        double a = std::abs(c_[static_cast<std::size_t>(n - k)]) / lead;
+        if (k == n) a *= 0.5;
+        m = std::max(m, std::pow(a, 1.0 / k));
+    }
+    return 2.0 * m * (1.0 + 1e-12) + 1e-300;
 }
 
 namespace {
 
-// The one root of a monotone p in [a, b] with p(a), p(b) of opposite signs:
-// Newton steps kept inside the shrinking bracket, bisection when they leave.
-double bracketedRoot(const UnivariatePolynomial& p, const UnivariatePolynomial& dp, double a, double b)
+// Horner for the value and the derivative together.
+inline void valueAndSlope(const double* c, int n, double t, double& p, double& dp)
 {
-    double fa = p(a);
-    double t = 0.5 * (a + b);
-    for (int iter = 0; iter < 200; ++iter) {
-        const double f = p(t);
-        if (f == 0.0) return t;
-        if ((f < 0) == (fa < 0)) { a = t; fa = f; } else { b = t; }
-        const double d = dp(t);
-        double next = (d != 0.0) ? t - f / d : 0.5 * (a + b);
-        if (!(next > a && next < b)) next = 0.5 * (a + b);
-        if (std::abs(next - t) <= 4 * std::numeric_limits<double>::epsilon() * std::max(1.0, std::abs(t))
-            || b - a <= 4 * std::numeric_limits<double>::epsilon() * std::max(1.0, std::abs(t)))
-            return next;
-        t = next;
+    p = c[n];
+    dp = 0.0;
+    for (int i = n - 1; i >= 0; --i) {
+        dp = dp * t + p;
+        p = p * t + c[i];
     }
-    return t;
 }
 
-bool vanishesToRounding(const UnivariatePolynomial& p, double t)
+inline double valueOf(const double* c, int n, double t)
 {
-    return std::abs(p(t)) <= 64 * std::numeric_limits<double>::epsilon() * p.absoluteValueBound(t);
+    double p = c[n];
+    for (int i = n - 1; i >= 0; --i) p = p * t + c[i];
+    return p;
+}
+
+inline double absBound(const double* c, int n, double t)
+{
+    const double at = std::abs(t);
+    double p = std::abs(c[n]);
+    for (int i = n - 1; i >= 0; --i) p = p * at + std::abs(c[i]);
+    return p;
+}
+
+// The one root of a monotone p in [a, b] where p changes sign: Newton,
+// falling back to bisection whenever a step would leave the bracket or would
+// not halve the step before last (the "rtsafe" safeguard), so it converges
+// quadratically near the root and never worse than bisection.
+double bracketedRoot(const double* c, int n, double a, double b, double fa, double fb)
+{
+    const double eps = std::numeric_limits<double>::epsilon();
+    double lo = a, hi = b;  // p(lo) has the sign of fa
+    (void)fb;
+    double t = 0.5 * (a + b), dxOld = b - a, dx = dxOld;
+    double f, d;
+    valueAndSlope(c, n, t, f, d);
+    for (int iter = 0; iter < 200; ++iter) {
+        if (std::abs(f) <= 8 * eps * absBound(c, n, t)) return t;  // sign is noise from here on
+        const bool outside = ((t - hi) * d - f) * ((t - lo) * d - f) > 0;
+        if (outside || std::abs(2 * f) > std::abs(dxOld * d)) {
+            dxOld = dx;
+            dx = 0.5 * (hi - lo);
+            t = lo + dx;
+        } else {
+            dxOld = dx;
+            dx = f / d;
+            t -= dx;
+        }
+        if (std::abs(dx) <= 4 * eps * std::max(1e-3, std::abs(t))) return t;
+        valueAndSlope(c, n, t, f, d);
+        if ((f < 0) == (fa < 0)) lo = t; else hi = t;
+    }
+    return t;
 }
 
 }  // namespace
@@ -120,29 +159,44 @@ std::vector<double> realRoots(const UnivariatePolynomial& p, double lo, double h
     SNAPFOAM_ASSERT(lo <= hi, "empty interval");
     const int n = p.degree();
     if (n <= 0) return {};
-    if (n == 1) {
-        const double t = -p.coefficients()[0] / p.coefficients()[1];
-        if (t >= lo && t <= hi) return {t};
-        return {};
+    // The derivative chain p, p', ..., p^(n-1), each stored from its constant term.
+    std::vector<std::vector<double>> chain(static_cast<std::size_t>(n));
+    chain[0] = p.coefficients();
+    for (int k = 1; k < n; ++k) {
+        const auto& prev = chain[static_cast<std::size_t>(k - 1)];
+        auto& d = chain[static_cast<std::size_t>(k)];
+        d.resize(prev.size() - 1);
+        for (std::size_t i = 1; i < prev.size(); ++i) d[i - 1] = static_cast<double>(i) * prev[i];
     }
-    const UnivariatePolynomial dp = p.derivative();
-    std::vector<double> knots{lo};
-    for (double c : realRoots(dp, lo, hi))
-        if (c > knots.back()) knots.push_back(c);
-    if (hi > knots.back()) knots.push_back(hi);
-
-    std::vector<double> roots;
-    auto add = [&](double t) {
-        if (roots.empty() || t > roots.back()) roots.push_back(t);
-    };
-    for (std::size_t k = 0; k + 1 < knots.size(); ++k) {
-        const double a = knots[k], b = knots[k + 1];
-        const double fa = p(a), fb = p(b);
-        if (vanishesToRounding(p, a)) { add(a); continue; }
-        if (vanishesToRounding(p, b)) continue;  // added as the left end of the next interval
-        if ((fa < 0) != (fb < 0)) add(bracketedRoot(p, dp, a, b));
+    // From the linear p^(n-1) up: the roots of level k+1 split [lo, hi] into
+    // intervals where level k is monotone.
+    std::vector<double> roots, knots;
+    roots.reserve(static_cast<std::size_t>(n));
+    knots.reserve(static_cast<std::size_t>(n) + 2);
+    for (int k = n - 1; k >= 0; --k) {
+        const double* c = chain[static_cast<std::size_t>(k)].data();
+        const int m = n - k;
+        knots.assign(1, lo);
+        for (double r : roots)
+            if (r > knots.back() && r < hi) knots.push_back(r);
+        knots.push_back(hi);
+        roots.clear();
+        auto vanishes = [&](double t) {
+            return std::abs(valueOf(c, m, t)) <= 64 * std::numeric_limits<double>::epsilon() * absBound(c, m, t);
+        };
+        auto add = [&](double t) {
+            if (roots.empty() || t > roots.back()) roots.push_back(t);
+        };
+        double fa = valueOf(c, m, knots[0]);
+        for (std::size_t i = 0; i + 1 < knots.size(); ++i) {
+            const double a = knots[i], b = knots[i + 1];
+            const double fb = valueOf(c, m, b);
+            if (vanishes(a)) add(a);
+            else if (!vanishes(b) && (fa < 0) != (fb < 0)) add(bracketedRoot(c, m, a, b, fa, fb));
+            fa = fb;
+        }
+        if (vanishes(knots.back())) add(knots.back());
     }
-    if (vanishesToRounding(p, knots.back())) add(knots.back());
     return roots;
 }
 

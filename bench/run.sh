@@ -1,0 +1,17 @@
+#!/bin/bash
+# SPDX-License-Identifier: GPL-3.0-or-later
+# The shell-model benchmark: C++ and the plain numpy reference, side by side
+# in one run on the same coefficients. Usage: bench/run.sh [BUILD_DIR]
+set -euo pipefail
+root="$(cd "$(dirname "$0")/.." && pwd)"
+build="${1:-$root/build}"
+out="$(mktemp -d)"
+echo "== C++ ($build/bench/benchShellModel) =="
+"$build/bench/benchShellModel" "$out"
+echo
+echo "== side by side with numpy ($(/usr/bin/python3 -c 'import numpy; print("numpy", numpy.__version__)')) =="
+/usr/bin/python3 "$root/bench/numpyReference.py" "$out"
+echo
+echo "== generalised forces (face mapping) =="
+"$build/bench/benchGeneralisedForces" || true
+rm -rf "$out"
