@@ -126,9 +126,11 @@ int main(int argc, char* argv[])
     for (label j = 0; j < n; ++j) { qn[j] = q0[j]; forces[j] = F[j]; }
 
     sh::StepResult step;
+    Eigen::VectorXd scale;
     try
     {
         const sh::ShellEnergyModel model(inputs.parameters, inputs.kinematics, inputs.airyOrder);
+        scale = model.coordinateScale();
         step = sh::quasiStaticStep(model, forces, qn, options);
     }
     catch (const sh::InputError& e)
@@ -158,6 +160,8 @@ int main(int argc, char* argv[])
         for (label j = 0; j < n; ++j) os << (j ? ", " : "") << full(qn[j]);
         os << "], \"q\": [";
         for (label j = 0; j < n; ++j) os << (j ? ", " : "") << full(step.q[j]);
+        os << "], \"scale\": [";
+        for (label j = 0; j < n; ++j) os << (j ? ", " : "") << full(scale[j]);
         os << "], \"forces\": [";
         for (label j = 0; j < n; ++j) os << (j ? ", " : "") << full(forces[j]);
         os << "], \"message\": \"" << step.message << "\"}\n";
