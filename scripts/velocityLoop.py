@@ -58,7 +58,8 @@ class Context:
         out = os.path.join(self.shell_case, "step.json")
         args = [os.path.join(self.apps, "shellStep"), "-case", self.shell_case, "-noUpdate", "-output", out,
                 "-forces", "(" + " ".join(repr(float(f)) for f in forces) + ")",
-                "-minimiser", self.cfg.minimiser, "-snapDistance", repr(self.cfg.snapDistance)]
+                "-minimiser", self.cfg.minimiser, "-snapDistance", repr(self.cfg.snapDistance),
+                "-loadIncrements", str(self.cfg.loadIncrements)]
         p = subprocess.run(args, capture_output=True, text=True)
         if p.returncode != 0:
             raise coupling.CouplingError("shellStep failed:\n" + (p.stdout + p.stderr)[-2000:])
@@ -166,8 +167,7 @@ def main():
                 out = coupling.Outcome()
                 step = ctx.shell(q, [0.0] * n)
                 out.q, out.consistent = step["q"], True
-                jump = coupling.scaled_norm([x - y for x, y in zip(step["q"], q)], step["scale"])
-                out.snapped = step["snapped"] or jump > cfg.snapDistance
+                out.snapped = step["snapped"]
                 drag = lift = side = 0.0
                 forces = [0.0] * n
             else:
@@ -179,6 +179,7 @@ def main():
             return 1
         if out.snapped:
             branch = 1 - branch
+        q = out.q  # the next step starts from this equilibrium (quasi-static)
         shape = f"{tag}.vtp"
         ctx.shape(out.q, os.path.join(out_dir, "shapes", shape))
         wall = time.time() - t0

@@ -22,7 +22,7 @@ Description
 
 Usage
     shellStep [-case DIR] -forces '(F1 F3 F4)' [-minimiser newton|lbfgs]
-              [-output FILE] [-noUpdate]
+              [-output FILE] [-noUpdate] [-loadIncrements N] [-snapDistance D]
 
 \*---------------------------------------------------------------------------*/
 
@@ -91,6 +91,7 @@ int main(int argc, char* argv[])
     argList::addOption("minimiser", "newton|lbfgs", "local minimiser (default newton)");
     argList::addOption("output", "file", "step record (default postProcessing/shellStep/step.json)");
     argList::addOption("snapDistance", "value", "scaled jump that counts as a snap (default 0.5)");
+    argList::addOption("loadIncrements", "N", "apply the change of load in N increments (default 20; see QuasiStaticStep.hpp)");
     argList::addBoolOption("noUpdate", "do not overwrite constant/shellState");
 
     #include "setRootCase.H"
@@ -121,6 +122,9 @@ int main(int argc, char* argv[])
         FatalErrorInFunction << "Unknown -minimiser " << minimiser << " (newton|lbfgs)" << exit(FatalError);
     }
     options.snapDistance = args.getOrDefault<scalar>("snapDistance", 0.5);
+    // Increments make the snap test a property of the load path, not of how
+    // far one Newton step happens to wander (see QuasiStaticStep.hpp).
+    options.loadIncrements = int(args.getOrDefault<label>("loadIncrements", 20));
 
     Eigen::VectorXd qn(n), forces(n);
     for (label j = 0; j < n; ++j) { qn[j] = q0[j]; forces[j] = F[j]; }

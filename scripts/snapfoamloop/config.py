@@ -28,6 +28,7 @@ class LoopConfig:
         self.tolerance = e.number("fixedPointTolerance", positive=True)
         self.maxFixedPoint = e.integer("maxFixedPointIterations", minimum=1)
         self.snapDistance = e.number("snapDistance", positive=True)
+        self.loadIncrements = e.integer("loadIncrements", minimum=1) if e.has("loadIncrements") else 20
         self.np = e.integer("np", minimum=1)
         self.meshLevel = e.word("meshLevel", ("coarse", "medium", "fine"))
         self.minimiser = e.word("minimiser", ("newton", "lbfgs"))

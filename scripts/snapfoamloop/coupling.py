@@ -54,6 +54,10 @@ class Scheme:
             res = [a - b for a, b in zip(step["q"], q)]
             norm = scaled_norm(res, step["scale"])
             out.residual = norm
+            if k == 0 and step["snapped"] and q == list(q0):
+                # The first pass starts from the previous equilibrium: its load
+                # path crossing a fold is the snap (QuasiStaticStep.hpp).
+                out.snapped = True
             if norm < self.cfg.tolerance:
                 out.q, out.flow, out.q_flow, out.consistent = step["q"], r, list(q), True
                 return out
@@ -91,8 +95,6 @@ class FixedPoint(Scheme):
     def advance(self, U, q_n, tag):
         out = Outcome()
         self.fixed_point(out, U, q_n, tag)
-        jump = scaled_norm([a - b for a, b in zip(out.q, q_n)], self.ctx.scale)
-        out.snapped = out.snapped or jump > self.cfg.snapDistance
         return out
 
 

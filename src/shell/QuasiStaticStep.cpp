@@ -80,8 +80,51 @@ int newtonMinimise(const LoadedEnergy& f, Eigen::VectorXd& q, const StepOptions&
 
 }  // namespace
 
+namespace {
+StepResult singleStep(const ShellEnergyModel& model, const Eigen::Ref<const Eigen::VectorXd>& forces,
+                      const Eigen::Ref<const Eigen::VectorXd>& previous, const StepOptions& options);
+}
+
 StepResult quasiStaticStep(const ShellEnergyModel& model, const Eigen::Ref<const Eigen::VectorXd>& forces,
                            const Eigen::Ref<const Eigen::VectorXd>& previous, const StepOptions& options)
+{
+    if (options.loadIncrements < 1)
+        throw InputError("quasi-static step: loadIncrements must be at least 1");
+    if (options.loadIncrements == 1) return singleStep(model, forces, previous, options);
+    if (forces.size() != model.size() || previous.size() != model.size())
+        throw InputError("quasi-static step: forces and state need " + std::to_string(model.size()) + " coordinates");
+    if (!forces.allFinite() || !previous.allFinite())
+        throw InputError("quasi-static step: forces or previous state are not finite");
+    // The start is an equilibrium of its own gradient: that is the load it carries.
+    const Eigen::VectorXd start = model.total().gradient(previous);
+    const Eigen::VectorXd scale = model.coordinateScale();
+    StepResult total;
+    Eigen::VectorXd q = previous;
+    const int K = options.loadIncrements;
+    for (int k = 1; k <= K; ++k) {
+        const Eigen::VectorXd Fk = start + (forces - start) * (static_cast<double>(k) / K);
+        const StepResult r = singleStep(model, Fk, q, options);
+        total.iterations += r.iterations;
+        total.crossedIndefiniteRegion = total.crossedIndefiniteRegion || r.crossedIndefiniteRegion;
+        total.snapped = total.snapped || r.snapped;
+        q = r.q;
+        total.residual = r.residual;
+    }
+    total.q = q;
+    total.converged = true;
+    // Snapped only if an increment was: a long path along one branch is not a jump.
+    total.distance = (q - previous).cwiseQuotient(scale).norm();
+    std::ostringstream msg;
+    msg << "converged in " << K << " load increments, " << total.iterations << " iterations, relative gradient "
+        << total.residual << ", jump " << total.distance << (total.snapped ? " (snap)" : "");
+    total.message = msg.str();
+    return total;
+}
+
+namespace {
+
+StepResult singleStep(const ShellEnergyModel& model, const Eigen::Ref<const Eigen::VectorXd>& forces,
+                      const Eigen::Ref<const Eigen::VectorXd>& previous, const StepOptions& options)
 {
     const int n = model.size();
     if (forces.size() != n || previous.size() != n)
@@ -154,5 +197,7 @@ StepResult quasiStaticStep(const ShellEnergyModel& model, const Eigen::Ref<const
     if (!converged) throw ConvergenceError("quasi-static step: " + out.message);
     return out;
 }
+
+}  // namespace
 
 }  // namespace snapfoam::shell

@@ -23,6 +23,13 @@ struct StepOptions {
     double gradientTolerance = 1e-10;  ///< relative, in scaled coordinates
     int maxIterations = 500;
     double snapDistance = 0.5;         ///< scaled-coordinate jump that counts as a snap
+    /// Apply the change of load in this many increments, from the load the
+    /// start is in equilibrium with (grad E(q_n)) to the given one, each
+    /// solved from the last. One increment minimises at once; with several,
+    /// an increment that must cross an indefinite region is a fold of the
+    /// path followed, not an artefact of a long Newton step: the snap test
+    /// the coupled loop uses.
+    int loadIncrements = 1;
 };
 
 struct StepResult {
@@ -37,7 +44,8 @@ struct StepResult {
 };
 
 /// Throws ConvergenceError when the minimiser fails (never returns a
-/// non-converged state as if it were one).
+/// non-converged state as if it were one). With loadIncrements > 1 the
+/// flags and iteration counts are summed over the increments.
 StepResult quasiStaticStep(const ShellEnergyModel& model, const Eigen::Ref<const Eigen::VectorXd>& forces,
                            const Eigen::Ref<const Eigen::VectorXd>& previous, const StepOptions& options = {});
 

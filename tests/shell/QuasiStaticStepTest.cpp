@@ -89,3 +89,26 @@ TEST(QuasiStaticStep, RejectsNonFiniteInput)
     EXPECT_THROW(quasiStaticStep(model, Eigen::Vector3d::Zero(), nan), InputError);
     EXPECT_THROW(quasiStaticStep(model, Eigen::Vector2d::Zero(), Eigen::Vector3d::Zero()), InputError);
 }
+
+TEST(QuasiStaticStep, LoadIncrementsFlagOnlyRealSnaps)
+{
+    // With the change of load applied in increments, a long step along one
+    // branch is not a snap, while a step across a fold is, whatever its size.
+    const ShellEnergyModel model(ShellParameters::paper(), Kinematics::paperAnsatz());
+    const Eigen::VectorXd g = shallowTipLoadDirection(model);
+    const EquilibriumFinder finder(model);
+    const auto t = findBistabilityThresholds(model, finder, g, 60, 301);
+    ASSERT_TRUE(t.snapThrough && t.snapBack);
+    StepOptions o;
+    o.loadIncrements = 20;
+    const Eigen::VectorXd q0 = finder.solve(Eigen::VectorXd::Zero(3)).equilibria[0].q;
+    const StepResult along = quasiStaticStep(model, 0.9 * t.snapThrough->load * g, q0, o);
+    EXPECT_FALSE(along.snapped) << along.message;
+    const StepResult across = quasiStaticStep(model, 1.02 * t.snapThrough->load * g, q0, o);
+    EXPECT_TRUE(across.snapped) << across.message;
+    // The increments end on the branch the exhaustive search gives.
+    const auto set = finder.solve(0.9 * t.snapThrough->load * g);
+    EXPECT_LT((along.q - set.equilibria[0].q).cwiseQuotient(model.coordinateScale()).norm(), 1e-8);
+    o.loadIncrements = 0;
+    EXPECT_THROW(quasiStaticStep(model, g, q0, o), InputError);
+}
