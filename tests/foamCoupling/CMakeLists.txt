@@ -85,3 +85,4 @@ snapfoam_foam_test(read.scalarAsList failure "Entry 'positive'.*is not a list of
 include(${CMAKE_CURRENT_SOURCE_DIR}/shellEquilibria.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/shellForces.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/snappyShell.cmake)
+include(${CMAKE_CURRENT_SOURCE_DIR}/velocityLoop.cmake)
