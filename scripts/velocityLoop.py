@@ -173,15 +173,17 @@ def main():
             else:
                 out = scheme.advance(U, q, tag)
                 drag, lift, side, forces = out.flow.drag, out.flow.lift, out.flow.side, out.flow.forces
+            shape = f"{tag}.vtp"
+            ctx.shape(out.q, os.path.join(out_dir, "shapes", shape))
         except (foamrun.StageError, coupling.CouplingError) as e:
             log(f"velocityLoop: step {index} at U = {U} m/s FAILED: {e}")
-            log(f"velocityLoop: {done + new_steps} finished steps are kept in {rec.path}; fix and run again to resume")
+            kept = done + new_steps
+            where = f"are kept in {rec.path}" if kept else "were finished"
+            log(f"velocityLoop: {kept} finished steps {where}; fix and run again to resume")
             return 1
         if out.snapped:
             branch = 1 - branch
         q = out.q  # the next step starts from this equilibrium (quasi-static)
-        shape = f"{tag}.vtp"
-        ctx.shape(out.q, os.path.join(out_dir, "shapes", shape))
         wall = time.time() - t0
         rec.steps.append({"step": index, "U": U, "direction": direction, "q": out.q, "qFlow": out.q_flow,
                           "drag": drag, "lift": lift, "side": side, "forces": forces, "branch": branch,
@@ -203,6 +205,13 @@ def main():
             f"drag {fmt(drag)} N lift {fmt(lift)} N q ({', '.join(fmt(v) for v in out.q)})"
             f"{' SNAP' if out.snapped else ''} branch {branch}  {wall:.0f} s, ETA {eta / 60:.1f} min")
 
+    # Also after a resume with nothing left to run (killed after the record
+    # was written but before the outputs were).
+    rec.write_outputs()
+    try:
+        plot.plot_loop(out_dir)
+    except Exception as e:
+        log(f"velocityLoop: warning: plot failed: {e}")
     summary = rec.summary()
     log(f"velocityLoop: done. snap-through at {summary['snapThroughVelocity']} m/s "
         f"(bracket {summary['snapThroughBracket']}), snap-back at {summary['snapBackVelocity']} m/s "
