@@ -7,6 +7,23 @@
 
 namespace snapfoam::shell {
 
+namespace {
+
+// P_n(t) and P_n'(t) by the Bonnet recurrence.
+void legendreAndSlope(int n, double t, double& p, double& dp)
+{
+    double p0 = 1.0, p1 = t;
+    for (int k = 2; k <= n; ++k) {
+        const double p2 = ((2.0 * k - 1.0) * t * p1 - (k - 1.0) * p0) / k;
+        p0 = p1;
+        p1 = p2;
+    }
+    p = p1;
+    dp = n * (t * p1 - p0) / (t * t - 1.0);
+}
+
+}  // namespace
+
 QuadratureRule gaussLegendre(int n)
 {
     if (n < 1) throw InputError("Gauss-Legendre rule needs at least one point, got " + std::to_string(n));
@@ -16,29 +33,14 @@ QuadratureRule gaussLegendre(int n)
     for (int i = 0; i < (n + 1) / 2; ++i) {
         // Chebyshev-like first guess, then Newton on P_n.
         double t = std::cos(M_PI * (i + 0.75) / (n + 0.5));
-        double dp = 0;
+        double p = 0, dp = 0;
         for (int iter = 0; iter < 100; ++iter) {
-            double p0 = 1.0, p1 = t;
-            for (int k = 2; k <= n; ++k) {
-                const double p2 = ((2.0 * k - 1.0) * t * p1 - (k - 1.0) * p0) / k;
-                p0 = p1;
-                p1 = p2;
-            }
-            if (n == 1) { p1 = t; p0 = 1.0; }
-            dp = n * (t * p1 - p0) / (t * t - 1.0);
-            const double dt = p1 / dp;
+            legendreAndSlope(n, t, p, dp);
+            const double dt = p / dp;
             t -= dt;
             if (std::abs(dt) < 1e-16) break;
         }
-        // Recompute the derivative at the converged node for the weight.
-        double p0 = 1.0, p1 = t;
-        for (int k = 2; k <= n; ++k) {
-            const double p2 = ((2.0 * k - 1.0) * t * p1 - (k - 1.0) * p0) / k;
-            p0 = p1;
-            p1 = p2;
-        }
-        if (n == 1) { p1 = t; p0 = 1.0; }
-        dp = n * (t * p1 - p0) / (t * t - 1.0);
+        legendreAndSlope(n, t, p, dp);  // the slope at the converged node, for the weight
         const double w = 2.0 / ((1.0 - t * t) * dp * dp);
         rule.points[static_cast<std::size_t>(i)] = -t;
         rule.points[static_cast<std::size_t>(n - 1 - i)] = t;
