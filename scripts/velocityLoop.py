@@ -49,8 +49,12 @@ class Context:
         folder = os.path.join(self.work, tag)
         r = self.solver.solve(folder, q, U, self.previous)
         self.previous = folder
+        res = r.data.get("initialResiduals", {})
         self.log(f"    flow {tag}: U {fmt(U)} m/s, {r.iterations} iterations, drag {fmt(r.drag)} N, "
-                 f"lift {fmt(r.lift)} N, {r.data.get('cells', '?')} cells, {r.wall:.0f} s")
+                 f"lift {fmt(r.lift)} N, residuals p {fmt(res.get('p', float('nan')), 2)} "
+                 f"U {fmt(res.get('U', float('nan')), 2)}, window variation "
+                 f"{fmt(r.data.get('windowVariation', float('nan')), 2)}, {r.data.get('cells', '?')} cells, "
+                 f"{r.wall:.0f} s")
         return r
 
     def shell(self, q_from, forces):
