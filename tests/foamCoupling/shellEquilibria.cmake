@@ -46,3 +46,20 @@ snapfoam_foam_test(shellEquilibria.unbalancedLaminate failure "B != 0" ${app} -c
 snapfoam_foam_test(shellEquilibria.noEquilibria failure "Missing sub-dictionary 'equilibria'"
   ${app} -case ${cases}/noEquilibria -noPlot)
 snapfoam_foam_test(shellEquilibria.nanLoad failure "lastLoad" ${app} -case ${cases}/nanLoad -noPlot)
+
+# shellStep: one quasi-static step from the unloaded state (the paper case + a state).
+snapfoam_equilibria_case(step "${good_planform}" "${good_stiffness}" "${good_equilibria}")
+file(WRITE ${cases}/step/constant/shellState
+  "FoamFile { version 2.0; format ascii; class dictionary; object shellState; }\nq (13.31948966 -39.2826500126 -10.4324677413);\n")
+set(step $<TARGET_FILE:shellStep> -case ${cases}/step -noUpdate)
+# Zero load from the unloaded equilibrium: converged where it started, no snap.
+snapfoam_foam_test(shellStep.unloaded success "converged in 20 load increments.*jump [0-9.e+-]+\nq = \\(13.319"
+  ${step} -forces "(0 0 0)")
+# 5 N at the tip (generalised forces -F dw(Lx,0)/dq): along the curled branch, no snap.
+snapfoam_foam_test(shellStep.smallLoad success "jump [0-9.e+-]+\nq = \\(10\\.4"
+  ${step} -forces "(-0.272250 -0.0299475 0)")
+# 30 N > F2 = 25.9 N: the curled branch has ended, the step is a snap.
+snapfoam_foam_test(shellStep.pastTheFold success "\\(snap\\)" ${step} -forces "(-1.63350 -0.179685 0)")
+snapfoam_foam_test(shellStep.noForces failure "Missing option -forces" ${step})
+snapfoam_foam_test(shellStep.wrongSize failure "-forces has 2 values, the kinematics has 3" ${step} -forces "(1 2)")
+snapfoam_foam_test(shellStep.badMinimiser failure "Unknown -minimiser simplex" ${step} -forces "(0 0 0)" -minimiser simplex)
