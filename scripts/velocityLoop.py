@@ -217,9 +217,15 @@ def main():
     except Exception as e:
         log(f"velocityLoop: warning: plot failed: {e}")
     summary = rec.summary()
-    log(f"velocityLoop: done. snap-through at {summary['snapThroughVelocity']} m/s "
-        f"(bracket {summary['snapThroughBracket']}), snap-back at {summary['snapBackVelocity']} m/s "
-        f"(bracket {summary['snapBackBracket']}); {summary['flowSolves']} flow solves, {summary['wall_s']} s")
+    def snap(key, bracket, when):
+        if summary[key] is None:
+            return f"no {when}"
+        lo, hi = summary[bracket]
+        return f"{when} at {summary[key]} m/s (between {lo} and {hi})"
+
+    log(f"velocityLoop: done: {snap('snapThroughVelocity', 'snapThroughBracket', 'snap-through')}, "
+        f"{snap('snapBackVelocity', 'snapBackBracket', 'snap-back')} up to {cfg.Umax} m/s; "
+        f"{summary['flowSolves']} flow solves, {summary['wall_s']} s of steps")
     log(f"velocityLoop: outputs in {out_dir}: loop.csv, solves.csv, loop.json, loop.png, shapes.pvd")
     return 0
 
