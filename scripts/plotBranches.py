@@ -45,6 +45,8 @@ def main(directory):
     with open(os.path.join(directory, "thresholds.json")) as f:
         thresholds = json.load(f)
     large = read_csv(os.path.join(directory, "largeRotationBranch.csv"))
+    follower_path = os.path.join(directory, "largeRotationFollowerBranch.csv")
+    follower = read_csv(follower_path) if os.path.isfile(follower_path) else []
 
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(12, 4.8))
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
@@ -76,16 +78,24 @@ def main(directory):
     ax.grid(True, alpha=0.3)
     ax.legend(loc="upper right")
 
-    for stable, seg in segments(large, "F_N", "tipHeight_m"):
-        xs, ys = zip(*seg)
-        ax2.plot(xs, [1e3 * y for y in ys], "-" if stable else "--", color=colours[0], lw=2 if stable else 1.2)
-    lr = thresholds["largeRotationDeadLoad"]
-    for fold in lr.get("folds", []):
-        ax2.axvline(fold["load"], color="0.5", ls=":", lw=1)
-    ax2.set_xlabel("tip dead load F (N) at S(Lx, 0), large rotation")
+    for rows_, colour, label in ((large, colours[0], "dead load along -z"),
+                                 (follower, colours[3], "follower load along -n")):
+        first = True
+        for stable, seg in segments(rows_, "F_N", "tipHeight_m"):
+            xs, ys = zip(*seg)
+            ax2.plot(xs, [1e3 * y for y in ys], "-" if stable else "--", color=colour, lw=2 if stable else 1.2,
+                     label=label if first else None)
+            first = False
+    counts = []
+    for key, colour in (("largeRotationDeadLoad", colours[0]), ("largeRotationFollowerLoad", colours[3])):
+        lr = thresholds.get(key, {})
+        counts.append(len(lr.get("folds", [])))
+        for fold in lr.get("folds", []):
+            ax2.axvline(fold["load"], color=colour, ls=":", lw=1)
+    ax2.set_xlabel("tip force F (N) at S(Lx, 0), large-rotation surface")
     ax2.set_ylabel("tip height S_z(Lx, 0) (mm)")
-    n = len(lr.get("folds", []))
-    ax2.set_title(f"Same force on the large-rotation surface: {n} fold(s)")
+    ax2.set_title(f"Large rotation: dead load {counts[0]} fold(s), follower {counts[1]} fold(s)")
+    ax2.legend(loc="upper right")
     ax2.grid(True, alpha=0.3)
 
     fig.tight_layout()

@@ -28,7 +28,7 @@ Description
     \endverbatim
 
     Writes postProcessing/shellEquilibria/{branches.csv, thresholds.json,
-    largeRotationBranch.csv, branches.png}.
+    largeRotationBranch.csv, largeRotationFollowerBranch.csv, branches.png}.
 
 Usage
     shellEquilibria [-case DIR] [-printEnergy] [-noPlot]
@@ -108,7 +108,8 @@ int main(int argc, char* argv[])
 
         const sh::EquilibriumStudyResult result = sh::runEquilibriumStudy(model, options);
         sh::writeBranchesCsv(outDir/"branches.csv", model, result);
-        sh::writeLargeRotationCsv(outDir/"largeRotationBranch.csv", model, result);
+        sh::writeContinuationCsv(outDir/"largeRotationBranch.csv", model, result.largeRotation);
+        sh::writeContinuationCsv(outDir/"largeRotationFollowerBranch.csv", model, result.largeRotationFollower);
         sh::writeThresholdsJson(outDir/"thresholds.json", model, result);
         if (result.sweep.rejectedRoots > 0)
         {
@@ -146,7 +147,7 @@ int main(int argc, char* argv[])
     }
 
     Info<< "Wrote " << outDir/"branches.csv" << ", thresholds.json, "
-        << "largeRotationBranch.csv, branches.png" << nl << "End" << endl;
+        << "largeRotationBranch.csv, largeRotationFollowerBranch.csv, branches.png" << nl << "End" << endl;
     return 0;
 }
 

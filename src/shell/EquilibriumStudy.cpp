@@ -88,6 +88,8 @@ EquilibriumStudyResult runEquilibriumStudy(const ShellEnergyModel& model, const 
     c.lambdaMax = options.largeRotationMaxLoad;
     c.lambdaScale = 10.0;
     r.largeRotation = continueEquilibria(model, load, r.shallow.unloaded.q, 0.0, c);
+    const LargeRotationFollowerTipLoad follower(model.kinematics(), model.parameters().planform);
+    r.largeRotationFollower = continueEquilibria(model, follower, r.shallow.unloaded.q, 0.0, c);
     r.continuationSeconds = secondsSince(t0);
     return r;
 }
@@ -107,20 +109,46 @@ void writeBranchesCsv(const std::string& path, const ShellEnergyModel& model, co
     }
 }
 
-void writeLargeRotationCsv(const std::string& path, const ShellEnergyModel& model, const EquilibriumStudyResult& r)
+void writeContinuationCsv(const std::string& path, const ShellEnergyModel& model, const ContinuationResult& r)
 {
     std::ofstream os = openForWriting(path);
     const Kinematics& k = model.kinematics();
-    const LargeRotationTipLoad load(k, model.parameters().planform);
+    const LargeRotationTipLoad height(k, model.parameters().planform);
     os << "F_N";
     for (const auto& t : k.terms()) os << ',' << t.name;
     os << ",tipHeight_m,stable,smallestEigenvalue_J\n";
-    for (const auto& p : r.largeRotation.points) {
+    for (const auto& p : r.points) {
         os << p.lambda;
         for (int j = 0; j < k.size(); ++j) os << ',' << p.q[j];
-        os << ',' << load.tipHeight(p.q) << ',' << (p.stable ? 1 : 0) << ',' << p.smallestEigenvalue << '\n';
+        os << ',' << height.tipHeight(p.q) << ',' << (p.stable ? 1 : 0) << ',' << p.smallestEigenvalue << '\n';
     }
 }
+
+namespace {
+
+// One continuation's thresholds: the first fold met when loading (a load
+// maximum) is the snap-through, the next load minimum the snap-back.
+std::string continuationJson(const Kinematics& k, const ContinuationResult& lr, const std::string& method)
+{
+    std::string F2 = "null", F1 = "null";
+    for (std::size_t i = 0; i < lr.folds.size(); ++i) {
+        if (lr.foldIsMaximum[i] && F2 == "null") F2 = number(lr.folds[i].lambda);
+        else if (!lr.foldIsMaximum[i] && F2 != "null" && F1 == "null") F1 = number(lr.folds[i].lambda);
+    }
+    std::ostringstream os;
+    os << "{\n    \"method\": \"" << method << "\",\n";
+    os << "    \"F1\": " << F1 << ", \"F2\": " << F2 << ",\n";
+    os << "    \"folds\": [";
+    for (std::size_t i = 0; i < lr.folds.size(); ++i)
+        os << (i ? ", " : "") << "{\"load\": " << number(lr.folds[i].lambda) << ", \"q\": " << stateJson(k, lr.folds[i].q)
+           << ", \"loadMaximum\": " << (lr.foldIsMaximum[i] ? "true" : "false") << '}';
+    os << "],\n";
+    os << "    \"maxLoadTraced\": " << number(lr.points.empty() ? 0.0 : lr.points.back().lambda) << ",\n";
+    os << "    \"stopReason\": \"" << lr.stopReason << "\"\n  }";
+    return os.str();
+}
+
+}  // namespace
 
 void writeThresholdsJson(const std::string& path, const ShellEnergyModel& model, const EquilibriumStudyResult& r)
 {
@@ -141,24 +169,15 @@ void writeThresholdsJson(const std::string& path, const ShellEnergyModel& model,
     os << "    \"snapBackFold\": " << foldJson(k, s.snapBack) << ",\n";
     os << "    \"snapThroughFold\": " << foldJson(k, s.snapThrough) << ",\n";
     os << "    \"note\": \"" << s.note << "\"\n  },\n";
-    // Large rotation: the first fold met when loading is the snap-through, the
-    // next one (a minimum of the load) the snap-back.
-    const auto& lr = r.largeRotation;
-    std::string F2 = "null", F1 = "null";
-    for (std::size_t i = 0; i < lr.folds.size(); ++i) {
-        if (lr.foldIsMaximum[i] && F2 == "null") F2 = number(lr.folds[i].lambda);
-        else if (!lr.foldIsMaximum[i] && F2 != "null" && F1 == "null") F1 = number(lr.folds[i].lambda);
-    }
-    os << "  \"largeRotationDeadLoad\": {\n";
-    os << "    \"method\": \"force fixed along -z at S(Lx, 0) of the large-rotation surface, pseudo-arclength continuation\",\n";
-    os << "    \"F1\": " << F1 << ", \"F2\": " << F2 << ",\n";
-    os << "    \"folds\": [";
-    for (std::size_t i = 0; i < lr.folds.size(); ++i)
-        os << (i ? ", " : "") << "{\"load\": " << number(lr.folds[i].lambda) << ", \"q\": " << stateJson(k, lr.folds[i].q)
-           << ", \"loadMaximum\": " << (lr.foldIsMaximum[i] ? "true" : "false") << '}';
-    os << "],\n";
-    os << "    \"maxLoadTraced\": " << number(lr.points.empty() ? 0.0 : lr.points.back().lambda) << ",\n";
-    os << "    \"stopReason\": \"" << lr.stopReason << "\"\n  },\n";
+    os << "  \"largeRotationDeadLoad\": "
+       << continuationJson(k, r.largeRotation,
+                           "force fixed along -z at S(Lx, 0) of the large-rotation surface, pseudo-arclength continuation")
+       << ",\n";
+    os << "  \"largeRotationFollowerLoad\": "
+       << continuationJson(k, r.largeRotationFollower,
+                           "force along -n(Lx, 0), turning with the tip of the large-rotation surface (non-conservative; "
+                           "folds exact, stability from the symmetric part only)")
+       << ",\n";
     os << "  \"model\": {\"airyOrder\": " << model.airyOrder() << ", \"coordinates\": " << k.size() << "},\n";
     os << "  \"timing_s\": {\"sweep\": " << number(r.sweepSeconds) << ", \"thresholds\": " << number(r.thresholdSeconds)
        << ", \"largeRotationContinuation\": " << number(r.continuationSeconds) << "}\n";
@@ -187,6 +206,10 @@ std::string summarise(const ShellEnergyModel& model, const EquilibriumStudyResul
        << " N): " << r.largeRotation.folds.size() << " fold(s)";
     for (std::size_t i = 0; i < r.largeRotation.folds.size(); ++i) os << (i ? ", " : " at ") << r.largeRotation.folds[i].lambda << " N";
     if (r.largeRotation.folds.empty()) os << ": no snap-through under this load description";
+    os << '\n';
+    os << "Large-rotation tip follower load (along -n): " << r.largeRotationFollower.folds.size() << " fold(s)";
+    for (std::size_t i = 0; i < r.largeRotationFollower.folds.size(); ++i)
+        os << (i ? ", " : " at ") << r.largeRotationFollower.folds[i].lambda << " N";
     os << '\n';
     return os.str();
 }

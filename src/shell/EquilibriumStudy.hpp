@@ -3,8 +3,9 @@
 // sweep (shallow dead load, exhaustive), the bistability thresholds at the
 // folds, and the same dead force applied at the tip of the large-rotation
 // surface traced by continuation, so users see how much the load
-// description matters. Writes branches.csv, thresholds.json and
-// largeRotationBranch.csv; knows nothing of OpenFOAM.
+// description matters (and as a follower force along the tip normal). Writes
+// branches.csv, thresholds.json, largeRotationBranch.csv and
+// largeRotationFollowerBranch.csv; knows nothing of OpenFOAM.
 #pragma once
 
 #include "Continuation.hpp"
@@ -27,7 +28,8 @@ struct EquilibriumStudyOptions {
 struct EquilibriumStudyResult {
     LoadSweepResult sweep;
     BistabilityThresholds shallow;
-    ContinuationResult largeRotation;
+    ContinuationResult largeRotation;          ///< dead force along -z at S(Lx, 0)
+    ContinuationResult largeRotationFollower;  ///< force along -n(Lx, 0), turning with the tip
     double sweepSeconds = 0, thresholdSeconds = 0, continuationSeconds = 0;
 };
 
@@ -35,8 +37,8 @@ EquilibriumStudyResult runEquilibriumStudy(const ShellEnergyModel& model, const 
 
 /// F, branch, stable, q..., tipDeflection w(Lx, 0), smallestEigenvalue.
 void writeBranchesCsv(const std::string& path, const ShellEnergyModel& model, const EquilibriumStudyResult& r);
-/// F, q..., tipHeight S_z(Lx, 0), stable, smallestEigenvalue of the continuation.
-void writeLargeRotationCsv(const std::string& path, const ShellEnergyModel& model, const EquilibriumStudyResult& r);
+/// F, q..., tipHeight S_z(Lx, 0), stable, smallestEigenvalue of a continuation.
+void writeContinuationCsv(const std::string& path, const ShellEnergyModel& model, const ContinuationResult& r);
 void writeThresholdsJson(const std::string& path, const ShellEnergyModel& model, const EquilibriumStudyResult& r);
 /// A few readable lines for the terminal.
 std::string summarise(const ShellEnergyModel& model, const EquilibriumStudyResult& r);

@@ -36,6 +36,16 @@ private:
     Eigen::VectorXd c_;
 };
 
+/// The centreline rotation theta(s) = sum_j q_j theta_j(s), theta_j = dw_j/dx (s, 0),
+/// sampled at composite Gauss-Legendre nodes (32 panels of 12 points: sin and cos of a
+/// rotation of a few radians integrate to rounding).
+struct CentrelineQuadrature {
+    CentrelineQuadrature(const Kinematics& kinematics, const Planform& planform);
+    Eigen::MatrixXd thetaBasis;  ///< nodes x coordinates
+    Eigen::VectorXd weights;
+    Eigen::VectorXd thetaAtTip;  ///< theta_j(Lx)
+};
+
 /// Dead force along -z at the tip S(Lx, 0) of the large-rotation surface:
 /// c_j = -dS_z(Lx, 0)/dq_j with S_z(Lx, 0) = integral_0^Lx sin(theta(s)) ds
 /// and theta linear in q, so c and its Jacobian are integrals of cos/sin theta
@@ -50,9 +60,24 @@ public:
     double tipHeight(const Eigen::Ref<const Eigen::VectorXd>& q) const;
 
 private:
-    // theta_j(s) = d w_j / dx (s, 0) at the quadrature nodes.
-    Eigen::MatrixXd thetaBasis_;  // nodes x coordinates
-    Eigen::VectorXd weights_;
+    CentrelineQuadrature quad_;
+};
+
+/// Follower force at the tip of the large-rotation surface, along -n(Lx, 0)
+/// (equal to the dead load when the shell is flat, turning with the tip):
+/// c_j = -n.dS/dq_j = -integral cos(theta(s) - theta(Lx)) theta_j(s) ds.
+/// Not conservative: its Jacobian is not symmetric, so the stability the
+/// continuation reports (symmetric part of dR/dq) is only indicative; the
+/// folds (limit points) are exact.
+class LargeRotationFollowerTipLoad final : public LoadModel {
+public:
+    LargeRotationFollowerTipLoad(const Kinematics& kinematics, const Planform& planform);
+    Eigen::VectorXd forces(const Eigen::Ref<const Eigen::VectorXd>& q) const override;
+    Eigen::MatrixXd forceJacobian(const Eigen::Ref<const Eigen::VectorXd>& q) const override;
+    std::string name() const override { return "largeRotationFollowerLoad"; }
+
+private:
+    CentrelineQuadrature quad_;
 };
 
 }  // namespace snapfoam::shell
