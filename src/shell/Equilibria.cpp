@@ -57,8 +57,6 @@ PolyMatrix adjugate(const PolyMatrix& M)
     return adj;
 }
 
-double factorial(int n) { return n <= 1 ? 1.0 : n * factorial(n - 1); }
-
 }  // namespace
 
 EquilibriumFinder::EquilibriumFinder(const ShellEnergyModel& model)
@@ -111,7 +109,6 @@ EquilibriumFinder::EquilibriumFinder(const ShellEnergyModel& model)
             P_[a][b] = Poly({energy_.quadratic(i, j), energy_.cubic(i, j, s), 0.5 * energy_.quartic(i, j, s, s)});
         }
     }
-    (void)factorial;
 
     // Load-independent parts of G (see eliminationPolynomial for the algebra).
     const Poly d = determinant(P_);

@@ -2,6 +2,7 @@
 #include "LoadSweep.hpp"
 
 #include "Error.hpp"
+#include "LoadModel.hpp"
 
 #include <algorithm>
 #include <limits>
@@ -10,7 +11,8 @@ namespace snapfoam::shell {
 
 Eigen::VectorXd shallowTipLoadDirection(const ShellEnergyModel& model)
 {
-    return -model.kinematics().dwdq(model.parameters().planform.Lx, 0.0);
+    // One definition of the paper's tip load: the load model's (constant) forces.
+    return ShallowTipLoad(model.kinematics(), model.parameters().planform).forces(Eigen::VectorXd::Zero(model.size()));
 }
 
 LoadSweepResult sweepLoad(const EquilibriumFinder& finder, const Eigen::Ref<const Eigen::VectorXd>& direction,
@@ -38,7 +40,6 @@ LoadSweepResult sweepLoad(const EquilibriumFinder& finder, const Eigen::Ref<cons
                 pairs.emplace_back((set.equilibria[i].q.cwiseQuotient(scale) - alive[a].second).norm(), i, a);
         std::sort(pairs.begin(), pairs.end());
         std::vector<bool> usedAlive(alive.size(), false);
-        const int births = static_cast<int>(m) - static_cast<int>(alive.size());
         int matched = 0;
         const int maxMatches = static_cast<int>(std::min(m, alive.size()));
         for (const auto& [d, i, a] : pairs) {
@@ -48,7 +49,6 @@ LoadSweepResult sweepLoad(const EquilibriumFinder& finder, const Eigen::Ref<cons
             usedAlive[a] = true;
             ++matched;
         }
-        (void)births;
         std::vector<std::pair<int, Eigen::VectorXd>> next;
         for (std::size_t i = 0; i < m; ++i) {
             if (ids[i] < 0) ids[i] = out.branchCount++;

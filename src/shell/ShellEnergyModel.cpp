@@ -103,25 +103,32 @@ void ShellEnergyModel::buildBending()
     bending_.constant() += c;
 }
 
-double ShellEnergyModel::airyValue(int i, double x, double y) const
+namespace {
+
+// Columns (Phi_yy, Phi_xx, -Phi_xy) of the basis functions f_m(xi) g_n(eta),
+// i = m (p + 1) + n, with sx = dxi/dx, sy = deta/dy.
+void fillAiryStresses(const BoundaryLegendre& fx, const BoundaryLegendre& fy, double sx, double sy,
+                      Eigen::Matrix3Xd& stress)
 {
-    const int p = airyOrder_;
-    const int m = i / (p + 1), n = i % (p + 1);
-    const double xi = 2.0 * x / parameters_.planform.Lx - 1.0, eta = 2.0 * y / parameters_.planform.Ly;
-    const BoundaryLegendre fx = boundaryLegendre(p, xi), fy = boundaryLegendre(p, eta);
-    return fx.value[static_cast<std::size_t>(m)] * fy.value[static_cast<std::size_t>(n)];
+    const std::size_t n = fx.value.size();
+    for (std::size_t m = 0; m < n; ++m)
+        for (std::size_t k = 0; k < n; ++k) {
+            const auto i = static_cast<Eigen::Index>(m * n + k);
+            stress.col(i) << sy * sy * fx.value[m] * fy.second[k], sx * sx * fx.second[m] * fy.value[k],
+                -sx * sy * fx.first[m] * fy.first[k];
+        }
 }
 
-Eigen::Vector3d ShellEnergyModel::airySecondDerivatives(int i, double x, double y) const
+}  // namespace
+
+Eigen::Matrix3Xd ShellEnergyModel::airyStresses(double x, double y) const
 {
     const int p = airyOrder_;
-    const auto m = static_cast<std::size_t>(i / (p + 1)), n = static_cast<std::size_t>(i % (p + 1));
     const double Lx = parameters_.planform.Lx, Ly = parameters_.planform.Ly;
-    const double xi = 2.0 * x / Lx - 1.0, eta = 2.0 * y / Ly;
-    const BoundaryLegendre fx = boundaryLegendre(p, xi), fy = boundaryLegendre(p, eta);
-    const double sx = 2.0 / Lx, sy = 2.0 / Ly;
-    return {sx * sx * fx.second[m] * fy.value[n], sy * sy * fx.value[m] * fy.second[n],
-            sx * sy * fx.first[m] * fy.first[n]};
+    Eigen::Matrix3Xd stress(3, (p + 1) * (p + 1));
+    fillAiryStresses(boundaryLegendre(p, 2.0 * x / Lx - 1.0), boundaryLegendre(p, 2.0 * y / Ly), 2.0 / Lx, 2.0 / Ly,
+                     stress);
+    return stress;
 }
 
 void ShellEnergyModel::buildMembrane()
@@ -153,16 +160,10 @@ void ShellEnergyModel::buildMembrane()
         for (std::size_t b = 0; b < ry.points.size(); ++b) {
             const double w = rx.weights[a] * ry.weights[b] * jac;
             const double x = 0.5 * Lx * (rx.points[a] + 1.0), y = 0.5 * Ly * ry.points[b];
+            fillAiryStresses(fx[a], fy[b], sx, sy, stress);
             for (int m = 0; m <= p; ++m)
-                for (int n = 0; n <= p; ++n) {
-                    const int i = m * (p + 1) + n;
-                    const auto M = static_cast<std::size_t>(m), Nn = static_cast<std::size_t>(n);
-                    const double pxx = sx * sx * fx[a].second[M] * fy[b].value[Nn];
-                    const double pyy = sy * sy * fx[a].value[M] * fy[b].second[Nn];
-                    const double pxy = sx * sy * fx[a].first[M] * fy[b].first[Nn];
-                    stress.col(i) << pyy, pxx, -pxy;
-                    phi[i] = fx[a].value[M] * fy[b].value[Nn];
-                }
+                for (int n = 0; n <= p; ++n)
+                    phi[m * (p + 1) + n] = fx[a].value[static_cast<std::size_t>(m)] * fy[b].value[static_cast<std::size_t>(n)];
             ritzMatrix_.noalias() += w * stress.transpose() * compliance * stress;
             // K(q) = q.G.q with G_jk = sym(w_xx^j w_yy^k) - w_xy^j w_xy^k.
             for (int j = 0; j < N; ++j) terms[static_cast<std::size_t>(j)] = kinematics_.termAt(j, x, y);
@@ -217,13 +218,7 @@ Eigen::VectorXd ShellEnergyModel::airyCoefficients(const Eigen::Ref<const Eigen:
 Eigen::Vector3d ShellEnergyModel::membraneStress(const Eigen::Ref<const Eigen::VectorXd>& q, double x,
                                                  double y) const
 {
-    const Eigen::VectorXd c = airyCoefficients(q);
-    Eigen::Vector3d t = Eigen::Vector3d::Zero();
-    for (Eigen::Index i = 0; i < c.size(); ++i) {
-        const Eigen::Vector3d d = airySecondDerivatives(static_cast<int>(i), x, y);
-        t += c[i] * Eigen::Vector3d(d[1], d[0], -d[2]);
-    }
-    return t;
+    return airyStresses(x, y) * airyCoefficients(q);
 }
 
 double ShellEnergyModel::gaussianCurvatureChange(const Eigen::Ref<const Eigen::VectorXd>& q, double x,

@@ -65,9 +65,8 @@ public:
 private:
     void buildBending();
     void buildMembrane();
-    // Second derivatives (d_xx, d_yy, d_xy) of Airy basis function i at (x, y).
-    Eigen::Vector3d airySecondDerivatives(int i, double x, double y) const;
-    double airyValue(int i, double x, double y) const;
+    // Stress resultants (Phi_yy, Phi_xx, -Phi_xy) of every Airy basis function at (x, y).
+    Eigen::Matrix3Xd airyStresses(double x, double y) const;
     Eigen::VectorXd airyLoad(const Eigen::Ref<const Eigen::VectorXd>& q) const;
 
     ShellParameters parameters_;

@@ -10,6 +10,36 @@
 
 namespace snapfoam::shell {
 
+namespace {
+
+// Horner for the value and the derivative together.
+inline void valueAndSlope(const double* c, int n, double t, double& p, double& dp)
+{
+    p = c[n];
+    dp = 0.0;
+    for (int i = n - 1; i >= 0; --i) {
+        dp = dp * t + p;
+        p = p * t + c[i];
+    }
+}
+
+inline double valueOf(const double* c, int n, double t)
+{
+    double p = c[n];
+    for (int i = n - 1; i >= 0; --i) p = p * t + c[i];
+    return p;
+}
+
+inline double absBound(const double* c, int n, double t)
+{
+    const double at = std::abs(t);
+    double p = std::abs(c[n]);
+    for (int i = n - 1; i >= 0; --i) p = p * at + std::abs(c[i]);
+    return p;
+}
+
+}  // namespace
+
 UnivariatePolynomial::UnivariatePolynomial(std::vector<double> coefficients) : c_(std::move(coefficients))
 {
     while (!c_.empty() && c_.back() == 0.0) c_.pop_back();
@@ -17,17 +47,12 @@ UnivariatePolynomial::UnivariatePolynomial(std::vector<double> coefficients) : c
 
 double UnivariatePolynomial::operator()(double t) const
 {
-    double r = 0.0;
-    for (auto it = c_.rbegin(); it != c_.rend(); ++it) r = r * t + *it;
-    return r;
+    return c_.empty() ? 0.0 : valueOf(c_.data(), degree(), t);
 }
 
 double UnivariatePolynomial::absoluteValueBound(double t) const
 {
-    double r = 0.0;
-    const double at = std::abs(t);
-    for (auto it = c_.rbegin(); it != c_.rend(); ++it) r = r * at + std::abs(*it);
-    return r;
+    return c_.empty() ? 0.0 : absBound(c_.data(), degree(), t);
 }
 
 UnivariatePolynomial UnivariatePolynomial::derivative() const
@@ -94,32 +119,6 @@ double UnivariatePolynomial::rootBound() const
 }
 
 namespace {
-
-// Horner for the value and the derivative together.
-inline void valueAndSlope(const double* c, int n, double t, double& p, double& dp)
-{
-    p = c[n];
-    dp = 0.0;
-    for (int i = n - 1; i >= 0; --i) {
-        dp = dp * t + p;
-        p = p * t + c[i];
-    }
-}
-
-inline double valueOf(const double* c, int n, double t)
-{
-    double p = c[n];
-    for (int i = n - 1; i >= 0; --i) p = p * t + c[i];
-    return p;
-}
-
-inline double absBound(const double* c, int n, double t)
-{
-    const double at = std::abs(t);
-    double p = std::abs(c[n]);
-    for (int i = n - 1; i >= 0; --i) p = p * at + std::abs(c[i]);
-    return p;
-}
 
 // The one root of a monotone p in [a, b] where p changes sign: Newton,
 // falling back to bisection whenever a step would leave the bracket or would
