@@ -66,17 +66,8 @@ int main(int argc, char* argv[])
     #include "setRootCase.H"
     #include "createTime.H"
 
-    IOdictionary properties
-    (
-        IOobject
-        (
-            "shellProperties",
-            runTime.constant(),
-            runTime,
-            IOobject::MUST_READ,
-            IOobject::NO_WRITE
-        )
-    );
+    const IOdictionary properties =
+        shellCoupling::readConstantDictionary(runTime, "shellProperties");
     const shellCoupling::shellModelInputs inputs =
         shellCoupling::readShellModel(properties);
 

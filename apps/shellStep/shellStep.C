@@ -47,14 +47,6 @@ namespace sh = ::snapfoam::shell;
 namespace
 {
 
-IOdictionary readCaseDict(const Time& runTime, const word& name)
-{
-    return IOdictionary
-    (
-        IOobject(name, runTime.constant(), runTime, IOobject::MUST_READ, IOobject::NO_WRITE)
-    );
-}
-
 std::string full(double v)
 {
     char buf[40];
@@ -98,9 +90,9 @@ int main(int argc, char* argv[])
     #include "createTime.H"
 
     const shellCoupling::shellModelInputs inputs =
-        shellCoupling::readShellModel(readCaseDict(runTime, "shellProperties"));
+        shellCoupling::readShellModel(shellCoupling::readConstantDictionary(runTime, "shellProperties"));
     const label n = inputs.kinematics.size();
-    const scalarList q0 = shellCoupling::readState(readCaseDict(runTime, "shellState"), "q", n);
+    const scalarList q0 = shellCoupling::readState(shellCoupling::readConstantDictionary(runTime, "shellState"), "q", n);
 
     if (!args.found("forces"))
     {

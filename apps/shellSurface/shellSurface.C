@@ -285,17 +285,8 @@ int main(int argc, char *argv[])
     #include "setRootCase.H"
     #include "createTime.H"
 
-    const IOdictionary shellProperties
-    (
-        IOobject
-        (
-            "shellProperties",
-            runTime.constant(),
-            runTime,
-            IOobject::MUST_READ,
-            IOobject::NO_WRITE
-        )
-    );
+    const IOdictionary shellProperties =
+        shellCoupling::readConstantDictionary(runTime, "shellProperties");
 
     const shellCoupling::shellModelInputs in =
         shellCoupling::readShellModel(shellProperties);
@@ -358,17 +349,8 @@ int main(int argc, char *argv[])
     }
     else
     {
-        const IOdictionary shellState
-        (
-            IOobject
-            (
-                "shellState",
-                runTime.constant(),
-                runTime,
-                IOobject::MUST_READ,
-                IOobject::NO_WRITE
-            )
-        );
+        const IOdictionary shellState =
+            shellCoupling::readConstantDictionary(runTime, "shellState");
         q = toEigen(shellCoupling::readState(shellState, "q", nq));
         source = shellState.objectPath();
     }

@@ -20,6 +20,19 @@ namespace sh = ::snapfoam::shell;
 
 // * * * * * * * * * * * * * * * Global Functions  * * * * * * * * * * * * * //
 
+Foam::IOdictionary Foam::shellCoupling::readConstantDictionary
+(
+    const Time& runTime,
+    const word& name
+)
+{
+    return IOdictionary
+    (
+        IOobject(name, runTime.constant(), runTime, IOobject::MUST_READ, IOobject::NO_WRITE)
+    );
+}
+
+
 const Foam::dictionary& Foam::shellCoupling::requireSubDict
 (
     const dictionary& dict,

@@ -46,7 +46,9 @@ SourceFiles
 #define snapfoam_shellModelDictionary_H
 
 #include "dictionary.H"
+#include "IOdictionary.H"
 #include "scalarList.H"
+#include "Time.H"
 
 #include "Kinematics.hpp"
 #include "ShellParameters.hpp"
@@ -64,6 +66,9 @@ struct shellModelInputs
         ::snapfoam::shell::Kinematics::paperAnsatz();
     int airyOrder = 8;
 };
+
+//- The dictionary constant/<name> of the case (MUST_READ, not written back)
+IOdictionary readConstantDictionary(const Time& runTime, const word& name);
 
 //- Read and validate; FatalIOError on any problem
 shellModelInputs readShellModel(const dictionary& dict);
