@@ -134,7 +134,10 @@ def main():
     # The unloaded state: the clamped shell is monostable (shellEquilibria
     # shows it), so the minimum reached from q = 0 without load is that state.
     probe = os.path.join(case, "constant", "shellProperties")
-    n = len(foamdict.Entries(foamdict.read(probe), probe)._get("kinematics"))
+    try:
+        n = len(foamdict.Entries(foamdict.read(probe), probe).sub("kinematics"))
+    except foamdict.DictError as e:
+        sys.exit(f"velocityLoop: {e}")
     first = ctx.shell([0.0] * n, [0.0] * n)
     q0 = first["q"]
 

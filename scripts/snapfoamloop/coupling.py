@@ -54,7 +54,7 @@ class Scheme:
             res = [a - b for a, b in zip(step["q"], q)]
             norm = scaled_norm(res, step["scale"])
             out.residual = norm
-            if k == 0 and step["snapped"] and q == list(q0):
+            if k == 0 and step["snapped"]:
                 # The first pass starts from the previous equilibrium: its load
                 # path crossing a fold is the snap (QuasiStaticStep.hpp).
                 out.snapped = True

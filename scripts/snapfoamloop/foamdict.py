@@ -90,6 +90,12 @@ class Entries:
             raise DictError(f"{self.name}: missing entry '{key}'")
         return self.d[key]
 
+    def sub(self, key):
+        v = self._get(key)
+        if not isinstance(v, dict):
+            raise DictError(f"{self.name}: entry '{key}' must be a sub-dictionary")
+        return v
+
     def has(self, key):
         return key in self.d
 

@@ -10,6 +10,7 @@ snappyHexMeshDict.safe), then reported with the log that shows why."""
 import json
 import math
 import os
+import re
 import shutil
 import subprocess
 import time
@@ -126,7 +127,6 @@ class FlowSolver:
             dp = os.path.join(case, "system", "decomposeParDict")
             with open(dp) as f:
                 text = f.read()
-            import re
             text = re.sub(r"numberOfSubdomains\s+\d+;", f"numberOfSubdomains {self.np};", text)
             text = re.sub(r"(\n\s*n\s+)\([^)]*\);", rf"\g<1>({self.np} 1 1);", text)
             with open(dp, "w") as f:
