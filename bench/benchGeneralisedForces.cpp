@@ -2,7 +2,7 @@
 // Cost of the force mapping per coupled solve: building the projector (mesh +
 // AABB tree) for the current shape, then mapping and integrating a flow
 // mesh's worth of faces (20k, both sides of the sheet).
-#include "GeneralisedForces.hpp"
+#include "surface/GeneralisedForces.hpp"
 
 #include <Eigen/Geometry>
 

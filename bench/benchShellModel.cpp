@@ -6,8 +6,8 @@
 // argument DIR it also writes DIR/energy.json (the coefficient tensors) and
 // DIR/cpp.json (these timings) for bench/numpyReference.py, which times a
 // plain numpy implementation of the same model on the same coefficients.
-#include "EquilibriumStudy.hpp"
-#include "LoadSweep.hpp"
+#include "equilibria/EquilibriumStudy.hpp"
+#include "equilibria/LoadSweep.hpp"
 
 #include <algorithm>
 #include <chrono>

@@ -21,6 +21,7 @@ export SNAPFOAM_BUILD_DIR
 SNAPFOAM_DEBIAN_PACKAGES=(
     openfoam libeigen3-dev libnlopt-cxx-dev libcgal-dev libgtest-dev libgmock-dev
     cmake ninja-build g++ python3-matplotlib python3-numpy dpkg-dev
+    nlohmann-json3-dev
 )
 
 # Debian's OpenFOAM needs only this to find its etc/ files (controlDict defaults etc.);

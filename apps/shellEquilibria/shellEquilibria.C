@@ -43,8 +43,8 @@ Usage
 #include "dictionaryReading.H"
 #include "shellModelDictionary.H"
 
-#include "EquilibriumStudy.hpp"
-#include "Error.hpp"
+#include "equilibria/EquilibriumStudy.hpp"
+#include "core/Error.hpp"
 
 #include <cstdlib>
 #include <iostream>

@@ -35,8 +35,8 @@ Usage
 #include "dictionaryReading.H"
 #include "shellModelDictionary.H"
 
-#include "Error.hpp"
-#include "QuasiStaticStep.hpp"
+#include "core/Error.hpp"
+#include "equilibria/QuasiStaticStep.hpp"
 
 #include <cstdio>
 #include <fstream>
@@ -83,7 +83,7 @@ int main(int argc, char* argv[])
     argList::addOption("minimiser", "newton|lbfgs", "local minimiser (default newton)");
     argList::addOption("output", "file", "step record (default postProcessing/shellStep/step.json)");
     argList::addOption("snapDistance", "value", "scaled jump that counts as a snap (default 0.5)");
-    argList::addOption("loadIncrements", "N", "apply the change of load in N increments (default 20; see QuasiStaticStep.hpp)");
+    argList::addOption("loadIncrements", "N", "apply the change of load in N increments (default 20; see src/shell/equilibria/QuasiStaticStep.hpp)");
     argList::addBoolOption("noUpdate", "do not overwrite constant/shellState");
 
     #include "setRootCase.H"
@@ -115,7 +115,7 @@ int main(int argc, char* argv[])
     }
     options.snapDistance = args.getOrDefault<scalar>("snapDistance", 0.5);
     // Increments make the snap test a property of the load path, not of how
-    // far one Newton step happens to wander (see QuasiStaticStep.hpp).
+    // far one Newton step happens to wander (see src/shell/equilibria/QuasiStaticStep.hpp).
     options.loadIncrements = int(args.getOrDefault<label>("loadIncrements", 20));
 
     Eigen::VectorXd qn(n), forces(n);

@@ -80,12 +80,12 @@ Usage
 #include "shellModelDictionary.H"
 #include "spanRangeMesh.H"
 
-#include "Equilibria.hpp"
-#include "Error.hpp"
-#include "ShellEnergyModel.hpp"
-#include "ShellSurface.hpp"
-#include "ShellSurfaceMesh.hpp"
-#include "SurfaceWriters.hpp"
+#include "equilibria/Equilibria.hpp"
+#include "core/Error.hpp"
+#include "model/ShellEnergyModel.hpp"
+#include "surface/ShellSurface.hpp"
+#include "surface/ShellSurfaceMesh.hpp"
+#include "surface/SurfaceWriters.hpp"
 
 #include <Eigen/Core>
 #include <cmath>

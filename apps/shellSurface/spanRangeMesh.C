@@ -7,7 +7,7 @@ License
 
 #include "spanRangeMesh.H"
 
-#include "Error.hpp"
+#include "core/Error.hpp"
 
 #include <cmath>
 #include <string>

@@ -26,7 +26,7 @@ SourceFiles
 #ifndef snapfoam_spanRangeMesh_H
 #define snapfoam_spanRangeMesh_H
 
-#include "ShellSurfaceMesh.hpp"
+#include "surface/ShellSurfaceMesh.hpp"
 
 namespace Foam
 {

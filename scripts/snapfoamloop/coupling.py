@@ -56,7 +56,7 @@ class Scheme:
             out.residual = norm
             if k == 0 and step["snapped"]:
                 # The first pass starts from the previous equilibrium: its load
-                # path crossing a fold is the snap (QuasiStaticStep.hpp).
+                # path crossing a fold is the snap (src/shell/equilibria/QuasiStaticStep.hpp).
                 out.snapped = True
             if norm < self.cfg.tolerance:
                 out.q, out.flow, out.q_flow, out.consistent = step["q"], r, list(q), True

@@ -1,6 +1,6 @@
 # The reduced-shell library: geometry, energy, equilibria, surface, forces.
 # No OpenFOAM here (by design): it is tested and benchmarked on its own.
-file(GLOB SNAPFOAM_SHELL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+file(GLOB_RECURSE SNAPFOAM_SHELL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(snapfoamShell ${SNAPFOAM_SHELL_SOURCES})
 add_library(snapfoam::shell ALIAS snapfoamShell)
 target_include_directories(snapfoamShell PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

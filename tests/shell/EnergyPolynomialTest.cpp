@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Exact derivatives of the quartic energy against finite differences, on a
 // random polynomial and on the shell's own energy.
-#include "EnergyPolynomial.hpp"
-#include "ShellEnergyModel.hpp"
+#include "model/EnergyPolynomial.hpp"
+#include "model/ShellEnergyModel.hpp"
 
 #include <gtest/gtest.h>
 

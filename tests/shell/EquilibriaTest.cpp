@@ -1,10 +1,10 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The exhaustive equilibrium search, the folds and the thresholds, checked
 // against independent computations (multi-start Newton, counts across folds).
-#include "Equilibria.hpp"
-#include "Error.hpp"
-#include "LoadSweep.hpp"
-#include "UnivariatePolynomial.hpp"
+#include "equilibria/Equilibria.hpp"
+#include "core/Error.hpp"
+#include "equilibria/LoadSweep.hpp"
+#include "numerics/UnivariatePolynomial.hpp"
 
 #include <gtest/gtest.h>
 

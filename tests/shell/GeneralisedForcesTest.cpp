@@ -4,11 +4,11 @@
 // analytic surface, virtual work against finite differences of S, second-order
 // convergence in the face size, the off-surface diagnostics, the two sides of
 // a baffle, and the input checks.
-#include "Error.hpp"
-#include "GaussLegendre.hpp"
-#include "GeneralisedForces.hpp"
-#include "LoadSweep.hpp"
-#include "ShellEnergyModel.hpp"
+#include "core/Error.hpp"
+#include "numerics/GaussLegendre.hpp"
+#include "surface/GeneralisedForces.hpp"
+#include "equilibria/LoadSweep.hpp"
+#include "model/ShellEnergyModel.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,10 +1,10 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Every bad input of the shell library is rejected with its own message, and
 // lamination theory against a hand-computed laminate.
-#include "Error.hpp"
-#include "Kinematics.hpp"
-#include "ShellEnergyModel.hpp"
-#include "ShellParameters.hpp"
+#include "core/Error.hpp"
+#include "model/Kinematics.hpp"
+#include "model/ShellEnergyModel.hpp"
+#include "model/ShellParameters.hpp"
 
 #include <gtest/gtest.h>
 

@@ -2,8 +2,8 @@
 // Tip loads of the large-rotation surface against the surface itself
 // (ShellSurface, an independent quadrature) and their Jacobians against
 // finite differences.
-#include "LoadModel.hpp"
-#include "ShellSurface.hpp"
+#include "loads/LoadModel.hpp"
+#include "surface/ShellSurface.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The quasi-static step under the tip dead load reproduces the thresholds of
 // the exhaustive fold computation, with either minimiser.
-#include "Error.hpp"
-#include "LoadSweep.hpp"
-#include "QuasiStaticStep.hpp"
+#include "core/Error.hpp"
+#include "equilibria/LoadSweep.hpp"
+#include "equilibria/QuasiStaticStep.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The energy coefficients against independent closed forms, the membrane
 // sum-of-squares against a direct Ritz solve, and convergence with order.
-#include "GaussLegendre.hpp"
-#include "ShellEnergyModel.hpp"
+#include "numerics/GaussLegendre.hpp"
+#include "model/ShellEnergyModel.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The triangulated shell: sizes, material map, grading, the closed thin
 // solid (watertight, outward, volume), and the STL / VTK files.
-#include "Error.hpp"
-#include "ShellSurfaceMesh.hpp"
-#include "SurfaceWriters.hpp"
+#include "core/Error.hpp"
+#include "surface/ShellSurfaceMesh.hpp"
+#include "surface/SurfaceWriters.hpp"
 
 #include <gtest/gtest.h>
 

@@ -3,8 +3,8 @@
 // central finite differences, the centreline quadrature against closed forms
 // and an independent Simpson rule, and the shallow limit of the
 // large-rotation model.
-#include "Error.hpp"
-#include "ShellSurface.hpp"
+#include "core/Error.hpp"
+#include "surface/ShellSurface.hpp"
 
 #include <gtest/gtest.h>
 

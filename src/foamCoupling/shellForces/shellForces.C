@@ -17,9 +17,9 @@ License
 #include "Pstream.H"
 #include "ListListOps.H"
 
-#include "Error.hpp"
-#include "GeneralisedForces.hpp"
-#include "ShellSurface.hpp"
+#include "core/Error.hpp"
+#include "surface/GeneralisedForces.hpp"
+#include "surface/ShellSurface.hpp"
 
 #include <algorithm>
 #include <chrono>

@@ -153,7 +153,7 @@ SourceFiles
 #include "Switch.H"
 #include "OFstream.H"
 
-#include "GeneralisedForces.hpp"
+#include "surface/GeneralisedForces.hpp"
 
 #include <Eigen/Core>
 #include <deque>

@@ -10,7 +10,7 @@ License
 #include "dictionaryReading.H"
 #include "error.H"
 
-#include "Error.hpp"
+#include "core/Error.hpp"
 
 #include <cmath>
 #include <string>

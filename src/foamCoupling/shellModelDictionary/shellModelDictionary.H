@@ -50,8 +50,8 @@ SourceFiles
 #include "scalarList.H"
 #include "Time.H"
 
-#include "Kinematics.hpp"
-#include "ShellParameters.hpp"
+#include "model/Kinematics.hpp"
+#include "model/ShellParameters.hpp"
 
 namespace Foam
 {

@@ -1,0 +1,217 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "equilibria/EquilibriumStudy.hpp"
+
+#include "core/Error.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+
+namespace snapfoam::shell {
+
+namespace {
+
+double secondsSince(std::chrono::steady_clock::time_point t0)
+{
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+std::ofstream openForWriting(const std::string& path)
+{
+    std::ofstream os(path);
+    if (!os) throw InputError("cannot write " + path);
+    os << std::setprecision(12);
+    return os;
+}
+
+std::string number(double v)
+{
+    if (!std::isfinite(v)) return "null";
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "%.12g", v);
+    return buf;
+}
+
+std::string stateJson(const Kinematics& k, const Eigen::VectorXd& q)
+{
+    std::ostringstream os;
+    os << '{';
+    for (int j = 0; j < k.size(); ++j) os << (j ? ", " : "") << '"' << k.term(j).name << "\": " << number(q[j]);
+    os << '}';
+    return os.str();
+}
+
+std::string foldJson(const Kinematics& k, const std::optional<FoldPoint>& f)
+{
+    if (!f) return "null";
+    std::ostringstream os;
+    os << "{\"load\": " << number(f->load) << ", \"q\": " << stateJson(k, f->q)
+       << ", \"newtonIterations\": " << f->iterations << ", \"residual\": " << number(f->residual) << '}';
+    return os.str();
+}
+
+}  // namespace
+
+void EquilibriumStudyOptions::validate() const
+{
+    requireFinite(firstLoad, "firstLoad");
+    requireFinite(lastLoad, "lastLoad");
+    if (!(lastLoad > firstLoad)) throw InputError("lastLoad must exceed firstLoad");
+    if (loadCount < 2) throw InputError("nLoads must be at least 2");
+    requirePositive(thresholdMaxLoad, "thresholdMaxLoad");
+    if (thresholdSweepCount < 11) throw InputError("thresholdSweepCount must be at least 11");
+    requirePositive(largeRotationMaxLoad, "largeRotationMaxLoad");
+}
+
+EquilibriumStudyResult runEquilibriumStudy(const ShellEnergyModel& model, const EquilibriumStudyOptions& options)
+{
+    options.validate();
+    EquilibriumStudyResult r;
+    const EquilibriumFinder finder(model);
+    const Eigen::VectorXd tip = shallowTipLoadDirection(model);
+
+    auto t0 = std::chrono::steady_clock::now();
+    r.sweep = sweepLoad(finder, tip, options.firstLoad, options.lastLoad, options.loadCount);
+    r.sweepSeconds = secondsSince(t0);
+
+    t0 = std::chrono::steady_clock::now();
+    r.shallow = findBistabilityThresholds(model, finder, tip, options.thresholdMaxLoad, options.thresholdSweepCount);
+    r.thresholdSeconds = secondsSince(t0);
+
+    t0 = std::chrono::steady_clock::now();
+    const LargeRotationTipLoad load(model.kinematics(), model.parameters().planform);
+    ContinuationOptions c;
+    c.lambdaMin = -1e-9;
+    c.lambdaMax = options.largeRotationMaxLoad;
+    c.lambdaScale = 10.0;
+    r.largeRotation = continueEquilibria(model, load, r.shallow.unloaded.q, 0.0, c);
+    const LargeRotationFollowerTipLoad follower(model.kinematics(), model.parameters().planform);
+    r.largeRotationFollower = continueEquilibria(model, follower, r.shallow.unloaded.q, 0.0, c);
+    r.continuationSeconds = secondsSince(t0);
+    return r;
+}
+
+void writeBranchesCsv(const std::string& path, const ShellEnergyModel& model, const EquilibriumStudyResult& r)
+{
+    std::ofstream os = openForWriting(path);
+    const Kinematics& k = model.kinematics();
+    os << "F_N,branch,stable";
+    for (const auto& t : k.terms()) os << ',' << t.name;
+    os << ",tipDeflection_m,smallestEigenvalue_J\n";
+    const double Lx = model.parameters().planform.Lx;
+    for (const auto& p : r.sweep.points) {
+        os << p.load << ',' << p.branch << ',' << (p.state.stable ? 1 : 0);
+        for (int j = 0; j < k.size(); ++j) os << ',' << p.state.q[j];
+        os << ',' << k.w(p.state.q, Lx, 0.0) << ',' << p.state.smallestEigenvalue << '\n';
+    }
+}
+
+void writeContinuationCsv(const std::string& path, const ShellEnergyModel& model, const ContinuationResult& r)
+{
+    std::ofstream os = openForWriting(path);
+    const Kinematics& k = model.kinematics();
+    const LargeRotationTipLoad height(k, model.parameters().planform);
+    os << "F_N";
+    for (const auto& t : k.terms()) os << ',' << t.name;
+    os << ",tipHeight_m,stable,smallestEigenvalue_J\n";
+    for (const auto& p : r.points) {
+        os << p.lambda;
+        for (int j = 0; j < k.size(); ++j) os << ',' << p.q[j];
+        os << ',' << height.tipHeight(p.q) << ',' << (p.stable ? 1 : 0) << ',' << p.smallestEigenvalue << '\n';
+    }
+}
+
+namespace {
+
+// One continuation's thresholds: the first fold met when loading (a load
+// maximum) is the snap-through, the next load minimum the snap-back.
+std::string continuationJson(const Kinematics& k, const ContinuationResult& lr, const std::string& method)
+{
+    std::string F2 = "null", F1 = "null";
+    for (std::size_t i = 0; i < lr.folds.size(); ++i) {
+        if (lr.foldIsMaximum[i] && F2 == "null") F2 = number(lr.folds[i].lambda);
+        else if (!lr.foldIsMaximum[i] && F2 != "null" && F1 == "null") F1 = number(lr.folds[i].lambda);
+    }
+    std::ostringstream os;
+    os << "{\n    \"method\": \"" << method << "\",\n";
+    os << "    \"F1\": " << F1 << ", \"F2\": " << F2 << ",\n";
+    os << "    \"folds\": [";
+    for (std::size_t i = 0; i < lr.folds.size(); ++i)
+        os << (i ? ", " : "") << "{\"load\": " << number(lr.folds[i].lambda) << ", \"q\": " << stateJson(k, lr.folds[i].q)
+           << ", \"loadMaximum\": " << (lr.foldIsMaximum[i] ? "true" : "false") << '}';
+    os << "],\n";
+    os << "    \"maxLoadTraced\": " << number(lr.points.empty() ? 0.0 : lr.points.back().lambda) << ",\n";
+    os << "    \"stopReason\": \"" << lr.stopReason << "\"\n  }";
+    return os.str();
+}
+
+}  // namespace
+
+void writeThresholdsJson(const std::string& path, const ShellEnergyModel& model, const EquilibriumStudyResult& r)
+{
+    std::ofstream os = openForWriting(path);
+    const Kinematics& k = model.kinematics();
+    const auto& s = r.shallow;
+    const auto F = [](const std::optional<FoldPoint>& f) { return f ? number(f->load) : std::string("null"); };
+    os << "{\n";
+    os << "  \"description\": \"tip dead load at (Lx, 0), F > 0 opens the shell; loads in N, q in SI units\",\n";
+    os << "  \"F1\": " << F(s.snapBack) << ",\n";
+    os << "  \"F2\": " << F(s.snapThrough) << ",\n";
+    os << "  \"unloaded\": " << stateJson(k, s.unloaded.q) << ",\n";
+    os << "  \"unloadedStableEquilibria\": " << s.unloadedStableCount << ",\n";
+    os << "  \"monostableUnloaded\": " << (s.unloadedStableCount == 1 ? "true" : "false") << ",\n";
+    os << "  \"shallowDeadLoad\": {\n";
+    os << "    \"method\": \"exhaustive (univariate elimination) sweep, folds by Newton\",\n";
+    os << "    \"F1\": " << F(s.snapBack) << ", \"F2\": " << F(s.snapThrough) << ",\n";
+    os << "    \"snapBackFold\": " << foldJson(k, s.snapBack) << ",\n";
+    os << "    \"snapThroughFold\": " << foldJson(k, s.snapThrough) << ",\n";
+    os << "    \"note\": \"" << s.note << "\"\n  },\n";
+    os << "  \"largeRotationDeadLoad\": "
+       << continuationJson(k, r.largeRotation,
+                           "force fixed along -z at S(Lx, 0) of the large-rotation surface, pseudo-arclength continuation")
+       << ",\n";
+    os << "  \"largeRotationFollowerLoad\": "
+       << continuationJson(k, r.largeRotationFollower,
+                           "force along -n(Lx, 0), turning with the tip of the large-rotation surface (non-conservative; "
+                           "folds exact, stability from the symmetric part only)")
+       << ",\n";
+    os << "  \"model\": {\"airyOrder\": " << model.airyOrder() << ", \"coordinates\": " << k.size() << "},\n";
+    os << "  \"timing_s\": {\"sweep\": " << number(r.sweepSeconds) << ", \"thresholds\": " << number(r.thresholdSeconds)
+       << ", \"largeRotationContinuation\": " << number(r.continuationSeconds) << "}\n";
+    os << "}\n";
+}
+
+std::string summarise(const ShellEnergyModel& model, const EquilibriumStudyResult& r)
+{
+    std::ostringstream os;
+    os << std::setprecision(6);
+    const Kinematics& k = model.kinematics();
+    const auto& s = r.shallow;
+    os << "Unloaded clamped shell: " << (s.unloadedStableCount == 1 ? "monostable" : "NOT monostable") << ", q = (";
+    for (int j = 0; j < k.size(); ++j) os << (j ? ", " : "") << k.term(j).name << " " << s.unloaded.q[j];
+    os << ")\n";
+    os << "Shallow tip dead load:\n";
+    os << "  F2 (snap-through, curled branch ends) = "
+       << (s.snapThrough ? std::to_string(s.snapThrough->load) + " N" : "none") << '\n';
+    os << "  F1 (snap-back, opened branch ends)    = "
+       << (s.snapBack ? std::to_string(s.snapBack->load) + " N" : "none") << '\n';
+    if (!s.note.empty()) os << "  note: " << s.note << '\n';
+    os << "  sweep: " << r.sweep.points.size() << " equilibria on " << r.sweep.branchCount << " branches";
+    if (r.sweep.rejectedRoots) os << " (" << r.sweep.rejectedRoots << " roots REJECTED by the polish)";
+    os << ", " << r.sweepSeconds * 1e3 << " ms\n";
+    os << "Large-rotation tip dead load (continuation to " << (r.largeRotation.points.empty() ? 0.0 : r.largeRotation.points.back().lambda)
+       << " N): " << r.largeRotation.folds.size() << " fold(s)";
+    for (std::size_t i = 0; i < r.largeRotation.folds.size(); ++i) os << (i ? ", " : " at ") << r.largeRotation.folds[i].lambda << " N";
+    if (r.largeRotation.folds.empty()) os << ": no snap-through under this load description";
+    os << '\n';
+    os << "Large-rotation tip follower load (along -n): " << r.largeRotationFollower.folds.size() << " fold(s)";
+    for (std::size_t i = 0; i < r.largeRotationFollower.folds.size(); ++i)
+        os << (i ? ", " : " at ") << r.largeRotationFollower.folds[i].lambda << " N";
+    os << '\n';
+    return os.str();
+}
+
+}  // namespace snapfoam::shell
