@@ -8,21 +8,26 @@ Application
     shellStep
 
 Description
-    One quasi-static step of the shell (the paper's scheme): with the
-    generalised forces F held at their value for the current state q_n,
+    One quasi-static step of the shell (the paper's scheme, snaps decided by
+    the equilibrium path): the generalised forces move from the load the
+    current state q_n carries (grad E(q_n)) to the given F along a straight
+    segment F(t), t in [0, 1], and the shell follows its equilibrium branch
+    by pseudo-arclength continuation. Reaching t = 1 on a stable branch is no
+    snap; losing stability at t_c < 1 (a fold) is the snap: the shell lands
+    on the stable minimum below the fold state (by -minimiser) and follows
+    that branch on to t = 1 (see src/shell/equilibria/QuasiStaticStep.hpp).
+    Reads constant/shellProperties and the state q_n (constant/shellState,
+    entry q), writes the new state there (unless -noUpdate) and a JSON record
+    of the step (keys listed in writeRecord below). A step that does not
+    converge is a FatalError, never a silent number.
 
-        q_{n+1} = argmin  E(q) - F.(q - q_n)
-
-    from q_n, by Newton with the exact Hessian (or NLopt's L-BFGS). Reads
-    constant/shellProperties and the state q_n (constant/shellState, entry q),
-    writes the new state there (unless -noUpdate) and a JSON record of the
-    step: iterations, convergence, the jump, whether it was a snap (the loaded
-    Hessian lost definiteness on the way, or the jump exceeded snapDistance).
-    A step that does not converge is a FatalError, never a silent number.
+    -loadIncrements N caps the continuation step in t at 1/N (the result does
+    not depend on it). -snapDistance is deprecated and ignored (accepted with
+    a warning so that existing drivers keep working).
 
 Usage
     shellStep [-case DIR] -forces '(F1 F3 F4)' [-minimiser newton|lbfgs]
-              [-output FILE] [-noUpdate] [-loadIncrements N] [-snapDistance D]
+              [-output FILE] [-noUpdate] [-loadIncrements N]
 
 \*---------------------------------------------------------------------------*/
 
@@ -36,6 +41,7 @@ Usage
 #include "shellModelDictionary.H"
 
 #include "core/Error.hpp"
+#include "core/Json.hpp"
 #include "equilibria/QuasiStaticStep.hpp"
 
 #include <cstdio>
@@ -72,6 +78,68 @@ void writeState(const fileName& path, const Eigen::VectorXd& q)
     }
 }
 
+// The step record. Keys: converged, snapped, snapLoadFraction (t_c of the
+// first snap, null when none), foldState, landing (q at the first snap's
+// critical point and where it landed, null when none), snaps (every snap:
+// loadFraction, fold, foldState, landing, landingSmallestEigenvalue),
+// smallestEigenvalueStart, smallestEigenvalueEnd, smallestEigenvalueMin
+// (Hessian, scaled coordinates, along the path), continuationSteps,
+// iterations, jump (|q - qPrevious| scaled), residual, names, qPrevious, q,
+// scale, forces, startForces, loadIncrements, minimiser, message.
+// Non-finite numbers are written as null.
+sh::json::Json stepRecord
+(
+    const sh::StepResult& step,
+    const sh::Kinematics& kinematics,
+    const Eigen::VectorXd& qn,
+    const Eigen::VectorXd& scale,
+    const Eigen::VectorXd& forces,
+    const sh::StepOptions& options,
+    const std::string& minimiser
+)
+{
+    namespace js = sh::json;
+    js::Json names = js::Json::array();
+    for (const auto& t : kinematics.terms()) names.push_back(t.name);
+    js::Json snaps = js::Json::array();
+    for (const auto& s : step.snaps)
+    {
+        snaps.push_back
+        ({
+            {"loadFraction", js::number(s.loadFraction)},
+            {"fold", s.fold},
+            {"foldState", js::array(s.foldState)},
+            {"landing", js::array(s.landing)},
+            {"landingSmallestEigenvalue", js::number(s.landingEigenvalue)}
+        });
+    }
+    const bool any = !step.snaps.empty();
+    js::Json r;
+    r["converged"] = step.converged;
+    r["snapped"] = step.snapped;
+    r["snapLoadFraction"] = any ? js::number(step.snaps.front().loadFraction) : js::Json(nullptr);
+    r["foldState"] = any ? js::array(step.snaps.front().foldState) : js::Json(nullptr);
+    r["landing"] = any ? js::array(step.snaps.front().landing) : js::Json(nullptr);
+    r["snaps"] = snaps;
+    r["smallestEigenvalueStart"] = js::number(step.smallestEigenvalueStart);
+    r["smallestEigenvalueEnd"] = js::number(step.smallestEigenvalueEnd);
+    r["smallestEigenvalueMin"] = js::number(step.smallestEigenvalueMin);
+    r["continuationSteps"] = step.continuationSteps;
+    r["iterations"] = step.iterations;
+    r["jump"] = js::number(step.distance);
+    r["residual"] = js::number(step.residual);
+    r["names"] = names;
+    r["qPrevious"] = js::array(qn);
+    r["q"] = js::array(step.q);
+    r["scale"] = js::array(scale);
+    r["forces"] = js::array(forces);
+    r["startForces"] = js::array(step.startForces);
+    r["loadIncrements"] = options.loadIncrements;
+    r["minimiser"] = minimiser;
+    r["message"] = step.message;
+    return r;
+}
+
 } // End anonymous namespace
 
 
@@ -82,8 +150,8 @@ int main(int argc, char* argv[])
     argList::addOption("forces", "(F1 F3 F4)", "generalised forces, kinematics order (SI)");
     argList::addOption("minimiser", "newton|lbfgs", "local minimiser (default newton)");
     argList::addOption("output", "file", "step record (default postProcessing/shellStep/step.json)");
-    argList::addOption("snapDistance", "value", "scaled jump that counts as a snap (default 0.5)");
-    argList::addOption("loadIncrements", "N", "apply the change of load in N increments (default 20; see src/shell/equilibria/QuasiStaticStep.hpp)");
+    argList::addOption("snapDistance", "value", "deprecated and ignored: snaps are decided by the load path");
+    argList::addOption("loadIncrements", "N", "largest continuation step in t is 1/N (default 20; the result does not depend on it)");
     argList::addBoolOption("noUpdate", "do not overwrite constant/shellState");
 
     #include "setRootCase.H"
@@ -113,10 +181,19 @@ int main(int argc, char* argv[])
     {
         FatalErrorInFunction << "Unknown -minimiser " << minimiser << " (newton|lbfgs)" << exit(FatalError);
     }
-    options.snapDistance = args.getOrDefault<scalar>("snapDistance", 0.5);
-    // Increments make the snap test a property of the load path, not of how
-    // far one Newton step happens to wander (see src/shell/equilibria/QuasiStaticStep.hpp).
-    options.loadIncrements = int(args.getOrDefault<label>("loadIncrements", 20));
+    if (args.found("snapDistance"))
+    {
+        WarningInFunction
+            << "-snapDistance is deprecated and ignored: a snap is now decided by"
+            << " the equilibrium path (the branch losing stability before the load"
+            << " is reached), not by a distance" << endl;
+    }
+    const label increments = args.getOrDefault<label>("loadIncrements", 20);
+    if (increments < 1)
+    {
+        FatalErrorInFunction << "-loadIncrements must be at least 1, got " << increments << exit(FatalError);
+    }
+    options.loadIncrements = int(increments);
 
     Eigen::VectorXd qn(n), forces(n);
     for (label j = 0; j < n; ++j) { qn[j] = q0[j]; forces[j] = F[j]; }
@@ -143,24 +220,17 @@ int main(int argc, char* argv[])
         "output", runTime.path()/"postProcessing"/"shellStep"/"step.json"
     );
     mkDir(output.path());
+    try
     {
-        std::ofstream os(output);
-        os << "{\"converged\": " << (step.converged ? "true" : "false")
-           << ", \"snapped\": " << (step.snapped ? "true" : "false")
-           << ", \"crossedIndefiniteRegion\": " << (step.crossedIndefiniteRegion ? "true" : "false")
-           << ", \"iterations\": " << step.iterations
-           << ", \"jump\": " << full(step.distance)
-           << ", \"residual\": " << full(step.residual) << ", \"names\": [";
-        for (label j = 0; j < n; ++j) os << (j ? ", " : "") << '"' << inputs.kinematics.term(j).name << '"';
-        os << "], \"qPrevious\": [";
-        for (label j = 0; j < n; ++j) os << (j ? ", " : "") << full(qn[j]);
-        os << "], \"q\": [";
-        for (label j = 0; j < n; ++j) os << (j ? ", " : "") << full(step.q[j]);
-        os << "], \"scale\": [";
-        for (label j = 0; j < n; ++j) os << (j ? ", " : "") << full(scale[j]);
-        os << "], \"forces\": [";
-        for (label j = 0; j < n; ++j) os << (j ? ", " : "") << full(forces[j]);
-        os << "], \"message\": \"" << step.message << "\"}\n";
+        sh::json::writeFile
+        (
+            output,
+            stepRecord(step, inputs.kinematics, qn, scale, forces, options, minimiser)
+        );
+    }
+    catch (const sh::InputError& e)
+    {
+        FatalErrorInFunction << e.what() << exit(FatalError);
     }
     if (!args.found("noUpdate"))
     {

@@ -9,4 +9,6 @@ target_compile_options(snapfoamShell PRIVATE -Wall -Wextra -Wpedantic)
 
 find_package(CGAL REQUIRED)
 find_package(NLopt REQUIRED)
-target_link_libraries(snapfoamShell PUBLIC CGAL::CGAL NLopt::nlopt)
+# GLOBAL: the apps that link snapfoam::shell live in sibling directories.
+find_package(nlohmann_json 3 REQUIRED GLOBAL)
+target_link_libraries(snapfoamShell PUBLIC CGAL::CGAL NLopt::nlopt nlohmann_json::nlohmann_json)

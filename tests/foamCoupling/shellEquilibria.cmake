@@ -53,13 +53,21 @@ file(WRITE ${cases}/step/constant/shellState
   "FoamFile { version 2.0; format ascii; class dictionary; object shellState; }\nq (13.31948966 -39.2826500126 -10.4324677413);\n")
 set(step $<TARGET_FILE:shellStep> -case ${cases}/step -noUpdate)
 # Zero load from the unloaded equilibrium: converged where it started, no snap.
-snapfoam_foam_test(shellStep.unloaded success "converged in 20 load increments.*jump [0-9.e+-]+\nq = \\(13.319"
+snapfoam_foam_test(shellStep.unloaded success "converged: followed the load path.*jump [0-9.e+-]+\nq = \\(13.319"
   ${step} -forces "(0 0 0)")
 # 5 N at the tip (generalised forces -F dw(Lx,0)/dq): along the curled branch, no snap.
 snapfoam_foam_test(shellStep.smallLoad success "jump [0-9.e+-]+\nq = \\(10\\.4"
   ${step} -forces "(-0.272250 -0.0299475 0)")
-# 30 N > F2 = 25.9 N: the curled branch has ended, the step is a snap.
-snapfoam_foam_test(shellStep.pastTheFold success "\\(snap\\)" ${step} -forces "(-1.63350 -0.179685 0)")
+# 30 N > F2 = 25.9 N: the curled branch ends at a fold on the load path, the step is a snap.
+snapfoam_foam_test(shellStep.pastTheFold success "snap at load fraction 0\\.8[0-9]+ \\(fold\\) \\(snap\\)" ${step} -forces "(-1.63350 -0.179685 0)")
+# The same with L-BFGS for the landing and a single increment: the same snap.
+snapfoam_foam_test(shellStep.pastTheFoldLbfgs success "snap at load fraction 0\\.8[0-9]+ \\(fold\\) \\(snap\\)"
+  ${step} -forces "(-1.63350 -0.179685 0)" -minimiser lbfgs -loadIncrements 1)
+# -snapDistance is deprecated: accepted with a warning (drivers that still pass it keep working).
+snapfoam_foam_test(shellStep.snapDistanceDeprecated success "snapDistance is deprecated and ignored.*End"
+  ${step} -forces "(0 0 0)" -snapDistance 0.5)
+snapfoam_foam_test(shellStep.unknownOption failure "Invalid option: -noSuchOption" ${step} -forces "(0 0 0)" -noSuchOption 1)
+snapfoam_foam_test(shellStep.zeroIncrements failure "-loadIncrements must be at least 1" ${step} -forces "(0 0 0)" -loadIncrements 0)
 snapfoam_foam_test(shellStep.noForces failure "Missing option -forces" ${step})
 snapfoam_foam_test(shellStep.wrongSize failure "-forces has 2 values, the kinematics has 3" ${step} -forces "(1 2)")
 snapfoam_foam_test(shellStep.badMinimiser failure "Unknown -minimiser simplex" ${step} -forces "(0 0 0)" -minimiser simplex)

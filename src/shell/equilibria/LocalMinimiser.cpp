@@ -1,0 +1,140 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "equilibria/LocalMinimiser.hpp"
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <nlopt.hpp>
+#include <sstream>
+#include <vector>
+
+namespace snapfoam::shell {
+
+namespace {
+
+struct LoadedEnergy {
+    const EnergyPolynomial& energy;
+    const Eigen::VectorXd f;
+
+    double evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& g, Eigen::MatrixXd& H) const
+    {
+        double e;
+        energy.evaluate(x, e, g, H);
+        g -= f;
+        return e - f.dot(x);
+    }
+    double relativeGradient(const Eigen::VectorXd& g, const Eigen::MatrixXd& H, const Eigen::VectorXd& x) const
+    {
+        return g.norm() / (H.norm() * (x.norm() + 1.0) + f.norm());
+    }
+};
+
+double smallestEigenvalue(const Eigen::MatrixXd& H)
+{
+    return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(H, Eigen::EigenvaluesOnly).eigenvalues()[0];
+}
+
+// Damped Newton on the spectrum-shifted Hessian (a descent direction even
+// where the energy is not convex, so it can leave a fold or a saddle).
+void newton(const LoadedEnergy& le, const MinimiserOptions& options, MinimiserResult& out)
+{
+    Eigen::VectorXd& x = out.x;
+    const auto n = x.size();
+    Eigen::VectorXd g(n), gTrial(n);
+    Eigen::MatrixXd H(n, n), HTrial(n, n);
+    double value = le.evaluate(x, g, H);
+    for (int it = 0; it < options.maxIterations; ++it, ++out.iterations) {
+        Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(H);
+        out.residual = le.relativeGradient(g, H, x);
+        out.smallestEigenvalue = eig.eigenvalues()[0];
+        if (out.residual < options.gradientTolerance && out.smallestEigenvalue > 0) { out.converged = true; return; }
+        const double lambdaMax = std::max(std::abs(eig.eigenvalues()[n - 1]), 1e-300);
+        Eigen::VectorXd shifted = eig.eigenvalues();
+        for (Eigen::Index i = 0; i < n; ++i) shifted[i] = std::max(std::abs(shifted[i]), 1e-8 * lambdaMax);
+        const Eigen::VectorXd step
+            = -eig.eigenvectors() * (eig.eigenvectors().transpose() * g).cwiseQuotient(shifted);
+        const double slope = g.dot(step);
+        bool accepted = false;
+        double alpha = 1.0;
+        for (int k = 0; k < 60 && !accepted; ++k, alpha *= 0.5) {
+            const Eigen::VectorXd trial = x + alpha * step;
+            const double v = le.evaluate(trial, gTrial, HTrial);
+            if (v <= value + 1e-4 * alpha * slope || std::abs(v - value) <= 1e-15 * std::abs(value)) {
+                x = trial;
+                value = v;
+                g = gTrial;
+                H = HTrial;
+                accepted = true;
+            }
+        }
+        if (!accepted) break;  // at rounding level: the test below decides
+    }
+    out.residual = le.relativeGradient(g, H, x);
+    out.smallestEigenvalue = smallestEigenvalue(H);
+    out.converged = out.residual < options.gradientTolerance && out.smallestEigenvalue > 0;
+}
+
+void lbfgs(const LoadedEnergy& le, const MinimiserOptions& options, MinimiserResult& out, std::ostringstream& msg)
+{
+    const auto n = static_cast<unsigned>(out.x.size());
+    nlopt::opt opt(nlopt::LD_LBFGS, n);
+    auto objective = [](const std::vector<double>& xs, std::vector<double>& grad, void* data) {
+        const auto* e = static_cast<const LoadedEnergy*>(data);
+        const Eigen::Map<const Eigen::VectorXd> xv(xs.data(), static_cast<Eigen::Index>(xs.size()));
+        Eigen::VectorXd g(xv.size());
+        Eigen::MatrixXd H(xv.size(), xv.size());
+        const double v = e->evaluate(xv, g, H);
+        if (!grad.empty()) Eigen::Map<Eigen::VectorXd>(grad.data(), g.size()) = g;
+        return v;
+    };
+    opt.set_min_objective(objective, const_cast<LoadedEnergy*>(&le));
+    opt.set_xtol_rel(1e-14);
+    opt.set_ftol_rel(1e-16);
+    opt.set_maxeval(options.maxIterations * 10);
+    std::vector<double> xs(out.x.data(), out.x.data() + n);
+    double value = 0;
+    try {
+        const nlopt::result r = opt.optimize(xs, value);
+        msg << "LD_LBFGS result " << static_cast<int>(r);
+        out.x = Eigen::Map<Eigen::VectorXd>(xs.data(), n);
+    } catch (const nlopt::roundoff_limited&) {
+        // Common at machine precision; the Newton polish decides.
+        msg << "LD_LBFGS stopped at roundoff";
+        out.x = Eigen::Map<Eigen::VectorXd>(xs.data(), n);
+    } catch (const std::exception& e) {
+        // L-BFGS gave up (far from any minimum the quartic dominates):
+        // Newton continues from the start, and the message says so.
+        msg << "LD_LBFGS failed (" << e.what() << "), Newton continued from the start";
+    }
+    out.iterations += opt.get_numevals();
+    msg << " after " << opt.get_numevals() << " evaluations; ";
+}
+
+}  // namespace
+
+double relativeLoadedGradient(const EnergyPolynomial& scaledEnergy, const Eigen::Ref<const Eigen::VectorXd>& f,
+                              const Eigen::Ref<const Eigen::VectorXd>& x)
+{
+    const LoadedEnergy le{scaledEnergy, f};
+    Eigen::VectorXd g(x.size());
+    Eigen::MatrixXd H(x.size(), x.size());
+    le.evaluate(x, g, H);
+    return le.relativeGradient(g, H, x);
+}
+
+MinimiserResult minimiseLoadedEnergy(const EnergyPolynomial& scaledEnergy, const Eigen::Ref<const Eigen::VectorXd>& f,
+                                     const Eigen::Ref<const Eigen::VectorXd>& start, const MinimiserOptions& options)
+{
+    const LoadedEnergy le{scaledEnergy, f};
+    MinimiserResult out;
+    out.x = start;
+    std::ostringstream msg;
+    if (options.minimiser == Minimiser::NloptLbfgs) lbfgs(le, options, out, msg);
+    newton(le, options, out);
+    msg << (out.converged ? "converged" : "NOT converged") << " after " << out.iterations
+        << " iterations, relative gradient " << out.residual << ", smallest Hessian eigenvalue "
+        << out.smallestEigenvalue;
+    out.message = msg.str();
+    return out;
+}
+
+}  // namespace snapfoam::shell
