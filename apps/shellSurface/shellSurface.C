@@ -33,7 +33,9 @@ Description
     self-intersecting surface is a FatalError).
 
     The shell model is read from constant/shellProperties (see
-    shellModelDictionary.H), plus its sub-dictionary
+    src/foamCoupling/shellModelDictionary/shellModelDictionary.H), plus its
+    sub-dictionary (Foam::shellCoupling::readSurfaceSettings, the reader the
+    shellForces function object uses too: one source of model and mirrorY)
 
     \verbatim
     surface
@@ -43,9 +45,9 @@ Description
         ny               30;             // cells along y (whole span)
         curvatureGrading 0.5;            // [0, 1): 0 uniform in x
         mirrorY          no;             // yes: the case is the half y >= 0
-                                         // (symmetry plane y = 0): as -halfY
+                                         // (symmetry plane y = 0)
         thickness        0;              // 0: sheet (baffle); > 0: thin solid
-        halfYOverlap     0.002;          // optional, m (used by -halfY)
+        halfYOverlap     0.002;          // optional, m (used by mirrorY yes)
     }
     \endverbatim
 
@@ -57,12 +59,16 @@ Description
       otherwise        the entry `q (...)` of constant/shellState.
     -writeState writes the q used to constant/shellState.
 
-    -halfY (or mirrorY yes) writes only y in [-halfYOverlap, Ly/2] (the part
-    of the sheet on the y >= 0 side of a symmetry plane at y = 0, with a
-    small overlap so that the sheet crosses the plane cleanly); ny is then
-    scaled to the range. Sheets only (thickness 0). mirrorY means what it
-    means for the shellForces function object: only the half y >= 0 of the
-    y-symmetric shell is in the flow case.
+    mirrorY yes writes only y in [-halfYOverlap, Ly/2] (the part of the
+    sheet on the y >= 0 side of a symmetry plane at y = 0, with a small
+    overlap so that the sheet crosses the plane cleanly); ny is then scaled
+    to the range. Sheets only (thickness 0). mirrorY means what it means for
+    the shellForces function object, which reads the same entry: only the
+    half y >= 0 of the y-symmetric shell is in the flow case.
+
+    -halfY is kept for old scripts and only asserts mirrorY yes: given while
+    the surface dictionary says mirrorY no it is a FatalError (it can no
+    longer make the surface written disagree with the forces' mirroring).
 
 Usage
     shellSurface [-case dir] [-q '(q1 q3 q4)' | -unloaded] [-writeState]
@@ -97,93 +103,6 @@ using namespace Foam;
 
 namespace
 {
-
-//- What the surface sub-dictionary says
-struct surfaceInputs
-{
-    ::snapfoam::shell::SurfaceModel model =
-        ::snapfoam::shell::SurfaceModel::LargeRotation;
-    word modelName = "largeRotation";
-    label nx = 80;
-    label ny = 30;
-    scalar curvatureGrading = 0.5;
-    bool mirrorY = false;
-    scalar thickness = 0;
-    scalar halfYOverlap = 0.002;
-};
-
-
-surfaceInputs readSurface(const dictionary& shellDict, scalar Ly)
-{
-    const dictionary& dict =
-        shellCoupling::requireSubDict(shellDict, "surface");
-
-    surfaceInputs s;
-    if (!dict.found("model", keyType::LITERAL))
-    {
-        FatalIOErrorInFunction(dict)
-            << "Missing entry 'model' in " << dict.name()
-            << " (valid: largeRotation, shallow)" << nl << exit(FatalIOError);
-    }
-    s.modelName = dict.get<word>("model");
-    if (s.modelName == "largeRotation")
-    {
-        s.model = ::snapfoam::shell::SurfaceModel::LargeRotation;
-    }
-    else if (s.modelName == "shallow")
-    {
-        s.model = ::snapfoam::shell::SurfaceModel::Shallow;
-    }
-    else
-    {
-        FatalIOErrorInFunction(dict)
-            << "Entry 'model' in " << dict.name() << ": unknown surface model '"
-            << s.modelName << "' (valid: largeRotation, shallow)" << nl
-            << exit(FatalIOError);
-    }
-
-    s.nx = shellCoupling::readPositiveLabel(dict, "nx");
-    s.ny = shellCoupling::readPositiveLabel(dict, "ny");
-
-    s.curvatureGrading = shellCoupling::readFiniteScalar(dict, "curvatureGrading");
-    if (s.curvatureGrading < 0 || s.curvatureGrading >= 1)
-    {
-        FatalIOErrorInFunction(dict)
-            << "Entry 'curvatureGrading' in " << dict.name() << ": value "
-            << s.curvatureGrading << " is not in [0, 1)" << nl
-            << exit(FatalIOError);
-    }
-
-    if (!dict.found("mirrorY", keyType::LITERAL))
-    {
-        FatalIOErrorInFunction(dict)
-            << "Missing entry 'mirrorY' in " << dict.name() << " (yes | no)"
-            << nl << exit(FatalIOError);
-    }
-    s.mirrorY = dict.get<bool>("mirrorY");
-
-    s.thickness = shellCoupling::readFiniteScalar(dict, "thickness");
-    if (s.thickness < 0)
-    {
-        FatalIOErrorInFunction(dict)
-            << "Entry 'thickness' in " << dict.name() << ": value "
-            << s.thickness << " is negative" << nl << exit(FatalIOError);
-    }
-
-    if (dict.found("halfYOverlap", keyType::LITERAL))
-    {
-        s.halfYOverlap = shellCoupling::readPositiveScalar(dict, "halfYOverlap");
-    }
-    if (s.halfYOverlap >= 0.5*Ly)
-    {
-        FatalIOErrorInFunction(dict)
-            << "Entry 'halfYOverlap' in " << dict.name() << ": value "
-            << s.halfYOverlap << " is not below Ly/2 = " << 0.5*Ly << nl
-            << exit(FatalIOError);
-    }
-    return s;
-}
-
 
 Eigen::VectorXd toEigen(const scalarList& list)
 {
@@ -278,8 +197,8 @@ int main(int argc, char *argv[])
     argList::addBoolOption
     (
         "halfY",
-        "Write only y in [-halfYOverlap, Ly/2] (symmetry plane at y = 0;"
-        " also with mirrorY yes in the surface dictionary)"
+        "Deprecated: asserts mirrorY yes in constant/shellProperties surface {}"
+        " (the half y >= 0 is written by that entry; an error if mirrorY no)"
     );
 
     #include "setRootCase.H"
@@ -291,16 +210,20 @@ int main(int argc, char *argv[])
     const shellCoupling::shellModelInputs in =
         shellCoupling::readShellModel(shellProperties);
     const sh::Planform& planform = in.parameters.planform;
-    const surfaceInputs surf = readSurface(shellProperties, planform.Ly);
+    const shellCoupling::shellSurfaceSettings surf =
+        shellCoupling::readSurfaceSettings(shellProperties, planform);
     const label nq = in.kinematics.size();
 
-    const bool halfY = args.found("halfY") || surf.mirrorY;
-    if (halfY && surf.thickness > 0)
+    // One source: constant/shellProperties surface { mirrorY }
+    const bool halfY = surf.mirrorY;
+    if (args.found("halfY") && !surf.mirrorY)
     {
         FatalErrorInFunction
-            << "-halfY (mirrorY) writes a sheet only; the surface dictionary of "
-            << shellProperties.objectPath() << " has thickness "
-            << surf.thickness << " (use 0)" << nl << exit(FatalError);
+            << "Option -halfY contradicts entry 'mirrorY' no in the surface"
+            << " sub-dictionary of " << shellProperties.objectPath()
+            << ": the half shell is set there (mirrorY yes), for shellSurface"
+            << " and the shellForces function object alike; drop -halfY or"
+            << " set mirrorY yes" << nl << exit(FatalError);
     }
     if (args.found("q") && args.found("unloaded"))
     {

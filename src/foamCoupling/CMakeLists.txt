@@ -19,6 +19,9 @@ add_library(snapfoamFoamCoupling SHARED ${SNAPFOAM_FOAM_COUPLING_SOURCES})
 add_library(snapfoam::foamCoupling ALIAS snapfoamFoamCoupling)
 target_include_directories(snapfoamFoamCoupling PUBLIC ${SNAPFOAM_FOAM_COUPLING_DIRS})
 target_link_libraries(snapfoamFoamCoupling PUBLIC OpenFOAM::OpenFOAM snapfoam::shell)
+# shellForces writes result.json with nlohmann::json (Debian's nlohmann-json3-dev).
+find_package(nlohmann_json 3 REQUIRED)
+target_link_libraries(snapfoamFoamCoupling PRIVATE nlohmann_json::nlohmann_json)
 # shellForces (a function object loaded by the solvers) needs finiteVolume.
 target_link_libraries(snapfoamFoamCoupling PUBLIC OpenFOAM::finiteVolume)
 # OpenFOAM's own warning set (wmake c++WARN); OpenFOAM headers are system headers here.

@@ -37,16 +37,32 @@ snapfoam_foam_test(toolchainCheck success "youngsModulus.*thickness.*nModes.*End
   $<TARGET_FILE:foamToolchainCheck> -case ${case})
 set_tests_properties(foamCoupling.toolchainCheck PROPERTIES FIXTURES_REQUIRED foamCase)
 
+# snapfoam_require_tools(<group> <fixture> <program>...): find each program (cache variable
+# SNAPFOAM_TOOL_<program>) and add the test foamCoupling.<group>.tools, the setup of
+# <fixture>, which fails with "<program> not found" when one is missing. The tests of the
+# group require <fixture>: a missing tool fails the suite instead of dropping its tests.
+function(snapfoam_require_tools group fixture)
+  set(pairs)
+  foreach(program IN LISTS ARGN)
+    find_program(SNAPFOAM_TOOL_${program} ${program})
+    list(APPEND pairs "${program}=${SNAPFOAM_TOOL_${program}}")
+  endforeach()
+  add_test(NAME foamCoupling.${group}.tools
+    COMMAND ${CMAKE_COMMAND} -DREQUIRE_TOOLS=${group}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/expectOutput.cmake -- ${pairs})
+  set_tests_properties(foamCoupling.${group}.tools PROPERTIES FIXTURES_SETUP ${fixture})
+endfunction()
+
+# velocityLoop.cmake tests this variable itself
 find_program(SNAPFOAM_BLOCKMESH blockMesh)
-if(SNAPFOAM_BLOCKMESH)
-  snapfoam_foam_test(case.blockMesh success "End" ${SNAPFOAM_BLOCKMESH} -case ${case})
-  set_tests_properties(foamCoupling.case.blockMesh PROPERTIES
-    FIXTURES_REQUIRED foamCase FIXTURES_SETUP foamMesh)
-  # 2x2x2 cells of a 0.1 m cube
-  snapfoam_foam_test(fvCFDCheck success "cells: 8[^0-9].*volume: 0\\.001[^0-9].*volume \\(Eigen\\): 0\\.001[^0-9]"
-    $<TARGET_FILE:fvCFDCheck> -case ${case})
-  set_tests_properties(foamCoupling.fvCFDCheck PROPERTIES FIXTURES_REQUIRED "foamCase;foamMesh")
-endif()
+snapfoam_require_tools(case foamTools blockMesh)
+snapfoam_foam_test(case.blockMesh success "End" ${SNAPFOAM_TOOL_blockMesh} -case ${case})
+set_tests_properties(foamCoupling.case.blockMesh PROPERTIES
+  FIXTURES_REQUIRED "foamCase;foamTools" FIXTURES_SETUP foamMesh)
+# 2x2x2 cells of a 0.1 m cube
+snapfoam_foam_test(fvCFDCheck success "cells: 8[^0-9].*volume: 0\\.001[^0-9].*volume \\(Eigen\\): 0\\.001[^0-9]"
+  $<TARGET_FILE:fvCFDCheck> -case ${case})
+set_tests_properties(foamCoupling.fvCFDCheck PROPERTIES FIXTURES_REQUIRED "foamCase;foamMesh")
 
 # Dictionary readers: each failure must name the keyword and the value as written.
 set(input ${CMAKE_CURRENT_SOURCE_DIR}/dictionaryReadingTest/readerInput)

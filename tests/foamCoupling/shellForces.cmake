@@ -15,19 +15,29 @@
 #                                  shell's values (2 x forces; side 0; close to the whole case)
 #   shellForces.missing.<key>      (5) a missing key is a FatalIOError naming it
 
-find_program(SNAPFOAM_SIMPLEFOAM simpleFoam)
-find_program(SNAPFOAM_SNAPPYHEXMESH snappyHexMesh)
-find_program(SNAPFOAM_MPIRUN mpirun)
-find_package(Python3 COMPONENTS Interpreter)
-if(NOT SNAPFOAM_BLOCKMESH OR NOT SNAPFOAM_SIMPLEFOAM OR NOT SNAPFOAM_SNAPPYHEXMESH
-   OR NOT Python3_Interpreter_FOUND)
-  message(STATUS "shellForces tests: blockMesh, snappyHexMesh, simpleFoam or python3 missing")
-  return()
+#   shellForces.moved.<key>        (6) surfaceModel or mirrorY in the controlDict entry: a
+#                                  FatalIOError saying it moved to shellProperties surface {}
+#   shellForces.mismatch           (7) a shellState q other than the meshed one: the faces do
+#                                  not map (FatalError naming the counts and tolerances)
+#   shellForces.tools              every tool the tests need is there ("<tool> not found")
+
+# Debian's python3 (the checks use only the standard library)
+set(SNAPFOAM_CHECK_PYTHON /usr/bin/python3)
+snapfoam_require_tools(shellForces shellForcesTools
+  blockMesh snappyHexMesh checkMesh simpleFoam decomposePar mpirun)
+# The Allrun steps call the tools by name (PATH): the tools test checks the same PATH.
+set_tests_properties(foamCoupling.shellForces.tools PROPERTIES
+  ENVIRONMENT "${SNAPFOAM_FOAM_TEST_ENVIRONMENT}")
+if(NOT EXISTS ${SNAPFOAM_CHECK_PYTHON})
+  # A test that fails, not a silently smaller suite
+  add_test(NAME foamCoupling.shellForces.python
+    COMMAND ${CMAKE_COMMAND} -DREQUIRE_TOOLS=shellForces
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/expectOutput.cmake -- python3=${SNAPFOAM_CHECK_PYTHON})
 endif()
 
 set(SHELL_FORCES_CASE ${CMAKE_CURRENT_SOURCE_DIR}/shellForcesCase)
 set(SHELL_FORCES_RUN ${SHELL_FORCES_CASE}/Allrun)
-set(SHELL_FORCES_CHECK ${Python3_EXECUTABLE} ${SHELL_FORCES_CASE}/checkShellForces.py)
+set(SHELL_FORCES_CHECK ${SNAPFOAM_CHECK_PYTHON} ${SHELL_FORCES_CASE}/checkShellForces.py)
 set(SHELL_FORCES_WORK ${CMAKE_CURRENT_BINARY_DIR}/shellForces)
 
 function(shell_forces_test name)
@@ -44,26 +54,24 @@ function(shell_forces_test name)
   endif()
 endfunction()
 
-shell_forces_test(mesh SETUP shellForcesMesh
+shell_forces_test(mesh SETUP shellForcesMesh REQUIRED shellForcesTools
   COMMAND ${SHELL_FORCES_RUN} mesh ${SHELL_FORCES_WORK} $<TARGET_FILE:snapfoamFoamCoupling>)
 shell_forces_test(serial REQUIRED shellForcesMesh SETUP shellForcesSerial
   COMMAND ${SHELL_FORCES_RUN} serial ${SHELL_FORCES_WORK})
 shell_forces_test(check REQUIRED shellForcesSerial
   COMMAND ${SHELL_FORCES_CHECK} run ${SHELL_FORCES_WORK}/serial)
 
-if(SNAPFOAM_MPIRUN)
-  shell_forces_test(parallel REQUIRED shellForcesMesh SETUP shellForcesParallel
-    COMMAND ${SHELL_FORCES_RUN} parallel ${SHELL_FORCES_WORK})
-  shell_forces_test(parallel.check REQUIRED shellForcesParallel
-    COMMAND ${SHELL_FORCES_CHECK} run ${SHELL_FORCES_WORK}/parallel)
-  shell_forces_test(serialVsParallel REQUIRED "shellForcesSerial;shellForcesParallel"
-    COMMAND ${SHELL_FORCES_CHECK} compare ${SHELL_FORCES_WORK}/serial ${SHELL_FORCES_WORK}/parallel)
-  # Both simpleFoam runs need the two cores
-  set_tests_properties(foamCoupling.shellForces.serial foamCoupling.shellForces.parallel
-    PROPERTIES RESOURCE_LOCK shellForcesCores)
-endif()
+shell_forces_test(parallel REQUIRED shellForcesMesh SETUP shellForcesParallel
+  COMMAND ${SHELL_FORCES_RUN} parallel ${SHELL_FORCES_WORK})
+shell_forces_test(parallel.check REQUIRED shellForcesParallel
+  COMMAND ${SHELL_FORCES_CHECK} run ${SHELL_FORCES_WORK}/parallel)
+shell_forces_test(serialVsParallel REQUIRED "shellForcesSerial;shellForcesParallel"
+  COMMAND ${SHELL_FORCES_CHECK} compare ${SHELL_FORCES_WORK}/serial ${SHELL_FORCES_WORK}/parallel)
+# Both simpleFoam runs need the two cores
+set_tests_properties(foamCoupling.shellForces.serial foamCoupling.shellForces.parallel
+  PROPERTIES RESOURCE_LOCK shellForcesCores)
 
-shell_forces_test(mirror SETUP shellForcesMirror
+shell_forces_test(mirror SETUP shellForcesMirror REQUIRED shellForcesTools
   COMMAND ${SHELL_FORCES_RUN} mirror ${SHELL_FORCES_WORK} $<TARGET_FILE:snapfoamFoamCoupling>)
 shell_forces_test(mirror.check REQUIRED "shellForcesMirror;shellForcesSerial"
   COMMAND ${SHELL_FORCES_CHECK} mirror ${SHELL_FORCES_WORK}/mirror ${SHELL_FORCES_WORK}/serial)
@@ -75,5 +83,29 @@ snapfoam_foam_test(shellForces.missing.patches failure
 snapfoam_foam_test(shellForces.missing.distanceTolerance failure
   "FOAM FATAL IO ERROR.*Missing entry 'distanceTolerance'"
   ${SHELL_FORCES_RUN} missing ${SHELL_FORCES_WORK} distanceTolerance)
+
+# (6) The surface settings have one source, constant/shellProperties surface {}
+snapfoam_foam_test(shellForces.moved.mirrorY failure
+  "FOAM FATAL IO ERROR.*Entry 'mirrorY' in .*shellForces. is no longer read here: it moved to the shellProperties file's surface"
+  ${SHELL_FORCES_RUN} add ${SHELL_FORCES_WORK} mirrorY no)
+snapfoam_foam_test(shellForces.moved.surfaceModel failure
+  "FOAM FATAL IO ERROR.*Entry 'surfaceModel' in .*shellForces. is no longer read here: it moved to the shellProperties file's surface"
+  ${SHELL_FORCES_RUN} add ${SHELL_FORCES_WORK} surfaceModel largeRotation)
+
+# (7) The mesh is of q = (14 0 0), the state says (10 0 0): most faces are far from the
+# surface the forces would be mapped onto
+snapfoam_foam_test(shellForces.mismatch failure
+  "FOAM FATAL ERROR.*shellForces shellForces: [0-9]+ of [0-9]+ faces of the patches .* do not map onto the shell surface: [0-9]+ farther than distanceTolerance 0\\.00125 m.*More than maxUnmappedFraction 0\\.001 of the faces"
+  ${SHELL_FORCES_RUN} mismatch ${SHELL_FORCES_WORK})
 set_tests_properties(foamCoupling.shellForces.missing.patches
-  foamCoupling.shellForces.missing.distanceTolerance PROPERTIES FIXTURES_REQUIRED shellForcesMesh)
+  foamCoupling.shellForces.missing.distanceTolerance
+  foamCoupling.shellForces.moved.mirrorY foamCoupling.shellForces.moved.surfaceModel
+  foamCoupling.shellForces.mismatch
+  PROPERTIES FIXTURES_REQUIRED shellForcesMesh)
+# The mapping failure writes result.json (writtenAt mappingFailure, the counts)
+add_test(NAME foamCoupling.shellForces.mismatch.check
+  COMMAND ${SHELL_FORCES_CHECK} mismatch ${SHELL_FORCES_WORK}/mismatch)
+set_tests_properties(foamCoupling.shellForces.mismatch.check PROPERTIES
+  FIXTURES_REQUIRED shellForcesMismatch)
+set_tests_properties(foamCoupling.shellForces.mismatch PROPERTIES
+  FIXTURES_SETUP shellForcesMismatch)

@@ -25,6 +25,7 @@ License
 #include "DynamicList.H"
 #include "token.H"
 #include "StringStream.H"
+#include "Switch.H"
 
 #include <cmath>
 #include <cstdlib>
@@ -299,6 +300,82 @@ Foam::scalarList Foam::shellCoupling::readScalarList
     }
 
     return scalarList(std::move(values));
+}
+
+
+Foam::word Foam::shellCoupling::readWord
+(
+    const dictionary& dict,
+    const word& key,
+    const wordList& allowed
+)
+{
+    const entryReader reader(FUNCTION_NAME, dict, key);
+    const tokenList& toks = reader.tokens();
+
+    if (toks.size() != 1)
+    {
+        reader.fail(toks.empty() ? "is empty" : "is not a single word");
+    }
+    if (!toks[0].isWord())
+    {
+        reader.fail("is not a word");
+    }
+    const word value = toks[0].wordToken();
+    if (allowed.size() && !allowed.found(value))
+    {
+        std::string valid;
+        forAll(allowed, i)
+        {
+            valid += (i ? ", " : "") + allowed[i];
+        }
+        reader.fail("is not one of " + valid);
+    }
+    return value;
+}
+
+
+bool Foam::shellCoupling::readSwitch
+(
+    const dictionary& dict,
+    const word& key
+)
+{
+    const entryReader reader(FUNCTION_NAME, dict, key);
+    const tokenList& toks = reader.tokens();
+
+    if (toks.size() != 1)
+    {
+        reader.fail(toks.empty() ? "is empty" : "is not a single word");
+    }
+    if (!toks[0].isWord())
+    {
+        reader.fail("is not a switch (yes | no)");
+    }
+    const Switch sw(toks[0].wordToken(), true);
+    if (!sw.valid())
+    {
+        reader.fail("is not a switch (yes | no)");
+    }
+    return bool(sw);
+}
+
+
+void Foam::shellCoupling::rejectMovedEntry
+(
+    const dictionary& dict,
+    const word& key,
+    const std::string& movedTo
+)
+{
+    if (dict.found(key, keyType::LITERAL))
+    {
+        FatalIOErrorInFunction(dict)
+            << "Entry '" << key << "' in " << dict.name()
+            << " is no longer read here: it moved to " << movedTo.c_str()
+            << " (one source for every tool); remove it from "
+            << dict.name() << nl << exit(FatalIOError);
+    }
 }
 
 

@@ -33,7 +33,9 @@ Description
     up like dictionary::get does (no recursion into parent dictionaries,
     pattern keys match).
 
-    Lists may be written as (a b c), N(a b c) or N{a}.
+    Lists may be written as (a b c), N(a b c) or N{a}. Words and switches
+    are read just as strictly (readWord, readSwitch): one word token, or one
+    of OpenFOAM's switch words (yes/no, true/false, on/off, ...).
 
 SourceFiles
     dictionaryReading.C
@@ -45,6 +47,9 @@ SourceFiles
 
 #include "dictionary.H"
 #include "scalarList.H"
+#include "wordList.H"
+
+#include <string>
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 
@@ -65,6 +70,26 @@ label readPositiveLabel(const dictionary& dict, const word& key);
 
 //- A list of finite scalars (possibly empty)
 scalarList readScalarList(const dictionary& dict, const word& key);
+
+//- A single word; with a non-empty `allowed`, one of them
+word readWord
+(
+    const dictionary& dict,
+    const word& key,
+    const wordList& allowed = wordList()
+);
+
+//- A switch: yes/no, true/false, on/off, y/n, t/f, none (not a number)
+bool readSwitch(const dictionary& dict, const word& key);
+
+//- A literal entry that must not be there any more: FatalIOError naming
+//- it, the dictionary and where it went (`movedTo`)
+void rejectMovedEntry
+(
+    const dictionary& dict,
+    const word& key,
+    const std::string& movedTo
+);
 
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //

@@ -21,13 +21,14 @@ License
 #include "surface/GeneralisedForces.hpp"
 #include "surface/ShellSurface.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
-#include <iomanip>
 #include <limits>
-#include <sstream>
 #include <string>
 
 namespace sh = ::snapfoam::shell;
@@ -83,30 +84,38 @@ Foam::dictionary readDictionaryFile
 }
 
 
-std::string jsonNumber(double v)
+// A number for result.json: null when not finite (JSON has no NaN or inf)
+nlohmann::ordered_json jsonNumber(double v)
 {
     if (!std::isfinite(v))
     {
-        return "null";
+        return nullptr;
     }
-    std::ostringstream s;
-    s << std::setprecision(15) << v;
-    return s.str();
+    return v;
 }
 
 
-std::string jsonString(const std::string& v)
+// A non-negative diagnostic (-1: not available) as a number or null
+nlohmann::ordered_json jsonOptional(double v)
 {
-    std::string out = "\"";
-    for (const char c : v)
+    return v < 0 ? nlohmann::ordered_json(nullptr) : jsonNumber(v);
+}
+
+
+nlohmann::ordered_json jsonVector(const Foam::vector& v)
+{
+    return {jsonNumber(v.x()), jsonNumber(v.y()), jsonNumber(v.z())};
+}
+
+
+// num/den, 0 for 0/0, NaN (null in JSON) for x/0
+double ratio(double num, double den)
+{
+    if (den > 0)
     {
-        if (c == '"' || c == '\\')
-        {
-            out += '\\';
-        }
-        out += c;
+        return num/den;
     }
-    return out + "\"";
+    return num == 0 ? 0.0 : std::numeric_limits<double>::quiet_NaN();
 }
 
 } // End anonymous namespace
@@ -127,6 +136,11 @@ void Foam::functionObjects::shellForces::readShell(const dictionary& dict)
     );
     const shellCoupling::shellModelInputs in =
         shellCoupling::readShellModel(propsDict);
+    // The one source of the surface model and mirrorY (as shellSurface)
+    const shellCoupling::shellSurfaceSettings surf =
+        shellCoupling::readSurfaceSettings(propsDict, in.parameters.planform);
+    surfaceModelName_ = surf.modelName;
+    mirrorY_ = surf.mirrorY;
 
     const dictionary stateDict
     (
@@ -147,10 +161,7 @@ void Foam::functionObjects::shellForces::readShell(const dictionary& dict)
         oddInY_[j] = (t.yPower % 2 == 1);
     }
 
-    const sh::SurfaceModel model =
-        surfaceModelName_ == "shallow"
-      ? sh::SurfaceModel::Shallow
-      : sh::SurfaceModel::LargeRotation;
+    const sh::SurfaceModel model = surf.model;
 
     Eigen::VectorXd q(n);
     for (label j = 0; j < n; ++j)
@@ -289,12 +300,34 @@ Foam::functionObjects::shellForces::evaluate()
                 // every face for the following iterations
                 const sh::SurfaceState& state = projector_->state();
                 virtualDisplacements_.resize(3*faces.size(), q_.size());
+                unmappedFaces_.assign(faces.size(), false);
+                label far = 0, outside = 0;
                 for (std::size_t k = 0; k < faces.size(); ++k)
                 {
                     const sh::MaterialProjection mp =
                         projector_->project(faces[k].centre);
                     virtualDisplacements_.middleRows(3*k, 3) =
                         state.virtualDisplacements(mp.x, mp.y);
+                    // The accumulator's tests (surface/GeneralisedForces.cpp)
+                    const bool isFar = mp.distance > distanceTolerance_;
+                    const bool isOutside =
+                        mp.planformExcess > planformTolerance_;
+                    far += isFar;
+                    outside += isOutside;
+                    unmappedFaces_[k] = isFar || isOutside;
+                }
+                if
+                (
+                    far != r.diagnostics.farFromSurface
+                 || outside != r.diagnostics.outsidePlanform
+                )
+                {
+                    FatalErrorInFunction
+                        << "shellForces " << name() << ": the face cache"
+                        << " counts " << far << " far and " << outside
+                        << " outside faces, the accumulator "
+                        << r.diagnostics.farFromSurface << " and "
+                        << r.diagnostics.outsidePlanform << exit(FatalError);
                 }
                 cachedFaces_ = label(faces.size());
                 cachedDiagnostics_ = r.diagnostics;
@@ -356,6 +389,41 @@ Foam::functionObjects::shellForces::evaluate()
         e.farFromSurface = r.diagnostics.farFromSurface;
         e.maxDistance = r.diagnostics.maxDistance;
         e.rmsDistance = r.diagnostics.rmsDistance;
+
+        // The unmapped faces (included in F and the total): their share
+        Eigen::Vector3d unmappedForce = Eigen::Vector3d::Zero();
+        scalar unmappedAbs = 0, totalAbs = 0;
+        for (std::size_t k = 0; k < faces.size(); ++k)
+        {
+            const Eigen::Vector3d f = faces[k].pressure*faces[k].areaVector;
+            const scalar a = f.norm();
+            totalAbs += a;
+            if (unmappedFaces_[k])
+            {
+                ++e.unmapped;
+                unmappedForce += f;
+                unmappedAbs += a;
+            }
+        }
+        e.unmappedForce = vector
+        (
+            m*unmappedForce[0],
+            mirrorY_ ? 0.0 : unmappedForce[1],
+            m*unmappedForce[2]
+        );
+        e.unmappedForceFraction =
+            ratio(unmappedForce.norm(), r.totalForce.norm());
+        e.unmappedAbsForceFraction = ratio(unmappedAbs, totalAbs);
+        if (remap)
+        {
+            Info<< type() << ' ' << name() << ": mapped " << e.faces
+                << " faces: " << e.unmapped << " unmapped ("
+                << e.farFromSurface << " farther than " << distanceTolerance_
+                << " m, " << e.outsidePlanform << " outside the planform;"
+                << " included), carrying " << e.unmappedForceFraction
+                << " of the pressure force; max distance " << e.maxDistance
+                << " m" << endl;
+        }
 
         const scalar dt = seconds(t0, std::chrono::steady_clock::now());
         mappingSeconds_ += dt;
@@ -450,6 +518,14 @@ void Foam::functionObjects::shellForces::writeFileHeader(Ostream& os) const
         )
     );
     writeHeaderValue(os, "distanceTolerance", distanceTolerance_);
+    writeHeaderValue(os, "planformTolerance", planformTolerance_);
+    writeHeaderValue(os, "maxUnmappedFraction", maxUnmappedFraction_);
+    writeHeaderValue
+    (
+        os,
+        "unmapped faces",
+        string("far or outside; included in F and the forces")
+    );
     writeHeaderValue(os, "window", window_);
     writeHeaderValue(os, "tolerance", tolerance_);
     writeCommented(os, "Iteration");
@@ -464,6 +540,8 @@ void Foam::functionObjects::shellForces::writeFileHeader(Ostream& os) const
     writeTabbed(os, "outsidePlanform");
     writeTabbed(os, "farFromSurface");
     writeTabbed(os, "maxDistance");
+    writeTabbed(os, "unmapped");
+    writeTabbed(os, "unmappedForceFraction");
     writeTabbed(os, "variation");
     writeTabbed(os, "converged");
     os << endl;
@@ -494,11 +572,16 @@ void Foam::functionObjects::shellForces::writeLine(const evaluation& e)
     }
     os  << tab << e.faces << tab << e.outsidePlanform
         << tab << e.farFromSurface << tab << e.maxDistance
+        << tab << e.unmapped << tab << e.unmappedForceFraction
         << tab << e.variation << tab << (converged_ ? 1 : 0) << endl;
 }
 
 
-void Foam::functionObjects::shellForces::writeResult(const word& why)
+void Foam::functionObjects::shellForces::writeResult
+(
+    const word& why,
+    const std::string& error
+)
 {
     finalWritten_ = true;
     if (!Pstream::master())
@@ -506,83 +589,111 @@ void Foam::functionObjects::shellForces::writeResult(const word& why)
         return;
     }
     const evaluation& e = last_;
-    std::ostringstream s;
-    s << "{\n";
-    s << "  \"functionObject\": " << jsonString(name()) << ",\n";
-    s << "  \"converged\": " << (converged_ ? "true" : "false") << ",\n";
-    s << "  \"convergedBy\": " << jsonString(reason_) << ",\n";
-    s << "  \"writtenAt\": " << jsonString(why) << ",\n";
-    s << "  \"iterations\": " << executed_ << ",\n";
-    s << "  \"lastIteration\": " << e.iteration << ",\n";
-    s << "  \"time\": " << jsonNumber(time_.value()) << ",\n";
-    s << "  \"drag\": " << jsonNumber(e.force.x()) << ",\n";
-    s << "  \"lift\": " << jsonNumber(e.force.z()) << ",\n";
-    s << "  \"side\": " << jsonNumber(e.force.y()) << ",\n";
-    s << "  \"forceUnits\": \"N, whole shell\",\n";
-    s << "  \"generalisedForces\": [";
-    forAll(e.generalised, j)
+
+    using json = nlohmann::ordered_json;
+    auto namedValues = [this](const scalarList& values)
     {
-        s << (j ? ", " : "") << "{\"name\": " << jsonString(coordinateNames_[j])
-          << ", \"value\": " << jsonNumber(e.generalised[j]) << "}";
-    }
-    s << "],\n";
-    s << "  \"q\": [";
-    forAll(q_, j)
+        json list = json::array();
+        forAll(values, j)
+        {
+            list.push_back
+            (
+                {{"name", coordinateNames_[j]}, {"value", jsonNumber(values[j])}}
+            );
+        }
+        return list;
+    };
+
+    json r;
+    r["functionObject"] = name();
+    r["converged"] = converged_;
+    r["convergedBy"] = reason_;
+    r["writtenAt"] = why;
+    if (!error.empty())
     {
-        s << (j ? ", " : "") << "{\"name\": " << jsonString(coordinateNames_[j])
-          << ", \"value\": " << jsonNumber(q_[j]) << "}";
+        r["error"] = error;
     }
-    s << "],\n";
-    s << "  \"surfaceModel\": " << jsonString(surfaceModelName_) << ",\n";
-    s << "  \"mirrorY\": " << (mirrorY_ ? "true" : "false") << ",\n";
-    s << "  \"mirrorNote\": " << jsonString
-    (
+    r["iterations"] = executed_;
+    r["lastIteration"] = e.iteration;
+    r["time"] = jsonNumber(time_.value());
+    r["drag"] = jsonNumber(e.force.x());
+    r["lift"] = jsonNumber(e.force.z());
+    r["side"] = jsonNumber(e.force.y());
+    r["forceUnits"] = "N, whole shell";
+    r["generalisedForces"] = namedValues(e.generalised);
+    r["q"] = namedValues(q_);
+    r["surfaceModel"] = surfaceModelName_;
+    r["mirrorY"] = bool(mirrorY_);
+    r["surfaceSettingsFrom"] = shellPropertiesFile_ + " surface {}";
+    r["mirrorNote"] =
         mirrorY_
       ? "half shell meshed (symmetry plane y = 0): drag, lift and F of terms"
         " even in y are 2 x the half's; side force and F of terms odd in y"
         " are 0"
-      : "whole shell meshed"
-    ) << ",\n";
-    s << "  \"mapping\": {\"faces\": " << e.faces
-      << ", \"outsidePlanform\": " << e.outsidePlanform
-      << ", \"farFromSurface\": " << e.farFromSurface
-      << ", \"maxDistance\": " << jsonNumber(e.maxDistance)
-      << ", \"rmsDistance\": " << jsonNumber(e.rmsDistance)
-      << ", \"distanceTolerance\": " << jsonNumber(distanceTolerance_)
-      << ", \"planformTolerance\": " << jsonNumber(planformTolerance_)
-      << "},\n";
-    s << "  \"window\": " << window_ << ",\n";
-    s << "  \"tolerance\": " << jsonNumber(tolerance_) << ",\n";
-    s << "  \"windowVariation\": "
-      << (e.variation < 0 ? std::string("null") : jsonNumber(e.variation))
-      << ",\n";
-    s << "  \"residualFloor\": " << jsonNumber(residualFloor_) << ",\n";
-    s << "  \"initialResiduals\": {\"p\": "
-      << (e.residualP < 0 ? std::string("null") : jsonNumber(e.residualP))
-      << ", \"U\": "
-      << (e.residualU < 0 ? std::string("null") : jsonNumber(e.residualU))
-      << "},\n";
-    s << "  \"faceMappings\": " << mappings_ << ",\n";
-    s << "  \"cachedMappingDeviation\": "
-      << (cacheChecked_ ? jsonNumber(cacheDeviation_) : std::string("null"))
-      << ",\n";
-    s << "  \"timing\": {\"projectorSeconds\": " << jsonNumber(projectorSeconds_)
-      << ", \"fullMappingSeconds\": " << jsonNumber(fullMappingSeconds_)
-      << ", \"mappingSecondsPerExecute\": "
-      << jsonNumber(executed_ ? mappingSeconds_/executed_ : 0.0) << "},\n";
-    s << "  \"processors\": " << Pstream::nProcs() << "\n";
-    s << "}\n";
+      : "whole shell meshed";
+    r["mapping"] =
+    {
+        {"faces", e.faces},
+        {"outsidePlanform", e.outsidePlanform},
+        {"farFromSurface", e.farFromSurface},
+        {"unmapped", e.unmapped},
+        {"unmappedFraction", jsonNumber(ratio(e.unmapped, e.faces))},
+        {"maxUnmappedFraction", jsonNumber(maxUnmappedFraction_)},
+        {"unmappedForce", jsonVector(e.unmappedForce)},
+        {"unmappedForceFraction", jsonNumber(e.unmappedForceFraction)},
+        {"unmappedAbsForceFraction", jsonNumber(e.unmappedAbsForceFraction)},
+        {"policy", "include"},
+        {"maxDistance", jsonNumber(e.maxDistance)},
+        {"rmsDistance", jsonNumber(e.rmsDistance)},
+        {"distanceTolerance", jsonNumber(distanceTolerance_)},
+        {"planformTolerance", jsonNumber(planformTolerance_)}
+    };
+    r["window"] = window_;
+    r["tolerance"] = jsonNumber(tolerance_);
+    r["windowVariation"] = jsonOptional(e.variation);
+    r["residualFloor"] = jsonNumber(residualFloor_);
+    r["initialResiduals"] =
+    {
+        {"p", jsonOptional(e.residualP)},
+        {"U", jsonOptional(e.residualU)}
+    };
+    r["faceMappings"] = mappings_;
+    r["cachedMappingDeviation"] =
+        cacheChecked_ ? jsonNumber(cacheDeviation_) : json(nullptr);
+    r["timing"] =
+    {
+        {"projectorSeconds", jsonNumber(projectorSeconds_)},
+        {"fullMappingSeconds", jsonNumber(fullMappingSeconds_)},
+        {
+            "mappingSecondsPerExecute",
+            jsonNumber(executed_ ? mappingSeconds_/executed_ : 0.0)
+        }
+    };
+    r["processors"] = Pstream::nProcs();
 
+    // Invalid UTF-8 (a patch or term name) replaced, never a throw
+    const std::string text =
+        r.dump(2, ' ', false, json::error_handler_t::replace) + "\n";
+
+    // Atomic: a reader (the loop driver) sees the old file or the new one
     const fileName dir = baseFileDir()/prefix_;
     mkDir(dir);
     const fileName path = dir/"result.json";
-    std::ofstream out(path.c_str());
-    out << s.str();
-    out.close();
-    if (!out)
+    const fileName tmp = dir/"result.json.tmp";
+    {
+        std::ofstream out(tmp.c_str());
+        out << text;
+        out.close();
+        if (!out)
+        {
+            FatalErrorInFunction
+                << "Cannot write " << tmp << exit(FatalError);
+        }
+    }
+    if (std::rename(tmp.c_str(), path.c_str()) != 0)
     {
         FatalErrorInFunction
-            << "Cannot write " << path << exit(FatalError);
+            << "Cannot rename " << tmp << " to " << path << exit(FatalError);
     }
 
     Info<< type() << ' ' << name() << ": "
@@ -597,8 +708,54 @@ void Foam::functionObjects::shellForces::writeResult(const word& why)
         << "    mapping: " << e.faces << " faces, " << e.outsidePlanform
         << " outside the planform, " << e.farFromSurface
         << " farther than " << distanceTolerance_ << " m (max "
-        << e.maxDistance << " m)" << nl
+        << e.maxDistance << " m); " << e.unmapped << " unmapped ("
+        << ratio(e.unmapped, e.faces) << " of the faces, limit "
+        << maxUnmappedFraction_ << ", included) carrying "
+        << e.unmappedForceFraction << " of the pressure force" << nl
         << "    written " << path << endl;
+}
+
+
+void Foam::functionObjects::shellForces::checkMapping(const evaluation& e)
+{
+    // The evaluation is the master's; every processor fails together
+    bool failed = false;
+    string message;
+    if (Pstream::master())
+    {
+        const scalar fraction = ratio(e.unmapped, e.faces);
+        failed = !(fraction <= maxUnmappedFraction_);
+        if (failed)
+        {
+            OStringStream os;
+            os  << "shellForces " << name() << ": " << e.unmapped << " of "
+                << e.faces << " faces of the patches " << patchNames_
+                << " (fraction " << fraction << ") do not map onto the shell"
+                << " surface: " << e.farFromSurface << " farther than"
+                << " distanceTolerance " << distanceTolerance_ << " m (max "
+                << e.maxDistance << " m), " << e.outsidePlanform
+                << " beyond the planform by more than planformTolerance "
+                << planformTolerance_ << " m. They carry "
+                << e.unmappedForceFraction << " of the pressure force (sum"
+                << " |f|: " << e.unmappedAbsForceFraction << "). More than"
+                << " maxUnmappedFraction " << maxUnmappedFraction_
+                << " of the faces: the mesh does not match the shell state"
+                << " q " << q_ << " of " << stateFile_ << " ("
+                << surfaceModelName_ << " surface, mirrorY " << mirrorY_
+                << " from " << shellPropertiesFile_ << " surface {})";
+            message = os.str();
+        }
+    }
+    Pstream::scatter(failed);
+    if (!failed)
+    {
+        return;
+    }
+    last_ = e;
+    writeResult("mappingFailure", message);
+    Pstream::scatter(message);
+    FatalErrorInFunction
+        << message.c_str() << nl << exit(FatalError);
 }
 
 
@@ -626,6 +783,7 @@ Foam::functionObjects::shellForces::shellForces
     shellPropertiesFile_("constant/shellProperties"),
     distanceTolerance_(2.5e-3),
     planformTolerance_(1e-4),
+    maxUnmappedFraction_(1e-3),
     window_(30),
     tolerance_(2e-3),
     minIterations_(30),
@@ -700,16 +858,18 @@ bool Foam::functionObjects::shellForces::read(const dictionary& dict)
             << exit(FatalIOError);
     }
     rhoInf_ = readPositiveScalar(dict, "rhoInf");
-    mirrorY_ = dict.get<Switch>("mirrorY");
 
-    surfaceModelName_ = dict.get<word>("surfaceModel");
-    if (surfaceModelName_ != "largeRotation" && surfaceModelName_ != "shallow")
-    {
-        FatalIOErrorInFunction(dict)
-            << "Entry 'surfaceModel' in " << dict.name() << ": '"
-            << surfaceModelName_ << "' is not largeRotation or shallow" << nl
-            << exit(FatalIOError);
-    }
+    // One source of the surface settings: constant/shellProperties
+    rejectMovedEntry
+    (
+        dict, "surfaceModel",
+        "the shellProperties file's surface { model ...; }"
+    );
+    rejectMovedEntry
+    (
+        dict, "mirrorY",
+        "the shellProperties file's surface { mirrorY ...; }"
+    );
 
     stateFile_ = dict.lookupOrDefault<fileName>("stateFile", "constant/shellState");
     stateFile_.expand();
@@ -722,6 +882,17 @@ bool Foam::functionObjects::shellForces::read(const dictionary& dict)
     if (dict.found("planformTolerance"))
     {
         planformTolerance_ = readPositiveScalar(dict, "planformTolerance");
+    }
+    if (dict.found("maxUnmappedFraction"))
+    {
+        maxUnmappedFraction_ = readFiniteScalar(dict, "maxUnmappedFraction");
+        if (maxUnmappedFraction_ < 0 || maxUnmappedFraction_ > 1)
+        {
+            FatalIOErrorInFunction(dict)
+                << "Entry 'maxUnmappedFraction' in " << dict.name() << ": "
+                << maxUnmappedFraction_ << " is not a fraction in [0, 1]"
+                << nl << exit(FatalIOError);
+        }
     }
 
     window_ = readPositiveLabel(dict, "window");
@@ -762,9 +933,14 @@ bool Foam::functionObjects::shellForces::read(const dictionary& dict)
         << "    shell " << shellPropertiesFile_ << ", state " << stateFile_
         << " q " << coordinateNames_ << ' ' << q_ << ", " << surfaceModelName_
         << nl
-        << "    mirrorY " << mirrorY_
+        << "    surface model " << surfaceModelName_ << ", mirrorY "
+        << mirrorY_
         << (mirrorY_ ? " (values for the whole shell, 2 x the half)" : "")
-        << nl
+        << " (" << shellPropertiesFile_ << " surface {})" << nl
+        << "    mapping: distanceTolerance " << distanceTolerance_
+        << " m, planformTolerance " << planformTolerance_
+        << " m, maxUnmappedFraction " << maxUnmappedFraction_
+        << " (unmapped faces are included)" << nl
         << "    convergence: window " << window_ << ", tolerance "
         << tolerance_ << ", minIterations " << minIterations_
         << ", residualFloor " << residualFloor_ << ", stopOnConvergence "
@@ -784,6 +960,7 @@ bool Foam::functionObjects::shellForces::execute()
 {
     evaluation e = evaluate();
     ++executed_;
+    checkMapping(e);
 
     bool converged = false;
     word reason;

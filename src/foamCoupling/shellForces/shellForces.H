@@ -42,6 +42,13 @@ Description
 
     Drag is the x component, lift z, side force y, all in N.
 
+    The surface model (largeRotation or shallow) and \c mirrorY are those
+    of constant/shellProperties \c surface {} (read by
+    Foam::shellCoupling::readSurfaceSettings, as shellSurface reads them),
+    the one source of the shape that is meshed and of the shape the faces
+    are mapped onto. The old controlDict entries \c surfaceModel and
+    \c mirrorY are a FatalIOError saying so.
+
     With \c mirrorY only the half y >= 0 of a shell symmetric about the
     plane y = 0 is meshed (a symmetry plane). The values reported are then
     those of the whole shell: drag, lift and the generalised forces of the
@@ -59,18 +66,41 @@ Description
     and the run ends through Time::writeAndEnd(), which also writes the
     fields of the last iteration.
 
+    Faces off the surface ("unmapped"): a face whose centre is farther than
+    \c distanceTolerance from the surface or lands beyond the rim by more
+    than \c planformTolerance. Such faces are INCLUDED in the generalised
+    forces at their clamped material point, as they are in drag and lift:
+    they are faces of the named sheet patches, so their pressure acts on the
+    sheet (snappyHexMesh's baffle edges reach a fraction of a cell beyond
+    the rim), excluding them would make F disagree with the total force
+    (which must match OpenFOAM's \c forces), and their number is bounded.
+    Their count (union of the two tests), the fraction of the faces, and
+    the fraction of the total pressure force they carry (|sum of their
+    forces| / |total force|, and sum |f| / sum |f| over all faces) are in
+    the log, shellForces.dat and result.json. More than
+    \c maxUnmappedFraction of the faces unmapped is a FatalError at the
+    first iteration (counts and tolerances named, result.json written with
+    \c "writtenAt": "mappingFailure"): the patches do not match the shell
+    state (a stale shape, a wrong patch, a mirrored case meshed whole).
+
     Output, in postProcessing/\<name\>/:
     - \<startTime\>/shellForces.dat : one line per \c writeInterval
       iterations (and the last one): iteration, drag, lift, side,
       F_j..., faces, outsidePlanform, farFromSurface, maxDistance,
-      relative variation over the window, converged flag (0/1)
+      unmapped, unmappedForceFraction, relative variation over the
+      window, converged flag (0/1)
     - result.json : the final result, written when converged and at the
       end of the run (iteration cap): converged, stop reason, iterations,
       drag, lift, side, generalisedForces (names and values, in kinematics
-      order), q, mirrorY, mapping diagnostics, window variation, final
-      initial residuals of p and U, timings. A run that did not converge
-      says \c "converged": false; at the iteration cap the fields of the
-      last iteration are written as well.
+      order), q, surfaceModel, mirrorY, mapping diagnostics (faces,
+      outsidePlanform, farFromSurface, unmapped, unmappedFraction,
+      maxUnmappedFraction, unmappedForce, unmappedForceFraction,
+      unmappedAbsForceFraction, policy, distances and tolerances), window
+      variation, final initial residuals of p and U, timings. A run that
+      did not converge says \c "converged": false; at the iteration cap
+      the fields of the last iteration are written as well. Written with
+      nlohmann::json (a non-finite number is null), to result.json.tmp
+      and renamed, so a reader never sees half a file.
 
 Usage
     Example of function object specification:
@@ -85,11 +115,10 @@ Usage
             patches         (shell_top shell_bottom);
             rho             rhoInf;
             rhoInf          1.225;
-            mirrorY         no;
-            surfaceModel    largeRotation;
             stateFile       "constant/shellState";
             shellProperties "constant/shellProperties";
             distanceTolerance 2.5e-3;
+            maxUnmappedFraction 1e-3;
             window          30;
             tolerance       2e-3;
             minIterations   50;
@@ -107,13 +136,12 @@ Usage
         patches      | Patches of the sheet (both sides)     | yes      |
         rho          | Density: rhoInf (incompressible)      | no       | rhoInf
         rhoInf       | Free-stream density (kg/m^3)          | yes      |
-        mirrorY      | Half shell meshed, symmetry at y = 0  | yes      |
-        surfaceModel | largeRotation or shallow              | yes      |
         stateFile    | Dictionary with the state \c q (...)  | no | constant/shellState
         stateEntry   | Keyword of the state in stateFile     | no       | q
         shellProperties | Shell model dictionary             | no | constant/shellProperties
         distanceTolerance | A face farther from the surface is "far" (m) | yes |
         planformTolerance | A face beyond the rim by more is "outside" (m) | no | 1e-4
+        maxUnmappedFraction | Largest fraction of faces far or outside, in [0, 1] | no | 1e-3
         window       | Iterations of the convergence window  | yes      |
         tolerance    | Relative max-min over the window      | yes      |
         minIterations | Iterations before convergence is tested | no  | window
@@ -127,11 +155,20 @@ Usage
     The pressure is kinematic (p/rho) as in simpleFoam, and multiplied by
     rhoInf; a pressure field in Pa (compressible) is used as it is.
 
+    Surface model and mirrorY come from the shellProperties file's
+    \c surface {} sub-dictionary (model, mirrorY; see
+    src/foamCoupling/shellModelDictionary/shellModelDictionary.H), e.g.
+    \verbatim
+    surface { model largeRotation; nx 80; ny 30; curvatureGrading 0.5;
+              mirrorY yes; thickness 0; halfYOverlap 0.002; }
+    \endverbatim
+
 Note
     Numeric entries are read strictly (Foam::shellCoupling readers): a
     missing or invalid entry is a FatalIOError naming it. Every face of the
     patches is mapped; faces that land off the surface are counted
-    (farFromSurface, outsidePlanform) and reported, never dropped silently.
+    (farFromSurface, outsidePlanform, unmapped), included, reported, and
+    past maxUnmappedFraction stop the run: never dropped silently.
 
 See also
     Foam::functionObjects::forces
@@ -158,6 +195,7 @@ SourceFiles
 #include <Eigen/Core>
 #include <deque>
 #include <memory>
+#include <string>
 #include <vector>
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
@@ -187,6 +225,14 @@ public:
         label faces = 0;
         label outsidePlanform = 0;
         label farFromSurface = 0;
+        //- Far or outside (a face may be both)
+        label unmapped = 0;
+        //- Force on the unmapped faces (whole shell when mirrorY)
+        vector unmappedForce = Zero;
+        //- |unmappedForce| / |force|
+        scalar unmappedForceFraction = 0;
+        //- sum |f| over unmapped faces / sum |f| over all faces
+        scalar unmappedAbsForceFraction = 0;
         scalar maxDistance = 0;
         scalar rmsDistance = 0;
         scalar variation = -1;   // -1 until the window is full
@@ -218,6 +264,7 @@ private:
             fileName shellPropertiesFile_;
             scalar distanceTolerance_;
             scalar planformTolerance_;
+            scalar maxUnmappedFraction_;
             label window_;
             scalar tolerance_;
             label minIterations_;
@@ -279,6 +326,9 @@ private:
             //- Diagnostics of the mapping
             ::snapfoam::shell::ForceDiagnostics cachedDiagnostics_;
 
+            //- Whether each cached face is unmapped (far or outside)
+            std::vector<bool> unmappedFaces_;
+
             //- Times every face was mapped
             label mappings_;
 
@@ -289,8 +339,12 @@ private:
 
     // Private Member Functions
 
-        //- Read the shell model, the state; check the surface model
+        //- Read the shell model, its surface settings and the state
         void readShell(const dictionary& dict);
+
+        //- FatalError (every processor) when more than
+        //- maxUnmappedFraction of the faces are unmapped
+        void checkMapping(const evaluation& e);
 
         //- Gather, map and sum; the result on every processor
         evaluation evaluate();
@@ -307,8 +361,9 @@ private:
         //- One line of shellForces.dat
         void writeLine(const evaluation& e);
 
-        //- Write result.json (master) and a summary to Info
-        void writeResult(const word& why);
+        //- Write result.json (master) and a summary to Info; error, if
+        //- not empty, is written as "error"
+        void writeResult(const word& why, const std::string& error = "");
 
         //- No copy construct
         shellForces(const shellForces&) = delete;

@@ -57,7 +57,7 @@ Foam::label Foam::shellCoupling::readNonNegativeLabel
 )
 {
     const scalar v = readFiniteScalar(dict, key);
-    if (v < 0 || v != std::floor(v))
+    if (v < 0 || v != std::floor(v) || v > scalar(labelMax))
     {
         FatalIOErrorInFunction(dict)
             << "Entry '" << key << "' in " << dict.name()
@@ -102,7 +102,10 @@ namespace
 sh::Stiffness readStiffness(const Foam::dictionary& dict)
 {
     using namespace Foam::shellCoupling;
-    const Foam::word model = dict.get<Foam::word>("model");
+    const Foam::word model = readWord
+    (
+        dict, "model", Foam::wordList({"normalised", "laminate"})
+    );
     try
     {
         if (model == "normalised")
@@ -159,8 +162,20 @@ sh::Kinematics readKinematics(const Foam::dictionary& dict)
         const Foam::dictionary& t = e.dict();
         sh::PolynomialTerm term;
         term.name = e.keyword();
-        term.xPower = int(readNonNegativeLabel(t, "xPower"));
-        term.yPower = int(readNonNegativeLabel(t, "yPower"));
+        for (const char* key : {"xPower", "yPower"})
+        {
+            const Foam::label power = readNonNegativeLabel(t, key);
+            if (power > maxPolynomialPower)
+            {
+                FatalIOErrorInFunction(t)
+                    << "Entry '" << key << "' in " << t.name() << ": value "
+                    << power << " is above " << maxPolynomialPower
+                    << " (the largest power of a kinematics term)"
+                    << Foam::nl << Foam::exit(Foam::FatalIOError);
+            }
+            (std::string(key) == "xPower" ? term.xPower : term.yPower) =
+                int(power);
+        }
         term.coefficient = readFiniteScalar(t, "coefficient");
         terms.push_back(term);
     }
@@ -192,7 +207,16 @@ Foam::shellCoupling::shellModelInputs Foam::shellCoupling::readShellModel
     in.parameters.stiffness = readStiffness(requireSubDict(dict, "stiffness"));
     in.kinematics = readKinematics(requireSubDict(dict, "kinematics"));
     const dictionary& membrane = requireSubDict(dict, "membrane");
-    in.airyOrder = int(readNonNegativeLabel(membrane, "airyOrder"));
+    const label airyOrder = readNonNegativeLabel(membrane, "airyOrder");
+    if (airyOrder > maxAiryOrder)
+    {
+        FatalIOErrorInFunction(membrane)
+            << "Entry 'airyOrder' in " << membrane.name() << ": value "
+            << airyOrder << " is above " << maxAiryOrder
+            << " (Legendre order of the Airy basis, 0.." << maxAiryOrder
+            << ")" << nl << exit(FatalIOError);
+    }
+    in.airyOrder = int(airyOrder);
     try
     {
         in.parameters.validate();
@@ -202,6 +226,77 @@ Foam::shellCoupling::shellModelInputs Foam::shellCoupling::readShellModel
         fail(dict, e.what());
     }
     return in;
+}
+
+
+Foam::shellCoupling::shellSurfaceSettings
+Foam::shellCoupling::readSurfaceSettings
+(
+    const dictionary& shellDict,
+    const ::snapfoam::shell::Planform& planform
+)
+{
+    const dictionary& dict = requireSubDict(shellDict, "surface");
+
+    shellSurfaceSettings s;
+    s.modelName =
+        readWord(dict, "model", wordList({"largeRotation", "shallow"}));
+    s.model =
+        s.modelName == "shallow"
+      ? sh::SurfaceModel::Shallow
+      : sh::SurfaceModel::LargeRotation;
+
+    s.nx = readPositiveLabel(dict, "nx");
+    s.ny = readPositiveLabel(dict, "ny");
+    // The surface grid is nx x ny cells (and the self-intersection test a
+    // search over them): a bound keeps a typo from exhausting memory
+    if (scalar(s.nx)*scalar(s.ny) > maxSurfaceCells)
+    {
+        FatalIOErrorInFunction(dict)
+            << "Entries 'nx' " << s.nx << " and 'ny' " << s.ny << " in "
+            << dict.name() << ": " << scalar(s.nx)*scalar(s.ny)
+            << " cells, more than " << maxSurfaceCells << nl
+            << exit(FatalIOError);
+    }
+
+    s.curvatureGrading = readFiniteScalar(dict, "curvatureGrading");
+    if (s.curvatureGrading < 0 || s.curvatureGrading >= 1)
+    {
+        FatalIOErrorInFunction(dict)
+            << "Entry 'curvatureGrading' in " << dict.name() << ": value "
+            << s.curvatureGrading << " is not in [0, 1)" << nl
+            << exit(FatalIOError);
+    }
+
+    s.mirrorY = readSwitch(dict, "mirrorY");
+
+    s.thickness = readFiniteScalar(dict, "thickness");
+    if (s.thickness < 0)
+    {
+        FatalIOErrorInFunction(dict)
+            << "Entry 'thickness' in " << dict.name() << ": value "
+            << s.thickness << " is negative" << nl << exit(FatalIOError);
+    }
+    if (s.mirrorY && s.thickness > 0)
+    {
+        FatalIOErrorInFunction(dict)
+            << "Entries 'mirrorY' yes and 'thickness' " << s.thickness
+            << " in " << dict.name() << ": the half shell is written as a"
+            << " sheet only (use thickness 0)" << nl << exit(FatalIOError);
+    }
+
+    if (dict.found("halfYOverlap", keyType::LITERAL))
+    {
+        s.halfYOverlap = readPositiveScalar(dict, "halfYOverlap");
+    }
+    if (s.halfYOverlap >= 0.5*planform.Ly)
+    {
+        FatalIOErrorInFunction(dict)
+            << "Entry 'halfYOverlap' in " << dict.name() << ": value "
+            << s.halfYOverlap << " is not below Ly/2 = " << 0.5*planform.Ly
+            << nl << exit(FatalIOError);
+    }
+    return s;
 }
 
 // ************************************************************************* //

@@ -34,8 +34,29 @@ Usage
         q3 { xPower 3; yPower 0; coefficient 0.16666666666666667; }
         q4 { xPower 2; yPower 2; coefficient 0.5; }
     }
-    membrane     { airyOrder 8; }  // Legendre order of the Airy Ritz basis
+    membrane     { airyOrder 8; }  // Legendre order of the Airy Ritz basis,
+                                   // 0..30 (model/ShellEnergyModel.hpp)
+    surface                        // readSurfaceSettings: shellSurface and
+    {                              // the shellForces function object
+        model            largeRotation;  // largeRotation | shallow
+        nx               80;             // cells along x (chordwise)
+        ny               30;             // cells along y (whole span)
+        curvatureGrading 0.5;            // [0, 1): 0 uniform in x
+        mirrorY          no;             // yes: the case is the half y >= 0
+                                         // (symmetry plane y = 0)
+        thickness        0;              // 0: sheet (baffle); > 0: thin solid
+        halfYOverlap     0.002;          // optional, m, < Ly/2 (mirrorY yes)
+    }
     \endverbatim
+
+    The powers of the kinematics terms are at most maxPolynomialPower (30):
+    x^a on [0, Lx] beyond that is not representable usefully in double
+    precision, and the energy's quadrature grows with the powers.
+
+    The surface sub-dictionary is the one source of the surface model and
+    of mirrorY: the shellForces function object reads it here (and refuses
+    its old controlDict entries surfaceModel and mirrorY), so that the
+    surface meshed and the surface the forces are mapped onto are the same.
 
 SourceFiles
     shellModelDictionary.C
@@ -52,6 +73,7 @@ SourceFiles
 
 #include "model/Kinematics.hpp"
 #include "model/ShellParameters.hpp"
+#include "surface/ShellSurface.hpp"
 
 namespace Foam
 {
@@ -67,11 +89,42 @@ struct shellModelInputs
     int airyOrder = 8;
 };
 
+//- What the surface sub-dictionary of a shellProperties describes
+struct shellSurfaceSettings
+{
+    ::snapfoam::shell::SurfaceModel model =
+        ::snapfoam::shell::SurfaceModel::LargeRotation;
+    word modelName = "largeRotation";
+    label nx = 80;
+    label ny = 30;
+    scalar curvatureGrading = 0.5;
+    bool mirrorY = false;
+    scalar thickness = 0;
+    scalar halfYOverlap = 0.002;
+};
+
+//- Largest power of x or y in a kinematics term
+constexpr label maxPolynomialPower = 30;
+
+//- Largest surface grid nx*ny (the aileron's is 80 x 30)
+constexpr label maxSurfaceCells = 1000000;
+
+//- Largest Legendre order of the Airy basis (ShellEnergyModel's range)
+constexpr label maxAiryOrder = 30;
+
 //- The dictionary constant/<name> of the case (MUST_READ, not written back)
 IOdictionary readConstantDictionary(const Time& runTime, const word& name);
 
 //- Read and validate; FatalIOError on any problem
 shellModelInputs readShellModel(const dictionary& dict);
+
+//- The sub-dictionary surface of shellDict (a shellProperties), checked
+//- against the planform; FatalIOError naming any missing or invalid key
+shellSurfaceSettings readSurfaceSettings
+(
+    const dictionary& shellDict,
+    const ::snapfoam::shell::Planform& planform
+);
 
 //- A non-negative integer entry
 label readNonNegativeLabel(const dictionary& dict, const word& key);

@@ -5,6 +5,7 @@
 #   checkShellForces.py run <case>          one run: forces match, mapping, result.json, sign
 #   checkShellForces.py compare <a> <b>     two runs (serial, -np 2) agree
 #   checkShellForces.py mirror <half> <full> mirrorY: whole-shell values from the half case
+#   checkShellForces.py mismatch <case>     the mapping failure's result.json (counts, keys)
 #
 # Sign of F_q1: q1 > 0 curls the shell (centreline angle theta = q1 x turns
 # the tip up and back, towards the oncoming flow). The flow along +x pushes
@@ -100,6 +101,13 @@ def check_run(case, mirrored=False):
             fail("iteration %d: faces %g, outside planform %g, far %g" % (it, faces, outside, far))
     if m["faces"] <= 0 or m["outsidePlanform"] != 0 or m["farFromSurface"] != 0:
         fail("mapping diagnostics " + json.dumps(m))
+    if m["unmapped"] != 0 or m["unmappedFraction"] != 0 or m["unmappedForceFraction"] != 0 \
+            or m["unmappedForce"] != [0, 0, 0] or m["policy"] != "include" \
+            or m["maxUnmappedFraction"] != 1e-3:
+        fail("unmapped-face keys " + json.dumps(m))
+    for it, v in rows.items():
+        if v[7 + nF] != 0 or v[8 + nF] != 0:
+            fail("iteration %d: unmapped %g, fraction %g" % (it, v[7 + nF], v[8 + nF]))
     if not m["maxDistance"] < m["distanceTolerance"]:
         fail("max distance %g >= tolerance %g" % (m["maxDistance"], m["distanceTolerance"]))
     print("(2) mapping: %d faces, none outside the planform, none farther than %g m (max %.3g m)"
@@ -178,13 +186,44 @@ def mirror(half, full):
         fail("mirrored half differs from the whole shell by %.3g > 5e-3" % worst)
 
 
+def mismatch(case):
+    """A run stopped by the mapping check: result.json says why, with the counts."""
+    with open(os.path.join(case, "postProcessing", "shellForces", "result.json")) as f:
+        text = f.read()
+    # Strict JSON (no NaN/Infinity tokens)
+    result = json.loads(text, parse_constant=lambda c: fail("non-JSON constant " + c))
+    m = result["mapping"]
+    if result["writtenAt"] != "mappingFailure" or result["converged"] is not False:
+        fail("writtenAt %s, converged %s" % (result["writtenAt"], result["converged"]))
+    if "do not map onto the shell surface" not in result.get("error", ""):
+        fail("no error message in result.json")
+    if not (m["unmapped"] > m["maxUnmappedFraction"] * m["faces"] and m["farFromSurface"] > 0):
+        fail("counts " + json.dumps(m))
+    if abs(m["unmappedFraction"] - m["unmapped"] / m["faces"]) > 1e-12:
+        fail("unmappedFraction " + json.dumps(m))
+    # The share of sum |f| is in (0, 1]; the net share may exceed 1 (forces cancel)
+    if not (isinstance(m["unmappedAbsForceFraction"], float)
+            and 0 < m["unmappedAbsForceFraction"] <= 1 + 1e-12):
+        fail("unmappedAbsForceFraction " + json.dumps(m))
+    if not (isinstance(m["unmappedForceFraction"], float) and m["unmappedForceFraction"] > 0):
+        fail("unmappedForceFraction " + json.dumps(m))
+    if len(m["unmappedForce"]) != 3:
+        fail("unmappedForce " + json.dumps(m))
+    print("(7) mapping failure: %d of %d faces unmapped (%d far, %d outside), %.3g of the force "
+          "(sum |f| %.3g); limit %g" % (m["unmapped"], m["faces"], m["farFromSurface"],
+                                       m["outsidePlanform"], m["unmappedForceFraction"],
+                                       m["unmappedAbsForceFraction"], m["maxUnmappedFraction"]))
+
+
 if __name__ == "__main__":
     if len(sys.argv) == 3 and sys.argv[1] == "run":
         check_run(sys.argv[2])
     elif len(sys.argv) == 4 and sys.argv[1] == "mirror":
         mirror(sys.argv[2], sys.argv[3])
+    elif len(sys.argv) == 3 and sys.argv[1] == "mismatch":
+        mismatch(sys.argv[2])
     elif len(sys.argv) == 4 and sys.argv[1] == "compare":
         compare(sys.argv[2], sys.argv[3])
     else:
-        fail("usage: checkShellForces.py run <case> | compare <serial> <parallel> | mirror <half> <full>")
+        fail("usage: checkShellForces.py run <case> | compare <serial> <parallel> | mirror <half> <full> | mismatch <case>")
     print("OK")

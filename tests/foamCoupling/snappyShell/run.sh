@@ -1,5 +1,6 @@
 #!/bin/bash
-# snapfoam test: the unloaded shell (shellSurface -unloaded -halfY) meshed as a baffle by
+# snapfoam test: the unloaded shell (shellSurface -unloaded; mirrorY yes in
+# constant/shellProperties surface {} writes the half y >= 0) meshed as a baffle by
 # blockMesh + snappyHexMesh in a small box; checkMesh must report "Mesh OK" and both baffle
 # patches (shell, shell_slave) must exist in constant/polyMesh/boundary, be walls and have
 # faces.
@@ -34,7 +35,7 @@ run() {
     fi
 }
 
-run shellSurface "$shellSurface" -unloaded -halfY
+run shellSurface "$shellSurface" -unloaded
 [ -s constant/triSurface/shell.stl ] || fail "no constant/triSurface/shell.stl"
 [ -s constant/triSurface/shell.vtp ] || fail "no constant/triSurface/shell.vtp"
 grep -q "^solid shell" constant/triSurface/shell.stl || fail "the STL solid is not named shell"
