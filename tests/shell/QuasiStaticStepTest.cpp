@@ -213,3 +213,31 @@ TEST_F(TipLoadedShell, RejectsBadInput)
     o.loadIncrements = 0;
     EXPECT_THROW(quasiStaticStep(model, g, unloaded, o), InputError);
 }
+
+TEST_F(TipLoadedShell, RepeatedSnapsAreFollowedAndCapped)
+{
+    // From the saddle between the two stable states at F, the shell falls
+    // onto one of them at t = 0 (unstable start); loading past F2 and
+    // unloading below F1 make one of the two then snap again at a fold.
+    const double F = 0.5 * (F1 + F2);
+    Eigen::VectorXd saddle;
+    for (const auto& e : finder.solve(F * g).equilibria)
+        if (!e.stable) saddle = e.q;
+    ASSERT_EQ(saddle.size(), 3);
+    int twice = 0;
+    for (double target : {1.02 * F2, 0.98 * F1}) {
+        const StepResult r = quasiStaticStep(model, target * g, saddle);
+        ASSERT_GE(r.snaps.size(), 1u);
+        EXPECT_EQ(r.snaps[0].loadFraction, 0.0);
+        if (r.snaps.size() == 2) {
+            ++twice;
+            EXPECT_TRUE(r.snaps[1].fold);
+            const double foldLoad = F + r.snaps[1].loadFraction * (target - F);
+            EXPECT_NEAR(foldLoad, target > F ? F2 : F1, 1e-6 * F2);
+            StepOptions once;
+            once.maxSnaps = 1;
+            EXPECT_THROW(quasiStaticStep(model, target * g, saddle, once), ConvergenceError);
+        }
+    }
+    EXPECT_EQ(twice, 1);
+}

@@ -67,7 +67,12 @@ public:
         A.row(n_) = previous.transpose();
         Eigen::VectorXd b = Eigen::VectorXd::Zero(n_ + 1);
         b[n_] = 1.0;
-        Eigen::VectorXd t = A.fullPivLu().solve(b);
+        const Eigen::FullPivLU<Eigen::MatrixXd> lu(A);
+        Eigen::VectorXd t = lu.solve(b);
+        if (!lu.isInvertible() || !t.allFinite() || t.norm() == 0.0)
+            throw ConvergenceError("continuation: the tangent is undefined at lambda = "
+                                   + std::to_string(z[n_] * lambdaScale_)
+                                   + " (singular extended Jacobian: a bifurcation, not a regular point)");
         t.normalize();
         if (t.dot(previous) < 0) t = -t;
         return t;
@@ -93,7 +98,9 @@ public:
             Eigen::VectorXd rhs(n_ + 1);
             rhs.head(n_) = R;
             rhs[n_] = c;
-            const Eigen::VectorXd dz = A.fullPivLu().solve(rhs);
+            const Eigen::FullPivLU<Eigen::MatrixXd> lu(A);
+            if (!lu.isInvertible()) return std::nullopt;  // the caller shortens the step
+            const Eigen::VectorXd dz = lu.solve(rhs);
             if (!dz.allFinite()) return std::nullopt;
             z -= dz;
         }
@@ -113,26 +120,33 @@ private:
 
 // The fold between za (tangent ta, d lambda/ds > 0 side) and zb: root of the
 // lambda-component of the tangent along the plane family ta.(z - za) = sigma.
+// Throws ConvergenceError (naming the load and the residual) when the root
+// is not located: a fold is never reported at an unconverged iterate.
 Eigen::VectorXd locateFold(const ScaledSystem& sys, const Eigen::VectorXd& za, const Eigen::VectorXd& ta,
-                           const Eigen::VectorXd& zb)
+                           const Eigen::VectorXd& zb, double lambdaScale)
 {
     const int n = sys.size();
     const double sigmaB = ta.dot(zb - za);
     double a = 0.0, b = sigmaB, fa = ta[n], fb = sys.tangent(zb, ta)[n];
     Eigen::VectorXd best = (std::abs(fa) < std::abs(fb)) ? za : zb;
+    double bestValue = std::min(std::abs(fa), std::abs(fb));
     Eigen::VectorXd guess = za;
     int side = 0;
-    for (int it = 0; it < 100 && std::abs(b - a) > 1e-14 * std::max(1.0, std::abs(sigmaB)); ++it) {
+    for (int it = 0; it < 200; ++it) {
+        if (bestValue < 1e-13 || std::abs(b - a) <= 1e-14 * std::max(1.0, std::abs(sigmaB))) return best;
         // Illinois-modified regula falsi: superlinear and always bracketed.
         double s = (a * fb - b * fa) / (fb - fa);
         if (!(s > std::min(a, b) && s < std::max(a, b))) s = 0.5 * (a + b);
         int iterations;
-        const auto z = sys.correct(guess + (s - ta.dot(guess - za)) * ta, za, ta, s, iterations);
-        if (!z) { s = 0.5 * (a + b); continue; }
+        auto z = sys.correct(guess + (s - ta.dot(guess - za)) * ta, za, ta, s, iterations);
+        if (!z) {  // once more from the bracket's midpoint, on the straight line
+            s = 0.5 * (a + b);
+            z = sys.correct(za + s * ta, za, ta, s, iterations);
+            if (!z) break;
+        }
         const double f = sys.tangent(*z, ta)[n];
-        best = *z;
         guess = *z;
-        if (std::abs(f) < 1e-13) break;
+        if (std::abs(f) < bestValue) { bestValue = std::abs(f); best = *z; }
         if ((f > 0) == (fa > 0)) {
             a = s; fa = f;
             if (side == -1) fb *= 0.5;
@@ -143,7 +157,13 @@ Eigen::VectorXd locateFold(const ScaledSystem& sys, const Eigen::VectorXd& za, c
             side = 1;
         }
     }
-    return best;
+    Eigen::VectorXd R;
+    Eigen::MatrixXd J, Rx;
+    sys.evaluate(best, R, J, Rx);
+    throw ConvergenceError("continuation: the fold near lambda = " + std::to_string(best[n] * lambdaScale)
+                           + " was not located (d lambda/ds = " + std::to_string(bestValue)
+                           + " at the best iterate, bracket [" + std::to_string(a) + ", " + std::to_string(b)
+                           + "], relative residual " + std::to_string(sys.relative(R)) + ")");
 }
 
 }  // namespace
@@ -192,7 +212,7 @@ ContinuationResult continueEquilibria(const ShellEnergyModel& model, const LoadM
         }
         const Eigen::VectorXd tNext = sys.tangent(*next, t);
         if ((t[n] > 0) != (tNext[n] > 0) && out.folds.size() < static_cast<std::size_t>(options.maxFolds)) {
-            const Eigen::VectorXd zf = locateFold(sys, z, t, *next);
+            const Eigen::VectorXd zf = locateFold(sys, z, t, *next, options.lambdaScale);
             out.folds.push_back(sys.point(zf));
             out.foldIsMaximum.push_back(t[n] > 0 ? 1 : 0);
         }
