@@ -2,6 +2,7 @@
 #include "equilibria/Continuation.hpp"
 
 #include "core/Error.hpp"
+#include "numerics/SymmetricSpectrum.hpp"
 
 #include <Eigen/Dense>
 #include <cmath>
@@ -51,7 +52,7 @@ public:
         p.q = z.head(n_).cwiseProduct(scale_);
         p.lambda = z[n_] * lambdaScale_;
         const Eigen::MatrixXd sym = 0.5 * (Rx + Rx.transpose());
-        p.smallestEigenvalue = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(sym).eigenvalues()[0];
+        p.smallestEigenvalue = smallestEigenvalue(sym, "continuation: stability at lambda = " + std::to_string(p.lambda));
         p.stable = p.smallestEigenvalue > 0;
         return p;
     }

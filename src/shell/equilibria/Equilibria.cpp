@@ -2,6 +2,7 @@
 #include "equilibria/Equilibria.hpp"
 
 #include "core/Error.hpp"
+#include "numerics/SymmetricSpectrum.hpp"
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -196,8 +197,9 @@ double EquilibriumFinder::polish(Eigen::VectorXd& q, const Eigen::Ref<const Eige
     double best = relativeResidual(qs, Qs);
     for (int it = 0; it < maxIterations && best > 1e-15; ++it) {
         energy_.evaluate(qs, e, g, H);
-        const Eigen::VectorXd step = H.fullPivLu().solve(g - Qs);
-        if (!step.allFinite()) break;
+        Eigen::VectorXd step;
+        // A singular Hessian (at a fold) stops the polish; its residual then decides.
+        if (!solveRegular(H, g - Qs, step)) break;
         const Eigen::VectorXd trial = qs - step;
         const double r = relativeResidual(trial, Qs);
         if (!(r < best)) break;  // Newton no longer improving: at rounding level
@@ -217,7 +219,7 @@ Equilibrium EquilibriumFinder::classify(const Eigen::VectorXd& qs, const Eigen::
     energy_.evaluate(qs, e, g, H);
     eq.q = qs.cwiseProduct(scale_);
     eq.energy = e - Qs.dot(qs);
-    eq.smallestEigenvalue = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(H, Eigen::EigenvaluesOnly).eigenvalues()[0];
+    eq.smallestEigenvalue = smallestEigenvalue(H, "stability of an equilibrium");
     eq.stable = eq.smallestEigenvalue > 0.0;
     eq.residual = relativeResidual(qs, Qs);
     return eq;
@@ -239,7 +241,14 @@ EquilibriumSet EquilibriumFinder::solve(const Eigen::Ref<const Eigen::VectorXd>&
             f[static_cast<Eigen::Index>(a)] = f_[a](s) - Qs[others_[a]];
             for (std::size_t b = 0; b < m; ++b) P(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b)) = P_[a][b](s);
         }
-        const Eigen::VectorXd p = -P.llt().solve(f);
+        // The elimination rests on P(s) being positive definite; if it is not
+        // at a root, the other coordinates are not determined by s.
+        const Eigen::LLT<Eigen::MatrixXd> llt(P);
+        if (llt.info() != Eigen::Success)
+            throw ConvergenceError("exhaustive equilibrium search: the matrix of the eliminated coordinates is not "
+                                   "positive definite at the root s = " + std::to_string(s)
+                                   + " (Cholesky failed), so the elimination does not apply there");
+        const Eigen::VectorXd p = -llt.solve(f);
         Eigen::VectorXd qs(n_);
         qs[s_] = s;
         for (std::size_t a = 0; a < m; ++a) qs[others_[a]] = p[static_cast<Eigen::Index>(a)];

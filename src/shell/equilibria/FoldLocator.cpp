@@ -2,6 +2,7 @@
 #include "equilibria/FoldLocator.hpp"
 
 #include "core/Error.hpp"
+#include "numerics/SymmetricSpectrum.hpp"
 
 #include <Eigen/Dense>
 #include <cmath>
@@ -27,7 +28,7 @@ FoldPoint FoldLocator::locate(const Eigen::Ref<const Eigen::VectorXd>& qGuess, d
     Eigen::MatrixXd H(n, n);
     energy_.evaluate(q, e, g, H);
     // The eigenvector whose eigenvalue is nearest zero.
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(H);
+    const auto eig = symmetricSpectrum(H, "fold location (softest mode of the guess)");
     Eigen::Index k;
     eig.eigenvalues().cwiseAbs().minCoeff(&k);
     return locate(qGuess, loadGuess, eig.eigenvectors().col(k), maxIterations);
@@ -72,8 +73,11 @@ FoldPoint FoldLocator::locate(const Eigen::Ref<const Eigen::VectorXd>& qGuess, d
         J.block(n, 0, n, n) = energy_.hessianDirectionalDerivative(q, v);
         J.block(n, n + 1, n, n) = H;
         J.block(2 * n, n + 1, 1, n) = l.transpose();
-        const Eigen::VectorXd dz = J.fullPivLu().solve(R);
-        if (!dz.allFinite()) break;
+        Eigen::VectorXd dz;
+        if (!solveRegular(J, R, dz)) {  // a singular extended system: not a simple fold
+            history << " (singular extended Jacobian)";
+            break;
+        }
         q -= dz.head(n);
         F -= dz[n];
         v -= dz.tail(n);
@@ -100,9 +104,12 @@ FoldPoint FoldLocator::locateFromPair(const EquilibriumFinder& finder, const Eig
         const double r1 = G0(t), r2 = d0(t);
         Eigen::Matrix2d J;
         J << d0(t), (Gp(t) - Gm(t)) / (2 * h), d0.derivative()(t), (dp(t) - dm(t)) / (2 * h);
-        const Eigen::Vector2d dz = J.fullPivLu().solve(Eigen::Vector2d(r1, r2));
         history << " (" << t << ", " << F << ")";
-        if (!dz.allFinite()) break;
+        Eigen::VectorXd dz;
+        if (!solveRegular(J, Eigen::Vector2d(r1, r2), dz)) {
+            history << " singular Jacobian";
+            break;
+        }
         t -= dz[0];
         F -= dz[1];
         converged = std::abs(dz[0]) < 1e-13 * std::max(1.0, std::abs(t)) && std::abs(dz[1]) < 1e-13 * std::max(1.0, std::abs(F));

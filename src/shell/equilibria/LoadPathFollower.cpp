@@ -2,6 +2,7 @@
 #include "equilibria/LoadPathFollower.hpp"
 
 #include "core/Error.hpp"
+#include "numerics/SymmetricSpectrum.hpp"
 
 #include <Eigen/Dense>
 #include <cmath>
@@ -50,7 +51,7 @@ public:
 
     Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> spectrum(const Eigen::VectorXd& z) const
     {
-        return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(energy_.hessian(z.head(n_)));
+        return symmetricSpectrum(energy_.hessian(z.head(n_)), "load path: stability at t = " + std::to_string(t(z)));
     }
     double smallestEigenvalue(const Eigen::VectorXd& z) const { return spectrum(z).eigenvalues()[0]; }
 

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "equilibria/LocalMinimiser.hpp"
 
+#include "numerics/SymmetricSpectrum.hpp"
+
 #include <Eigen/Dense>
 #include <cmath>
 #include <nlopt.hpp>
@@ -28,9 +30,9 @@ struct LoadedEnergy {
     }
 };
 
-double smallestEigenvalue(const Eigen::MatrixXd& H)
+double endEigenvalue(const Eigen::MatrixXd& H)
 {
-    return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(H, Eigen::EigenvaluesOnly).eigenvalues()[0];
+    return smallestEigenvalue(H, "local minimiser: Hessian at the end");
 }
 
 // Damped Newton on the spectrum-shifted Hessian (a descent direction even
@@ -43,7 +45,7 @@ void newton(const LoadedEnergy& le, const MinimiserOptions& options, MinimiserRe
     Eigen::MatrixXd H(n, n), HTrial(n, n);
     double value = le.evaluate(x, g, H);
     for (int it = 0; it < options.maxIterations; ++it, ++out.iterations) {
-        Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(H);
+        const auto eig = symmetricSpectrum(H, "local minimiser: Hessian at an iterate");
         out.residual = le.relativeGradient(g, H, x);
         out.smallestEigenvalue = eig.eigenvalues()[0];
         if (out.residual < options.gradientTolerance && out.smallestEigenvalue > 0) { out.converged = true; return; }
@@ -69,7 +71,7 @@ void newton(const LoadedEnergy& le, const MinimiserOptions& options, MinimiserRe
         if (!accepted) break;  // at rounding level: the test below decides
     }
     out.residual = le.relativeGradient(g, H, x);
-    out.smallestEigenvalue = smallestEigenvalue(H);
+    out.smallestEigenvalue = endEigenvalue(H);
     out.converged = out.residual < options.gradientTolerance && out.smallestEigenvalue > 0;
 }
 

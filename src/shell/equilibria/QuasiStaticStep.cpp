@@ -3,6 +3,7 @@
 
 #include "core/Error.hpp"
 #include "equilibria/LoadPathFollower.hpp"
+#include "numerics/SymmetricSpectrum.hpp"
 
 #include <Eigen/Dense>
 #include <cmath>
@@ -84,8 +85,8 @@ StepResult quasiStaticStep(const ShellEnergyModel& model, const Eigen::Ref<const
         out.continuationSteps += segment.steps;
         out.iterations += segment.newtonIterations;
         if (first) {
-            out.smallestEigenvalueStart = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(
-                energy.hessian(previous.cwiseQuotient(scale)), Eigen::EigenvaluesOnly).eigenvalues()[0];
+            out.smallestEigenvalueStart
+                = smallestEigenvalue(energy.hessian(previous.cwiseQuotient(scale)), "quasi-static step: Hessian at the start");
             out.smallestEigenvalueMin = segment.smallestEigenvalueMin;
             first = false;
         }

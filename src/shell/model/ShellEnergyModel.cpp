@@ -137,7 +137,13 @@ void ShellEnergyModel::buildMembrane()
     const int p = airyOrder_;
     const int nBasis = (p + 1) * (p + 1);
     const double Lx = parameters_.planform.Lx, Ly = parameters_.planform.Ly;
-    const Eigen::Matrix3d compliance = parameters_.stiffness.A.inverse();
+    // A is validated symmetric positive definite; the check here guards the
+    // factorisation itself (it is what the membrane energy is built on).
+    const Eigen::LLT<Eigen::Matrix3d> stiffnessFactor(parameters_.stiffness.A);
+    if (stiffnessFactor.info() != Eigen::Success)
+        throw InputError("membrane stiffness A is not positive definite (Cholesky failed)");
+    const Eigen::Matrix3d compliance = stiffnessFactor.solve(Eigen::Matrix3d::Identity());
+    if (!compliance.allFinite()) throw InputError("membrane compliance A^-1 is not finite");
     const int dmax = maxTotalDegree(kinematics_);
     // Exact for the Ritz matrix (degree 2p + 8 per direction) and the load
     // (basis degree p + 4 times K, of degree at most 2 dmax - 4).

@@ -146,7 +146,13 @@ MaterialProjection SurfaceProjector::project(const Eigen::Ref<const Eigen::Vecto
         const Eigen::Vector3d r = f.S - c;
         const Eigen::Matrix2d H = J.transpose() * J;
         const Eigen::Vector2d g = J.transpose() * r;
-        unconstrained = -H.ldlt().solve(g);
+        const Eigen::LDLT<Eigen::Matrix2d> ldlt(H);
+        // J^T J is singular only where the surface's tangents are parallel
+        // or vanish: no Gauss-Newton step, and no material point, there.
+        if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 1e-14 * H.norm()))
+            throw ConvergenceError("face mapping: the surface tangents are degenerate at material point ("
+                                   + std::to_string(u[0]) + ", " + std::to_string(u[1]) + ")");
+        unconstrained = -ldlt.solve(g);
         if (it >= m.options.maxGaussNewtonSteps) break;
         Eigen::Vector2d step = unconstrained;
         for (int i = 0; i < 2; ++i) {
