@@ -2,10 +2,10 @@
 #include "equilibria/EquilibriumStudy.hpp"
 
 #include "core/Error.hpp"
+#include "core/Json.hpp"
 
 #include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <fstream>
 #include <iomanip>
 #include <sstream>
@@ -27,30 +27,23 @@ std::ofstream openForWriting(const std::string& path)
     return os;
 }
 
-std::string number(double v)
+using json::Json;
+
+// A state as {name: value} in kinematics order.
+Json stateJson(const Kinematics& k, const Eigen::VectorXd& q)
 {
-    if (!std::isfinite(v)) return "null";
-    char buf[40];
-    std::snprintf(buf, sizeof buf, "%.12g", v);
-    return buf;
+    Json o = Json::object();
+    for (int j = 0; j < k.size(); ++j) o[k.term(j).name] = json::number(q[j]);
+    return o;
 }
 
-std::string stateJson(const Kinematics& k, const Eigen::VectorXd& q)
+Json foldJson(const Kinematics& k, const std::optional<FoldPoint>& f)
 {
-    std::ostringstream os;
-    os << '{';
-    for (int j = 0; j < k.size(); ++j) os << (j ? ", " : "") << '"' << k.term(j).name << "\": " << number(q[j]);
-    os << '}';
-    return os.str();
-}
-
-std::string foldJson(const Kinematics& k, const std::optional<FoldPoint>& f)
-{
-    if (!f) return "null";
-    std::ostringstream os;
-    os << "{\"load\": " << number(f->load) << ", \"q\": " << stateJson(k, f->q)
-       << ", \"newtonIterations\": " << f->iterations << ", \"residual\": " << number(f->residual) << '}';
-    return os.str();
+    if (!f) return nullptr;
+    return Json{{"load", json::number(f->load)},
+                {"q", stateJson(k, f->q)},
+                {"newtonIterations", f->iterations},
+                {"residual", json::number(f->residual)}};
 }
 
 }  // namespace
@@ -128,60 +121,61 @@ namespace {
 
 // One continuation's thresholds: the first fold met when loading (a load
 // maximum) is the snap-through, the next load minimum the snap-back.
-std::string continuationJson(const Kinematics& k, const ContinuationResult& lr, const std::string& method)
+Json continuationJson(const Kinematics& k, const ContinuationResult& lr, const std::string& method)
 {
-    std::string F2 = "null", F1 = "null";
+    Json F2 = nullptr, F1 = nullptr;
     for (std::size_t i = 0; i < lr.folds.size(); ++i) {
-        if (lr.foldIsMaximum[i] && F2 == "null") F2 = number(lr.folds[i].lambda);
-        else if (!lr.foldIsMaximum[i] && F2 != "null" && F1 == "null") F1 = number(lr.folds[i].lambda);
+        if (lr.foldIsMaximum[i] && F2.is_null()) F2 = json::number(lr.folds[i].lambda);
+        else if (!lr.foldIsMaximum[i] && !F2.is_null() && F1.is_null()) F1 = json::number(lr.folds[i].lambda);
     }
-    std::ostringstream os;
-    os << "{\n    \"method\": \"" << method << "\",\n";
-    os << "    \"F1\": " << F1 << ", \"F2\": " << F2 << ",\n";
-    os << "    \"folds\": [";
+    Json folds = Json::array();
     for (std::size_t i = 0; i < lr.folds.size(); ++i)
-        os << (i ? ", " : "") << "{\"load\": " << number(lr.folds[i].lambda) << ", \"q\": " << stateJson(k, lr.folds[i].q)
-           << ", \"loadMaximum\": " << (lr.foldIsMaximum[i] ? "true" : "false") << '}';
-    os << "],\n";
-    os << "    \"maxLoadTraced\": " << number(lr.points.empty() ? 0.0 : lr.points.back().lambda) << ",\n";
-    os << "    \"stopReason\": \"" << lr.stopReason << "\"\n  }";
-    return os.str();
+        folds.push_back({{"load", json::number(lr.folds[i].lambda)},
+                         {"q", stateJson(k, lr.folds[i].q)},
+                         {"loadMaximum", lr.foldIsMaximum[i] != 0}});
+    return Json{{"method", method},
+                {"F1", F1},
+                {"F2", F2},
+                {"folds", folds},
+                {"maxLoadTraced", json::number(lr.points.empty() ? 0.0 : lr.points.back().lambda)},
+                {"stopReason", lr.stopReason}};
 }
 
 }  // namespace
 
+// Keys as before the move to nlohmann::json; numbers are now written
+// round-trip and non-finite ones as null (F1, F2 and the folds are null
+// when they do not exist).
 void writeThresholdsJson(const std::string& path, const ShellEnergyModel& model, const EquilibriumStudyResult& r)
 {
-    std::ofstream os = openForWriting(path);
     const Kinematics& k = model.kinematics();
     const auto& s = r.shallow;
-    const auto F = [](const std::optional<FoldPoint>& f) { return f ? number(f->load) : std::string("null"); };
-    os << "{\n";
-    os << "  \"description\": \"tip dead load at (Lx, 0), F > 0 opens the shell; loads in N, q in SI units\",\n";
-    os << "  \"F1\": " << F(s.snapBack) << ",\n";
-    os << "  \"F2\": " << F(s.snapThrough) << ",\n";
-    os << "  \"unloaded\": " << stateJson(k, s.unloaded.q) << ",\n";
-    os << "  \"unloadedStableEquilibria\": " << s.unloadedStableCount << ",\n";
-    os << "  \"monostableUnloaded\": " << (s.unloadedStableCount == 1 ? "true" : "false") << ",\n";
-    os << "  \"shallowDeadLoad\": {\n";
-    os << "    \"method\": \"exhaustive (univariate elimination) sweep, folds by Newton\",\n";
-    os << "    \"F1\": " << F(s.snapBack) << ", \"F2\": " << F(s.snapThrough) << ",\n";
-    os << "    \"snapBackFold\": " << foldJson(k, s.snapBack) << ",\n";
-    os << "    \"snapThroughFold\": " << foldJson(k, s.snapThrough) << ",\n";
-    os << "    \"note\": \"" << s.note << "\"\n  },\n";
-    os << "  \"largeRotationDeadLoad\": "
-       << continuationJson(k, r.largeRotation,
-                           "force fixed along -z at S(Lx, 0) of the large-rotation surface, pseudo-arclength continuation")
-       << ",\n";
-    os << "  \"largeRotationFollowerLoad\": "
-       << continuationJson(k, r.largeRotationFollower,
-                           "force along -n(Lx, 0), turning with the tip of the large-rotation surface (non-conservative; "
-                           "folds exact, stability from the symmetric part only)")
-       << ",\n";
-    os << "  \"model\": {\"airyOrder\": " << model.airyOrder() << ", \"coordinates\": " << k.size() << "},\n";
-    os << "  \"timing_s\": {\"sweep\": " << number(r.sweepSeconds) << ", \"thresholds\": " << number(r.thresholdSeconds)
-       << ", \"largeRotationContinuation\": " << number(r.continuationSeconds) << "}\n";
-    os << "}\n";
+    const auto F = [](const std::optional<FoldPoint>& f) { return f ? json::number(f->load) : Json(nullptr); };
+    Json t;
+    t["description"] = "tip dead load at (Lx, 0), F > 0 opens the shell; loads in N, q in SI units";
+    t["F1"] = F(s.snapBack);
+    t["F2"] = F(s.snapThrough);
+    t["unloaded"] = stateJson(k, s.unloaded.q);
+    t["unloadedStableEquilibria"] = s.unloadedStableCount;
+    t["monostableUnloaded"] = s.unloadedStableCount == 1;
+    t["shallowDeadLoad"] = Json{{"method", "exhaustive (univariate elimination) sweep, folds by Newton"},
+                                {"F1", F(s.snapBack)},
+                                {"F2", F(s.snapThrough)},
+                                {"snapBackFold", foldJson(k, s.snapBack)},
+                                {"snapThroughFold", foldJson(k, s.snapThrough)},
+                                {"note", s.note}};
+    t["largeRotationDeadLoad"] = continuationJson(
+        k, r.largeRotation,
+        "force fixed along -z at S(Lx, 0) of the large-rotation surface, pseudo-arclength continuation");
+    t["largeRotationFollowerLoad"] = continuationJson(
+        k, r.largeRotationFollower,
+        "force along -n(Lx, 0), turning with the tip of the large-rotation surface (non-conservative; "
+        "folds exact, stability from the symmetric part only)");
+    t["model"] = Json{{"airyOrder", model.airyOrder()}, {"coordinates", k.size()}};
+    t["timing_s"] = Json{{"sweep", json::number(r.sweepSeconds)},
+                         {"thresholds", json::number(r.thresholdSeconds)},
+                         {"largeRotationContinuation", json::number(r.continuationSeconds)}};
+    json::writeFile(path, t);
 }
 
 std::string summarise(const ShellEnergyModel& model, const EquilibriumStudyResult& r)
