@@ -98,6 +98,18 @@ snapfoam_foam_test(read.listSize failure "Entry 'wrongSizeList'.*declares 3 valu
   ${reader} scalarList wrongSizeList)
 snapfoam_foam_test(read.scalarAsList failure "Entry 'positive'.*is not a list of numbers"
   ${reader} scalarList positive)
+snapfoam_foam_test(read.word success "aWord = largeRotation" ${reader} surfaceModelWord aWord)
+snapfoam_foam_test(read.switch success "aSwitch = true" ${reader} switch aSwitch)
+snapfoam_foam_test(read.numberAsWord failure "Entry 'positive'.*value '2.5' is not a word"
+  ${reader} word positive)
+snapfoam_foam_test(read.listAsWord failure "Entry 'wordList'.*value '\\(a b\\)' is not a single word"
+  ${reader} word wordList)
+snapfoam_foam_test(read.wordNotAllowed failure "Entry 'notASwitch'.*value 'maybe' is not one of largeRotation, shallow"
+  ${reader} surfaceModelWord notASwitch)
+snapfoam_foam_test(read.notASwitch failure "Entry 'notASwitch'.*value 'maybe' is not a switch"
+  ${reader} switch notASwitch)
+snapfoam_foam_test(read.numberAsSwitch failure "Entry 'zero'.*value '0' is not a switch"
+  ${reader} switch zero)
 include(${CMAKE_CURRENT_SOURCE_DIR}/shellEquilibria.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/shellForces.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/snappyShell.cmake)

@@ -109,3 +109,18 @@ set_tests_properties(foamCoupling.shellForces.mismatch.check PROPERTIES
   FIXTURES_REQUIRED shellForcesMismatch)
 set_tests_properties(foamCoupling.shellForces.mismatch PROPERTIES
   FIXTURES_SETUP shellForcesMismatch)
+
+# The fuzz of the C++ tools' inputs (tests/foamCoupling/fuzz/fuzz.py): the quick,
+# deterministic subset (60 cases, about 12 s) of mutated shellProperties, shellForces
+# entries and command-line options; every one must end in an error naming the key, the
+# option or the file. Its shellForces cases run simpleFoam on the meshed shellForcesCase.
+# The full run (about 800 cases): fuzz.py --subset full (docs/reliability.md).
+add_test(NAME foamCoupling.fuzz.quick
+  COMMAND ${SNAPFOAM_CHECK_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz.py
+          --apps $<TARGET_FILE_DIR:shellSurface> --work ${CMAKE_CURRENT_BINARY_DIR}/fuzz/quick
+          --mesh ${SHELL_FORCES_WORK}/mesh --subset quick --jobs 2)
+set_tests_properties(foamCoupling.fuzz.quick PROPERTIES
+  ENVIRONMENT "${SNAPFOAM_FOAM_TEST_ENVIRONMENT}"
+  FIXTURES_REQUIRED shellForcesMesh
+  RESOURCE_LOCK shellForcesCores
+  TIMEOUT 120)

@@ -846,9 +846,26 @@ bool Foam::functionObjects::shellForces::read(const dictionary& dict)
             << mesh_.boundaryMesh().names() << nl << exit(FatalIOError);
     }
 
-    pName_ = dict.lookupOrDefault<word>("p", "p");
-    UName_ = dict.lookupOrDefault<word>("U", "U");
-    rhoName_ = dict.lookupOrDefault<word>("rho", "rhoInf");
+    pName_ = dict.found("p") ? readWord(dict, "p") : word("p");
+    UName_ = dict.found("U") ? readWord(dict, "U") : word("U");
+    // The fields exist when the function objects start (after the solver's
+    // createFields); a misspelt U would otherwise silently disable the
+    // residual test
+    if (!foundObject<volScalarField>(pName_))
+    {
+        FatalIOErrorInFunction(dict)
+            << "Entry 'p' in " << dict.name() << ": no pressure field '"
+            << pName_ << "'; the volScalarFields are "
+            << mesh_.sortedNames<volScalarField>() << nl << exit(FatalIOError);
+    }
+    if (!foundObject<volVectorField>(UName_))
+    {
+        FatalIOErrorInFunction(dict)
+            << "Entry 'U' in " << dict.name() << ": no velocity field '"
+            << UName_ << "'; the volVectorFields are "
+            << mesh_.sortedNames<volVectorField>() << nl << exit(FatalIOError);
+    }
+    rhoName_ = dict.found("rho") ? readWord(dict, "rho") : word("rhoInf");
     if (rhoName_ != "rhoInf")
     {
         FatalIOErrorInFunction(dict)
@@ -873,7 +890,8 @@ bool Foam::functionObjects::shellForces::read(const dictionary& dict)
 
     stateFile_ = dict.lookupOrDefault<fileName>("stateFile", "constant/shellState");
     stateFile_.expand();
-    stateEntry_ = dict.lookupOrDefault<word>("stateEntry", "q");
+    stateEntry_ =
+        dict.found("stateEntry") ? readWord(dict, "stateEntry") : word("q");
     shellPropertiesFile_ =
         dict.lookupOrDefault<fileName>("shellProperties", "constant/shellProperties");
     shellPropertiesFile_.expand();
@@ -920,7 +938,7 @@ bool Foam::functionObjects::shellForces::read(const dictionary& dict)
                 << exit(FatalIOError);
         }
     }
-    stopOnConvergence_ = dict.get<Switch>("stopOnConvergence");
+    stopOnConvergence_ = readSwitch(dict, "stopOnConvergence");
     writeInterval_ =
         dict.found("writeInterval") ? readPositiveLabel(dict, "writeInterval") : 1;
 

@@ -83,6 +83,17 @@ Foam::scalarList Foam::shellCoupling::readState
             << q.size() << " values, the kinematics has " << size
             << " coordinates" << nl << exit(FatalIOError);
     }
+    forAll(q, j)
+    {
+        if (!(std::abs(q[j]) <= maxStateMagnitude))
+        {
+            FatalIOErrorInFunction(dict)
+                << "Entry '" << key << "' in " << dict.name() << ": value "
+                << j << " is " << q[j] << ", out of range (|q_j| <= "
+                << maxStateMagnitude << "; larger states overflow the"
+                << " shell model)" << nl << exit(FatalIOError);
+        }
+    }
     return q;
 }
 
@@ -99,6 +110,28 @@ namespace
     std::abort();
 }
 
+// The value, if its magnitude is within the range the shell model is
+// evaluated in without overflow (see shellModelDictionary.H, "Ranges")
+Foam::scalar bounded
+(
+    const Foam::dictionary& dict,
+    const char* key,
+    const Foam::scalar value,
+    const Foam::scalar limit,
+    const char* unit
+)
+{
+    if (!(std::abs(value) <= limit))
+    {
+        FatalIOErrorInFunction(dict)
+            << "Entry '" << key << "' in " << dict.name() << ": value "
+            << value << " is out of range (|" << key << "| <= " << limit
+            << ' ' << unit << "; larger values overflow the shell model)"
+            << Foam::nl << Foam::exit(Foam::FatalIOError);
+    }
+    return value;
+}
+
 sh::Stiffness readStiffness(const Foam::dictionary& dict)
 {
     using namespace Foam::shellCoupling;
@@ -112,25 +145,29 @@ sh::Stiffness readStiffness(const Foam::dictionary& dict)
         {
             return sh::Stiffness::fromNormalised
             (
-                readPositiveScalar(dict, "A11"),
-                readPositiveScalar(dict, "D11"),
-                readFiniteScalar(dict, "nu"),
-                readPositiveScalar(dict, "beta"),
-                readPositiveScalar(dict, "gamma")
+                bounded(dict, "A11", readPositiveScalar(dict, "A11"), 1e20, "N/m"),
+                bounded(dict, "D11", readPositiveScalar(dict, "D11"), 1e20, "N m"),
+                bounded(dict, "nu", readFiniteScalar(dict, "nu"), 1e3, ""),
+                bounded(dict, "beta", readPositiveScalar(dict, "beta"), 1e6, ""),
+                bounded(dict, "gamma", readPositiveScalar(dict, "gamma"), 1e6, "")
             );
         }
         if (model == "laminate")
         {
             sh::PlyProperties ply;
-            ply.E1 = readPositiveScalar(dict, "E1");
-            ply.E2 = readPositiveScalar(dict, "E2");
-            ply.G12 = readPositiveScalar(dict, "G12");
-            ply.nu12 = readFiniteScalar(dict, "nu12");
+            ply.E1 = bounded(dict, "E1", readPositiveScalar(dict, "E1"), 1e15, "Pa");
+            ply.E2 = bounded(dict, "E2", readPositiveScalar(dict, "E2"), 1e15, "Pa");
+            ply.G12 = bounded(dict, "G12", readPositiveScalar(dict, "G12"), 1e15, "Pa");
+            ply.nu12 = bounded(dict, "nu12", readFiniteScalar(dict, "nu12"), 1e3, "");
             const Foam::scalarList angles = readScalarList(dict, "stacking");
+            for (const Foam::scalar a : angles)
+            {
+                bounded(dict, "stacking", a, 360, "degrees");
+            }
             return sh::stiffnessFromLaminate
             (
                 ply,
-                readPositiveScalar(dict, "plyThickness"),
+                bounded(dict, "plyThickness", readPositiveScalar(dict, "plyThickness"), 1, "m"),
                 std::vector<double>(angles.begin(), angles.end())
             );
         }
@@ -176,7 +213,8 @@ sh::Kinematics readKinematics(const Foam::dictionary& dict)
             (std::string(key) == "xPower" ? term.xPower : term.yPower) =
                 int(power);
         }
-        term.coefficient = readFiniteScalar(t, "coefficient");
+        term.coefficient =
+            bounded(t, "coefficient", readFiniteScalar(t, "coefficient"), 1e6, "");
         terms.push_back(term);
     }
     try
@@ -199,11 +237,15 @@ Foam::shellCoupling::shellModelInputs Foam::shellCoupling::readShellModel
 {
     shellModelInputs in;
     const dictionary& planform = requireSubDict(dict, "planform");
-    in.parameters.planform.Lx = readPositiveScalar(planform, "Lx");
-    in.parameters.planform.Ly = readPositiveScalar(planform, "Ly");
+    in.parameters.planform.Lx =
+        bounded(planform, "Lx", readPositiveScalar(planform, "Lx"), 1e3, "m");
+    in.parameters.planform.Ly =
+        bounded(planform, "Ly", readPositiveScalar(planform, "Ly"), 1e3, "m");
     const dictionary& natural = requireSubDict(dict, "naturalShape");
-    in.parameters.natural.h1 = readFiniteScalar(natural, "h1");
-    in.parameters.natural.h2 = readFiniteScalar(natural, "h2");
+    in.parameters.natural.h1 =
+        bounded(natural, "h1", readFiniteScalar(natural, "h1"), 1e6, "1/m");
+    in.parameters.natural.h2 =
+        bounded(natural, "h2", readFiniteScalar(natural, "h2"), 1e6, "1/m");
     in.parameters.stiffness = readStiffness(requireSubDict(dict, "stiffness"));
     in.kinematics = readKinematics(requireSubDict(dict, "kinematics"));
     const dictionary& membrane = requireSubDict(dict, "membrane");

@@ -49,6 +49,15 @@ Usage
     }
     \endverbatim
 
+    Ranges: besides the model's own checks (positive sizes and stiffness,
+    a positive definite A, powers of x >= 2, ...), magnitudes beyond those
+    a shell can have are refused with an error naming the key, because the
+    quartic energy and the surface overflow (a floating point exception)
+    long before 1e300: |Lx|, |Ly| <= 1e3 m; |h1|, |h2| <= 1e6 1/m;
+    A11, D11 <= 1e20; |nu|, |nu12| <= 1e3; beta, gamma <= 1e6;
+    E1, E2, G12 <= 1e15 Pa; plyThickness <= 1 m; |stacking| <= 360 degrees;
+    |coefficient| <= 1e6; a state (readState) |q_j| <= maxStateMagnitude.
+
     The powers of the kinematics terms are at most maxPolynomialPower (30):
     x^a on [0, Lx] beyond that is not representable usefully in double
     precision, and the energy's quadrature grows with the powers.
@@ -105,6 +114,9 @@ struct shellSurfaceSettings
 
 //- Largest power of x or y in a kinematics term
 constexpr label maxPolynomialPower = 30;
+
+//- Largest |q_j| of a state (readState)
+constexpr scalar maxStateMagnitude = 1e8;
 
 //- Largest surface grid nx*ny (the aileron's is 80 x 30)
 constexpr label maxSurfaceCells = 1000000;

@@ -28,7 +28,9 @@ Description
     fails the way the reader fails (FatalIOError, exit code 1).
 
 Usage
-    dictionaryReadingTest <file> <finiteScalar|positiveScalar|positiveLabel|scalarList> <key>
+    dictionaryReadingTest <file>
+        <finiteScalar|positiveScalar|positiveLabel|scalarList|word|surfaceModelWord|switch>
+        <key>
 
 \*---------------------------------------------------------------------------*/
 
@@ -80,6 +82,22 @@ int main(int argc, char *argv[])
     else if (reader == "scalarList")
     {
         Info<< shellCoupling::readScalarList(dict, key) << endl;
+    }
+    else if (reader == "word")
+    {
+        Info<< shellCoupling::readWord(dict, key) << endl;
+    }
+    else if (reader == "surfaceModelWord")
+    {
+        Info<< shellCoupling::readWord
+            (
+                dict, key, wordList({"largeRotation", "shallow"})
+            ) << endl;
+    }
+    else if (reader == "switch")
+    {
+        Info<< (shellCoupling::readSwitch(dict, key) ? "true" : "false")
+            << endl;
     }
     else
     {
