@@ -3,6 +3,8 @@
 -------------------------------------------------------------------------------
 License
     This file is part of snapfoam, GPL-3.0-or-later (see the repository).
+
+    SPDX-License-Identifier: GPL-3.0-or-later
 \*---------------------------------------------------------------------------*/
 
 #include "spanRangeMesh.H"

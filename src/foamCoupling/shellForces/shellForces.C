@@ -3,6 +3,8 @@
 -------------------------------------------------------------------------------
 License
     This file is part of snapfoam, GPL-3.0-or-later (see the repository).
+
+    SPDX-License-Identifier: GPL-3.0-or-later
 \*---------------------------------------------------------------------------*/
 
 #include "shellForces.H"
@@ -308,7 +310,8 @@ Foam::functionObjects::shellForces::evaluate()
                         projector_->project(faces[k].centre);
                     virtualDisplacements_.middleRows(3*k, 3) =
                         state.virtualDisplacements(mp.x, mp.y);
-                    // The accumulator's tests (surface/GeneralisedForces.cpp)
+                    // The accumulator's tests
+                    // (src/shell/surface/GeneralisedForces.cpp)
                     const bool isFar = mp.distance > distanceTolerance_;
                     const bool isOutside =
                         mp.planformExcess > planformTolerance_;

@@ -4,6 +4,8 @@
 License
     This file is part of snapfoam, GPL-3.0-or-later (see the repository).
 
+    SPDX-License-Identifier: GPL-3.0-or-later
+
 Namespace
     Foam::shellCoupling
 
@@ -35,7 +37,7 @@ Usage
         q4 { xPower 2; yPower 2; coefficient 0.5; }
     }
     membrane     { airyOrder 8; }  // Legendre order of the Airy Ritz basis,
-                                   // 0..30 (model/ShellEnergyModel.hpp)
+                                   // 0..30 (src/shell/model/ShellEnergyModel.hpp)
     surface                        // readSurfaceSettings: shellSurface and
     {                              // the shellForces function object
         model            largeRotation;  // largeRotation | shallow
