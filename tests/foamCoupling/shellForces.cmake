@@ -86,10 +86,10 @@ snapfoam_foam_test(shellForces.missing.distanceTolerance failure
 
 # (6) The surface settings have one source, constant/shellProperties surface {}
 snapfoam_foam_test(shellForces.moved.mirrorY failure
-  "FOAM FATAL IO ERROR.*Entry 'mirrorY' in .*shellForces. is no longer read here: it moved to the shellProperties file's surface"
+  "FOAM FATAL IO ERROR.*Entry 'mirrorY' \\(value 'no'\\) in .*shellForces. is no longer read here: it moved to the shellProperties file's surface"
   ${SHELL_FORCES_RUN} add ${SHELL_FORCES_WORK} mirrorY no)
 snapfoam_foam_test(shellForces.moved.surfaceModel failure
-  "FOAM FATAL IO ERROR.*Entry 'surfaceModel' in .*shellForces. is no longer read here: it moved to the shellProperties file's surface"
+  "FOAM FATAL IO ERROR.*Entry 'surfaceModel' \\(value 'largeRotation'\\) in .*shellForces. is no longer read here: it moved to the shellProperties file's surface"
   ${SHELL_FORCES_RUN} add ${SHELL_FORCES_WORK} surfaceModel largeRotation)
 
 # (7) The mesh is of q = (14 0 0), the state says (10 0 0): most faces are far from the

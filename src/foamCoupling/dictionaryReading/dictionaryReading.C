@@ -368,10 +368,14 @@ void Foam::shellCoupling::rejectMovedEntry
     const std::string& movedTo
 )
 {
-    if (dict.found(key, keyType::LITERAL))
+    const entry* ePtr = dict.findEntry(key, keyType::LITERAL);
+    if (ePtr)
     {
+        const std::string value =
+            ePtr->isDict() ? std::string("{...}") : asWritten(ePtr->stream());
         FatalIOErrorInFunction(dict)
-            << "Entry '" << key << "' in " << dict.name()
+            << "Entry '" << key << "' (value '" << value.c_str() << "') in "
+            << dict.name()
             << " is no longer read here: it moved to " << movedTo.c_str()
             << " (one source for every tool); remove it from "
             << dict.name() << nl << exit(FatalIOError);

@@ -73,7 +73,8 @@ Description
     they are faces of the named sheet patches, so their pressure acts on the
     sheet (snappyHexMesh's baffle edges reach a fraction of a cell beyond
     the rim), excluding them would make F disagree with the total force
-    (which must match OpenFOAM's \c forces), and their number is bounded.
+    (which must match OpenFOAM's \c forces), and their number is bounded
+    by \c maxUnmappedFraction.
     Their count (union of the two tests), the fraction of the faces, and
     the fraction of the total pressure force they carry (|sum of their
     forces| / |total force|, and sum |f| / sum |f| over all faces) are in
