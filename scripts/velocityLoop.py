@@ -2,33 +2,135 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """The quasi-static aeroelastic loop of the aileron (the main job).
 
-Usage: velocityLoop.py [CASE] [--np N] [--fresh] [--max-steps N]
+Usage: velocityLoop.py [CASE] [--np N] [--fresh] [--max-steps N] [--apps DIR]
 
 For each velocity of the schedule in CASE/system/velocityLoop (0 -> Umax -> 0):
 write the shell surface for the current state, mesh, map the previous
 solution, solve the steady flow (simpleFoam with the shellForces function
 object), and move the shell to its new equilibrium with the coupling scheme
-of the dictionary. Every finished step is recorded atomically in
+of the dictionary (fixedPoint or lagged, scripts/snapfoamloop/coupling.py).
+Every finished step is recorded atomically, with a checksum, in
 CASE/postProcessing/loop/progress.json: a killed loop started again resumes
-at the first unfinished step. Outputs in CASE/postProcessing/loop/: loop.csv,
-solves.csv, loop.json (snap velocities), loop.png, shapes/*.vtp + shapes.pvd.
+at the first unfinished step, provided no input of the case changed (the
+changed files are named). One loop per case at a time
+(CASE/postProcessing/loop.lock). Outputs in CASE/postProcessing/loop/:
+loop.csv, solves.csv, loop.json (snap velocities), loop.png,
+shapes/*.vtp + shapes.pvd. Exit status 0 when the schedule is done (or
+--max-steps reached), 1 on a failed step, 2 on bad inputs.
 """
 import argparse
+import fcntl
+import hashlib
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
+import tempfile
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 from snapfoamloop import coupling, foamdict, foamrun, plot, record  # noqa: E402
-from snapfoamloop.config import LoopConfig  # noqa: E402
+from snapfoamloop.config import LoopConfig, sha256_file  # noqa: E402
+
+
+class InputError(Exception):
+    """Bad inputs: exit 2 with the message, nothing run."""
 
 
 def fmt(v, n=4):
-    return f"{v:.{n}g}"
+    return f"{v:.{n}g}" if isinstance(v, (int, float)) else "n/a"
+
+
+def positive_int(text):
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"'{text}' is not an integer") from None
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"{v} must be at least 1")
+    return v
+
+
+def count(text):
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"'{text}' is not an integer") from None
+    if v < 0:
+        raise argparse.ArgumentTypeError(f"{v} must not be negative")
+    return v
+
+
+# OpenFOAM strips (and, in debug, refuses) whitespace and quotes in a case
+# path (fileName::stripInvalid): the tools then run in a symlinked alias.
+_UNSAFE = re.compile(r"[\s\"']")
+
+
+def foam_path(real):
+    """`real` itself, or a symlink to it in the temporary folder when its path
+    has characters OpenFOAM rejects."""
+    if not _UNSAFE.search(real):
+        return real
+    base = os.path.join(tempfile.gettempdir(), f"snapfoam-{os.getuid()}")
+    os.makedirs(base, exist_ok=True)
+    alias = os.path.join(base, hashlib.sha256(real.encode()).hexdigest()[:16])
+    if _UNSAFE.search(alias):
+        raise InputError(f"{real}: the path has spaces or quotes and so has the temporary folder {base}")
+    if os.path.islink(alias) and os.readlink(alias) == real:
+        return alias
+    tmp = alias + f".{os.getpid()}"
+    if os.path.lexists(tmp):
+        os.remove(tmp)
+    os.symlink(real, tmp)
+    os.replace(tmp, alias)
+    return alias
+
+
+class Lock:
+    """CASE/postProcessing/loop.lock: an flock (released by the kernel when
+    the holder dies, however it dies) with the holder's pid in the file."""
+
+    def __init__(self, path):
+        self.path = path
+        self.fd = None
+
+    def acquire(self):
+        os.makedirs(os.path.dirname(self.path), exist_ok=True)
+        fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = os.read(fd, 100).decode(errors="replace").strip() or "?"
+            os.close(fd)
+            raise InputError(f"another velocity loop (pid {holder}) is running in this case "
+                             f"(lock {self.path}); wait for it to end or stop it first") from None
+        stale = os.read(fd, 100).decode(errors="replace").strip()
+        note = None
+        if stale:
+            try:
+                os.kill(int(stale), 0)
+                alive = True
+            except (ValueError, ProcessLookupError):
+                alive = False
+            except PermissionError:
+                alive = True
+            note = (f"stale lock of pid {stale} ({'a process of that pid runs, but it does not hold the lock' if alive else 'not running'}); "
+                    "taken over")
+        os.ftruncate(fd, 0)
+        os.lseek(fd, 0, os.SEEK_SET)
+        os.write(fd, f"{os.getpid()}\n".encode())
+        os.fsync(fd)
+        self.fd = fd
+        return note
+
+    def release(self):
+        if self.fd is not None:
+            os.ftruncate(self.fd, 0)
+            os.close(self.fd)
+            self.fd = None
 
 
 class Context:
@@ -50,37 +152,59 @@ class Context:
         r = self.solver.solve(folder, q, U, self.previous)
         self.previous = folder
         res = r.data.get("initialResiduals", {})
+        unmapped = "" if r.outside_planform is None else \
+            f", unmapped faces {r.outside_planform} outside / {r.far_from_surface} far"
+
+        def num(v, n=2):
+            return fmt(v, n) if isinstance(v, (int, float)) else "?"
         self.log(f"    flow {tag}: U {fmt(U)} m/s, {r.iterations} iterations, drag {fmt(r.drag)} N, "
-                 f"lift {fmt(r.lift)} N, residuals p {fmt(res.get('p', float('nan')), 2)} "
-                 f"U {fmt(res.get('U', float('nan')), 2)}, window variation "
-                 f"{fmt(r.data.get('windowVariation', float('nan')), 2)}, {r.data.get('cells', '?')} cells, "
-                 f"{r.wall:.0f} s")
+                 f"lift {fmt(r.lift)} N, residuals p {num(res.get('p'))} U {num(res.get('U'))}, window variation "
+                 f"{num(r.data.get('windowVariation'))}, {r.data.get('cells', '?')} cells, "
+                 f"{'mapped' if r.mapped else 'NOT mapped (' + r.map_reason + ')'}{unmapped}, {r.wall:.0f} s")
         return r
 
     def shell(self, q_from, forces):
         foamrun.write_state(self.shell_case, q_from)
         out = os.path.join(self.shell_case, "step.json")
+        if os.path.exists(out):
+            os.remove(out)
         args = [os.path.join(self.apps, "shellStep"), "-case", self.shell_case, "-noUpdate", "-output", out,
                 "-forces", "(" + " ".join(repr(float(f)) for f in forces) + ")",
-                "-minimiser", self.cfg.minimiser, "-snapDistance", repr(self.cfg.snapDistance),
-                "-loadIncrements", str(self.cfg.loadIncrements)]
-        p = subprocess.run(args, capture_output=True, text=True)
+                "-minimiser", self.cfg.minimiser, "-loadIncrements", str(self.cfg.loadIncrements)]
+        try:
+            p = subprocess.run(args, capture_output=True, text=True, cwd=self.shell_case,
+                               env=dict(os.environ, PWD=self.shell_case))
+        except OSError as e:
+            raise coupling.CouplingError(f"cannot run {args[0]}: {e.strerror}") from None
         if p.returncode != 0:
             raise coupling.CouplingError("shellStep failed:\n" + (p.stdout + p.stderr)[-2000:])
-        with open(out) as f:
-            step = json.load(f)
-        self.scale, self.names = step["scale"], step["names"]
+        try:
+            with open(out) as f:
+                step = json.load(f)
+            self.scale, self.names = step["scale"], step["names"]
+            step["q"], step["snapped"]
+        except (OSError, ValueError, KeyError) as e:
+            raise coupling.CouplingError(f"shellStep wrote no usable {out}: {e}") from None
+        if step.get("converged") is False:
+            raise coupling.CouplingError(f"shellStep did not converge: {step.get('message', '')}")
         return step
 
     def shape(self, q, target):
         """VTK of shape q (ParaView), written by shellSurface in the shell case."""
         foamrun.write_state(self.shell_case, q)
-        p = subprocess.run([os.path.join(self.apps, "shellSurface"), "-case", self.shell_case],
-                           capture_output=True, text=True)
         src = os.path.join(self.shell_case, "constant", "triSurface", "shell.vtp")
+        if os.path.exists(src):
+            os.remove(src)
+        tool = os.path.join(self.apps, "shellSurface")
+        try:
+            p = subprocess.run([tool, "-case", self.shell_case], capture_output=True, text=True,
+                               cwd=self.shell_case, env=dict(os.environ, PWD=self.shell_case))
+        except OSError as e:
+            raise coupling.CouplingError(f"cannot run {tool}: {e.strerror}") from None
         if p.returncode != 0 or not os.path.isfile(src):
             raise coupling.CouplingError("shellSurface failed:\n" + (p.stdout + p.stderr)[-2000:])
-        shutil.copy2(src, target)
+        shutil.copy2(src, target + ".tmp")
+        os.replace(target + ".tmp", target)
 
 
 def prune(work, keep):
@@ -97,64 +221,115 @@ def prune(work, keep):
                 shutil.rmtree(full, ignore_errors=True)
 
 
-def main():
+def step_line(index, total, U, direction, out, branch, wall, eta):
+    its = sum(s["iterations"] for s in out.solves)
+    status = {"single": "", "converged": f" consistent (residual {fmt(out.residual, 2)})",
+              "stalled": f" NOT CONVERGED: STALLED (residual {fmt(out.residual, 2)})",
+              "capped": f" NOT CONVERGED: iteration cap (residual {fmt(out.residual, 2)}, still decreasing)"}[out.end]
+    if out.spread:
+        status += f", drag {fmt(out.spread['drag'][0])}..{fmt(out.spread['drag'][1])} N"
+    outside = [s["outsidePlanform"] for s in out.solves if s.get("outsidePlanform") is not None]
+    far = [s["farFromSurface"] for s in out.solves if s.get("farFromSurface") is not None]
+    faces = f" unmapped faces {max(outside)}/{max(far)}" if outside else ""
+    unmapped_starts = sum(1 for s in out.solves if "mapFields failed" in s.get("mapReason", ""))
+    maps = f" mapFields FAILED x{unmapped_starts}" if unmapped_starts else ""
+    snap = f" SNAP (pass {out.snap_pass})" if out.snapped else ""
+    drag = out.flow.drag if out.flow else 0.0
+    lift = out.flow.lift if out.flow else 0.0
+    return (f"[{index + 1}/{total}] U {fmt(U)} m/s {direction:4s} {out.scheme} solves {len(out.solves)} its {its}"
+            f"{status} drag {fmt(drag)} N lift {fmt(lift)} N q ({', '.join(fmt(v) for v in out.q)}){snap}"
+            f" branch {branch}{faces}{maps}  {wall:.0f} s, ETA {eta / 60:.1f} min")
+
+
+def parse_args(argv):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("case", nargs="?", default=".")
-    ap.add_argument("--np", type=int, help="processes per flow solve (overrides the dictionary)")
+    ap.add_argument("--np", type=positive_int, help="processes per flow solve (overrides the dictionary)")
     ap.add_argument("--fresh", action="store_true", help="discard the record and start again")
-    ap.add_argument("--max-steps", type=int, help="stop after this many new steps (the rest resumes later)")
+    ap.add_argument("--max-steps", type=count, help="stop after this many new steps (the rest resumes later)")
     ap.add_argument("--apps", default=os.path.join(os.environ.get("SNAPFOAM_BUILD_DIR", "build"), "apps"))
-    a = ap.parse_args()
+    return ap.parse_args(argv)
 
+
+def main(argv=None):
+    a = parse_args(argv)
     case = os.path.abspath(a.case)
     apps = os.path.abspath(a.apps)
 
     def log(msg):
         print(msg, flush=True)
 
+    # -- inputs: all checked before anything runs --------------------------------
+    if not os.path.isdir(case):
+        raise InputError(f"case directory {case} does not exist")
     try:
         cfg = LoopConfig(case)
+        foamrun.FlowConditions(case)
+        probe = os.path.join(case, "constant", "shellProperties")
+        kin = foamdict.Entries(foamdict.read(probe), probe).sub("kinematics")
+        names = list(kin)
+        if not names:
+            raise foamdict.DictError(f"{probe}: sub-dictionary 'kinematics' is empty")
+        fingerprint = cfg.fingerprint()
     except foamdict.DictError as e:
-        sys.exit(f"velocityLoop: {e}")
-    if a.np:
+        raise InputError(str(e)) from None
+    if a.np is not None:
         cfg.np = a.np
+    tools = {}
     for tool in ("shellStep", "shellSurface"):
-        if not os.access(os.path.join(apps, tool), os.X_OK):
-            sys.exit(f"velocityLoop: no {apps}/{tool}: run ./Allwmake first")
+        path = os.path.join(apps, tool)
+        if not os.access(path, os.X_OK):
+            raise InputError(f"no {path}: run ./Allwmake first")
+        tools[tool] = sha256_file(path)
 
     out_dir = os.path.join(case, "postProcessing", "loop")
-    work = os.path.join(case, "loopWork")
-    if a.fresh:
-        shutil.rmtree(out_dir, ignore_errors=True)
-        shutil.rmtree(work, ignore_errors=True)
-    os.makedirs(work, exist_ok=True)
+    work_real = os.path.join(case, "loopWork")
+    lock = Lock(os.path.join(case, "postProcessing", "loop.lock"))
+    note = lock.acquire()
+    try:
+        if note:
+            log(f"velocityLoop: {note}")
+        if a.fresh:
+            shutil.rmtree(out_dir, ignore_errors=True)
+            shutil.rmtree(work_real, ignore_errors=True)
+        rec = record.Record(out_dir, fingerprint, names, cfg.scheme, tools)
+        try:
+            rec.load(LoopConfig.changed_inputs)
+        except record.RecordError as e:
+            raise InputError(str(e)) from None
+        for w in rec.warnings:
+            log(f"velocityLoop: warning: {w}")
+        os.makedirs(work_real, exist_ok=True)
+        return run(a, case, foam_path(work_real), apps, cfg, rec, out_dir, log)
+    finally:
+        lock.release()
+
+
+def run(a, case, work, apps, cfg, rec, out_dir, log):
     ctx = Context(case, work, apps, cfg, log)
     scheme = coupling.SCHEMES[cfg.scheme](ctx, cfg)
-
-    # The unloaded state: the clamped shell is monostable (shellEquilibria
-    # shows it), so the minimum reached from q = 0 without load is that state.
-    probe = os.path.join(case, "constant", "shellProperties")
-    try:
-        n = len(foamdict.Entries(foamdict.read(probe), probe).sub("kinematics"))
-    except foamdict.DictError as e:
-        sys.exit(f"velocityLoop: {e}")
-    first = ctx.shell([0.0] * n, [0.0] * n)
-    q0 = first["q"]
-
-    rec = record.Record(out_dir, cfg.fingerprint(), ctx.names)
-    try:
-        rec.load(a.fresh)
-    except RuntimeError as e:
-        sys.exit(f"velocityLoop: {e}")
-    rec.start = rec.start or {"q": q0}
+    n = len(rec.names)
     schedule = cfg.schedule()
     done = len(rec.steps)
+    try:
+        if rec.start is None:
+            # The unloaded state: the clamped shell is monostable (shellEquilibria
+            # shows it), so the minimum reached from q = 0 without load is that state.
+            first = ctx.shell([0.0] * n, [0.0] * n)
+            if first["names"] != rec.names:
+                raise coupling.CouplingError(f"shellStep's coordinates {first['names']} are not those of "
+                                             f"constant/shellProperties kinematics {rec.names}")
+            rec.start = {"q": first["q"]}
+    except coupling.CouplingError as e:
+        log(f"velocityLoop: the unloaded state FAILED: {e}")
+        return 1
+    q0 = rec.start["q"]
     if done:
         log(f"velocityLoop: resuming after {done} finished steps (of {len(schedule)})")
         last = rec.steps[-1]
         q, branch = last["q"], last["branch"]
-        if last.get("flowDir") and os.path.isdir(last["flowDir"]):
-            ctx.previous = last["flowDir"]
+        if last.get("flowDir") and os.path.isdir(os.path.join(work, last["flowDir"])):
+            ctx.previous = os.path.join(work, last["flowDir"])
     else:
         q, branch = q0, 0
     log(f"velocityLoop: {len(schedule)} velocities, scheme {cfg.scheme}, mesh {cfg.meshLevel}, np {cfg.np}; "
@@ -171,10 +346,10 @@ def main():
         tag = f"step{index:03d}"
         try:
             if U == 0.0:
-                out = coupling.Outcome()
+                out = coupling.Outcome(cfg.scheme)
                 step = ctx.shell(q, [0.0] * n)
-                out.q, out.consistent = step["q"], True
-                out.snapped = step["snapped"]
+                out.q, out.consistent, out.snapped = step["q"], True, bool(step["snapped"])
+                out.snap_pass = 0 if out.snapped else None
                 drag = lift = side = 0.0
                 forces = [0.0] * n
             else:
@@ -192,11 +367,13 @@ def main():
             branch = 1 - branch
         q = out.q  # the next step starts from this equilibrium (quasi-static)
         wall = time.time() - t0
-        rec.steps.append({"step": index, "U": U, "direction": direction, "q": out.q, "qFlow": out.q_flow,
-                          "drag": drag, "lift": lift, "side": side, "forces": forces, "branch": branch,
-                          "snapped": out.snapped, "consistent": out.consistent, "residual": out.residual,
-                          "converged": True, "solves": out.solves, "wall": wall, "shape": shape,
-                          "flowDir": ctx.previous})
+        rec.steps.append({"step": index, "U": U, "direction": direction, "scheme": cfg.scheme, "q": out.q,
+                          "qFlow": out.q_flow, "drag": drag, "lift": lift, "side": side, "forces": forces,
+                          "branch": branch, "snapped": out.snapped, "snapPass": out.snap_pass,
+                          "consistent": out.consistent, "converged": out.converged, "stalled": out.stalled,
+                          "fixedPointEnd": out.end, "residual": out.residual, "residuals": out.residuals,
+                          "spread": out.spread, "solves": out.solves, "wall": wall, "shape": shape,
+                          "flowDir": os.path.basename(ctx.previous) if ctx.previous else None})
         rec.save()
         try:
             plot.plot_loop(out_dir)
@@ -207,10 +384,10 @@ def main():
         session_walls.append(wall)
         left = len(schedule) - index - 1
         eta = left * sum(session_walls) / len(session_walls)
-        its = sum(s["iterations"] for s in out.solves)
-        log(f"[{index + 1}/{len(schedule)}] U {fmt(U)} m/s {direction:4s} solves {len(out.solves)} its {its} "
-            f"drag {fmt(drag)} N lift {fmt(lift)} N q ({', '.join(fmt(v) for v in out.q)})"
-            f"{' SNAP' if out.snapped else ''} branch {branch}  {wall:.0f} s, ETA {eta / 60:.1f} min")
+        log(step_line(index, len(schedule), U, direction, out, branch, wall, eta))
+        if not out.converged:
+            log(f"velocityLoop: warning: step {index} at U = {U} m/s is not converged ({out.end}); recorded with "
+                f"converged false and its spread as the error bar; the loop goes on")
 
     # Also after a resume with nothing left to run (killed after the record
     # was written but before the outputs were).
@@ -220,18 +397,29 @@ def main():
     except Exception as e:
         log(f"velocityLoop: warning: plot failed: {e}")
     summary = rec.summary()
+
     def snap(key, bracket, when):
         if summary[key] is None:
             return f"no {when}"
         lo, hi = summary[bracket]
         return f"{when} at {summary[key]} m/s (between {lo} and {hi})"
 
-    log(f"velocityLoop: done: {snap('snapThroughVelocity', 'snapThroughBracket', 'snap-through')}, "
+    log(f"velocityLoop: done ({cfg.scheme}): {snap('snapThroughVelocity', 'snapThroughBracket', 'snap-through')}, "
         f"{snap('snapBackVelocity', 'snapBackBracket', 'snap-back')} up to {cfg.Umax} m/s; "
         f"{summary['flowSolves']} flow solves, {summary['wall_s']} s of steps")
+    bad = summary["notConverged"]
+    if bad:
+        log(f"velocityLoop: {len(bad)} steps NOT converged: "
+            + ", ".join(f"{b['U']} m/s {b['direction']} ({b['end']}, residual {fmt(b['residual'], 2)})" for b in bad))
     log(f"velocityLoop: outputs in {out_dir}: loop.csv, solves.csv, loop.json, loop.png, shapes.pvd")
     return 0
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    try:
+        sys.exit(main())
+    except InputError as e:
+        sys.exit(print(f"velocityLoop: {e}", file=sys.stderr) or 2)
+    except KeyboardInterrupt:
+        sys.exit(print("velocityLoop: interrupted; the finished steps are kept (run again to resume)",
+                       file=sys.stderr) or 130)

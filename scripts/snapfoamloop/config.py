@@ -1,10 +1,52 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""system/velocityLoop: the velocity schedule and the coupling settings."""
+"""system/velocityLoop: the velocity schedule and the coupling settings.
+
+Every entry is required (no defaults hidden in the driver), an unknown entry
+is refused (a typo must not be ignored), and every value is range-checked;
+each error names the dictionary and the key. The entries and their meaning:
+cases/aileron/system/velocityLoop and docs/reliability.md ("Driver inputs")."""
+import difflib
+import glob
 import hashlib
 import json
+import math
 import os
 
 from . import foamdict
+
+# Upper bounds that keep a typo from starting a loop that never ends
+UMAX_LIMIT = 150.0          # m/s: far above the wind tunnel's 30 m/s, still incompressible-ish
+MAX_VELOCITIES = 1000       # velocities in one schedule
+MAX_FIXED_POINT = 100       # flow solves at one velocity
+MAX_LOAD_INCREMENTS = 100000
+MAX_NP = 256
+
+KEYS = ("Umax", "step", "fineStep", "fineUp", "fineDown", "scheme", "initialRelaxation",
+        "fixedPointTolerance", "maxFixedPointIterations", "stallWindow", "loadIncrements",
+        "minimiser", "np", "meshLevel")
+
+REMOVED = {
+    "snapDistance": "it was removed: shellStep decides a snap by following the equilibrium path "
+                    "of the step's load increments (step.json 'snapped'), not by the size of a jump; "
+                    "delete the entry",
+}
+
+# The files of a case whose content changes a result of the loop (the
+# resume fingerprint; system/decomposeParDict is written by the driver and
+# np may change, system/meshLevel is written from meshLevel).
+INPUT_FILES = ("constant/shellProperties", "constant/transportProperties", "constant/turbulenceProperties",
+               "constant/momentumTransport", "system/controlDict", "system/fvSchemes", "system/fvSchemes.safe",
+               "system/fvSolution", "system/fvSolution.safe", "system/blockMeshDict",
+               "system/snappyHexMeshDict", "system/snappyHexMeshDict.safe", "system/flowConditions")
+INPUT_FOLDERS = ("system/meshLevels", "0.orig")
+
+
+def sha256_file(path):
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for chunk in iter(lambda: f.read(1 << 16), b""):
+            h.update(chunk)
+    return h.hexdigest()
 
 
 class LoopConfig:
@@ -14,36 +56,86 @@ class LoopConfig:
         if not os.path.isfile(path):
             raise foamdict.DictError(f"missing {path} (the loop's dictionary)")
         raw = foamdict.read(path)
-        e = foamdict.Entries(raw, path)
+        self.path = path
         self.raw = raw
-        self.Umax = e.number("Umax", positive=True)
+        for key in raw:
+            if key in REMOVED:
+                raise foamdict.DictError(f"{path}: entry '{key}': {REMOVED[key]}")
+            if key not in KEYS:
+                near = difflib.get_close_matches(key, KEYS, n=1)
+                hint = f" (did you mean '{near[0]}'?)" if near else f" (known entries: {', '.join(KEYS)})"
+                raise foamdict.DictError(f"{path}: unknown entry '{key}'{hint}")
+        e = foamdict.Entries(raw, path)
+        self.Umax = e.number("Umax", positive=True, maximum=UMAX_LIMIT)
         self.step = e.number("step", positive=True)
+        if self.step > self.Umax:
+            raise foamdict.DictError(f"{path}: entry 'step' = {self.step} must not exceed Umax = {self.Umax}")
         self.fineStep = e.number("fineStep", positive=True)
-        self.fineUp = e.numbers("fineUp", 2)
-        self.fineDown = e.numbers("fineDown", 2)
-        self.scheme = e.word("scheme", ("lagged", "fixedPoint"))
-        self.relaxation = e.number("initialRelaxation", positive=True)
-        if self.relaxation > 1:
-            raise foamdict.DictError(f"{path}: initialRelaxation must be in (0, 1]")
-        self.tolerance = e.number("fixedPointTolerance", positive=True)
-        self.maxFixedPoint = e.integer("maxFixedPointIterations", minimum=1)
-        self.snapDistance = e.number("snapDistance", positive=True)
-        self.loadIncrements = e.integer("loadIncrements", minimum=1) if e.has("loadIncrements") else 20
-        self.np = e.integer("np", minimum=1)
-        self.meshLevel = e.word("meshLevel", ("coarse", "medium", "fine"))
-        self.minimiser = e.word("minimiser", ("newton", "lbfgs"))
         if self.fineStep > self.step:
-            raise foamdict.DictError(f"{path}: fineStep must not exceed step")
+            raise foamdict.DictError(f"{path}: entry 'fineStep' = {self.fineStep} must not exceed "
+                                     f"step = {self.step}")
+        self.fineUp = self._range(e, "fineUp")
+        self.fineDown = self._range(e, "fineDown")
+        n = self._count()
+        if n > MAX_VELOCITIES:
+            raise foamdict.DictError(f"{path}: entries 'step' / 'fineStep' give {n} velocities "
+                                     f"(more than {MAX_VELOCITIES})")
+        self.scheme = e.word("scheme", ("lagged", "fixedPoint"))
+        self.relaxation = e.number("initialRelaxation", positive=True, maximum=1.0)
+        self.tolerance = e.number("fixedPointTolerance", positive=True, maximum=10.0)
+        self.maxFixedPoint = e.integer("maxFixedPointIterations", minimum=1, maximum=MAX_FIXED_POINT)
+        self.stallWindow = e.integer("stallWindow", minimum=1, maximum=MAX_FIXED_POINT)
+        if self.stallWindow >= self.maxFixedPoint:
+            raise foamdict.DictError(f"{path}: entry 'stallWindow' = {self.stallWindow} must be below "
+                                     f"maxFixedPointIterations = {self.maxFixedPoint}")
+        self.loadIncrements = e.integer("loadIncrements", minimum=1, maximum=MAX_LOAD_INCREMENTS)
+        self.np = e.integer("np", minimum=1, maximum=MAX_NP)
+        self.meshLevel = e.word("meshLevel")
+        levels = os.path.join(self.case, "system", "meshLevels")
+        if not os.path.isfile(os.path.join(levels, self.meshLevel)) or "/" in self.meshLevel:
+            have = sorted(os.listdir(levels)) if os.path.isdir(levels) else []
+            raise foamdict.DictError(f"{path}: entry 'meshLevel' = {self.meshLevel}: no file "
+                                     f"{os.path.join(levels, self.meshLevel)} (have: {', '.join(have) or 'none'})")
+        self.minimiser = e.word("minimiser", ("newton", "lbfgs"))
 
+    def _range(self, e, key):
+        lo, hi = e.numbers(key, 2)
+        if not 0 <= lo <= hi <= self.Umax:
+            raise foamdict.DictError(f"{self.path}: entry '{key}' = ({lo:g} {hi:g}) must satisfy "
+                                     f"0 <= low <= high <= Umax = {self.Umax:g}")
+        return [lo, hi]
+
+    def _count(self):
+        """An upper bound of the schedule's length, before building it."""
+        coarse = math.ceil(self.Umax / self.step) + 1
+        fine = math.ceil((self.fineUp[1] - self.fineUp[0] + self.fineDown[1] - self.fineDown[0])
+                         / self.fineStep) + 2
+        return 2 * coarse + fine
+
+    # -- resume ------------------------------------------------------------------
     def fingerprint(self):
-        """What must not change for a resume to be valid (np may)."""
+        """{input: sha256} of everything that changes a result (np may change).
+        A missing optional file is recorded as absent: adding one later is a change."""
         keep = {k: v for k, v in self.raw.items() if k != "np"}
-        files = []
-        for rel in ("constant/shellProperties",):
-            with open(os.path.join(self.case, rel), "rb") as f:
-                files.append(hashlib.sha256(f.read()).hexdigest())
-        return hashlib.sha256(json.dumps([keep, files], sort_keys=True).encode()).hexdigest()[:16]
+        out = {"system/velocityLoop (all entries but np)":
+               hashlib.sha256(json.dumps(keep, sort_keys=True).encode()).hexdigest()}
+        for rel in INPUT_FILES:
+            full = os.path.join(self.case, rel)
+            out[rel] = sha256_file(full) if os.path.isfile(full) else "absent"
+        for folder in INPUT_FOLDERS:
+            for full in sorted(glob.glob(os.path.join(glob.escape(os.path.join(self.case, folder)), "*"))):
+                if os.path.isfile(full):
+                    out[os.path.relpath(full, self.case)] = sha256_file(full)
+        return out
 
+    @staticmethod
+    def changed_inputs(recorded, now):
+        """The inputs whose hash differs (or that appeared or went away)."""
+        if not isinstance(recorded, dict):
+            return ["(the record has no per-file fingerprint: it was written by an older driver)"]
+        return sorted(k for k in set(recorded) | set(now) if recorded.get(k, "absent") != now.get(k, "absent"))
+
+    # -- schedule ------------------------------------------------------------------
     def schedule(self):
         """[(U, direction)], up 0 -> Umax then down to 0, fine steps inside
         the fine ranges (where the snaps are expected), U = 0 excluded on the

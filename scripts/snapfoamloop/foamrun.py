@@ -6,7 +6,9 @@ and the shellForces function object's result read back.
 
 A failed stage is retried once with safer settings (a uniform start and,
 when the case provides them, system/fvSolution.safe / fvSchemes.safe /
-snappyHexMeshDict.safe), then reported with the log that shows why."""
+snappyHexMeshDict.safe), then reported with the log that shows why. A
+failing mapFields is not a failed solve: the solve starts from uniform
+fields instead, and the result says so (mapped false, mapReason)."""
 import json
 import math
 import os
@@ -14,6 +16,8 @@ import re
 import shutil
 import subprocess
 import time
+
+from . import decompose, foamdict
 
 TEMPLATE_FILES = ("system", "0.orig", "constant/shellProperties", "constant/transportProperties",
                   "constant/turbulenceProperties", "constant/momentumTransport")
@@ -30,6 +34,22 @@ def generalised_forces(data):
     return [float(x["value"]) if isinstance(x, dict) else float(x) for x in data.get("generalisedForces", [])]
 
 
+def unmapped_faces(data):
+    """(outsidePlanform, farFromSurface) face counts of shellForces' result.json:
+    in its "mapping" block today, read at the top level too; None where absent."""
+    out = []
+    for key in ("outsidePlanform", "farFromSurface"):
+        v = None
+        for where in (data.get("mapping"), data):
+            if isinstance(where, dict) and key in where:
+                v = where[key]
+                if isinstance(v, dict):  # {"count": n, ...}
+                    v = v.get("count", v.get("faces"))
+                break
+        out.append(int(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else None)
+    return tuple(out)
+
+
 class FlowResult:
     def __init__(self, data, directory, wall):
         self.data = data
@@ -41,6 +61,9 @@ class FlowResult:
         self.forces = generalised_forces(data)
         self.iterations = int(data.get("iterations", 0))
         self.converged = bool(data.get("converged", False))
+        self.mapped = bool(data.get("mapped", False))
+        self.map_reason = data.get("mapReason", "")
+        self.outside_planform, self.far_from_surface = unmapped_faces(data)
 
 
 def full(x):
@@ -56,25 +79,64 @@ def write_state(case, q):
     os.replace(tmp, path)
 
 
-def write_flow_conditions(case, U, intensity=0.1, Ly=0.15):
-    """The paper's inlet turbulence: k = 3/2 (I U)^2, epsilon = (2/3 k)^1.5 / Ly."""
-    k = 1.5 * (intensity * U) ** 2
-    eps = (2.0 / 3.0 * k) ** 1.5 / Ly
-    with open(os.path.join(case, "system", "flowConditions"), "w") as f:
-        f.write("// written by the velocity loop: k = 3/2 (I U)^2, epsilon = (2/3 k)^1.5 / Ly\n")
-        f.write(f"Uinf {full(U)};\nintensity {intensity};\nLyRef {Ly};\n")
-        f.write(f"kInlet {full(k)};\nepsilonInlet {full(eps)};\n")
+class FlowConditions:
+    """The case's system/flowConditions: the one source of the inlet
+    turbulence (intensity I, length LyRef). Per velocity, a copy with
+    Uinf, kInlet = 3/2 (I U)^2 and epsilonInlet = (2/3 k)^1.5 / LyRef as
+    plain numbers; every other line of the case's file is kept."""
+
+    KEYS = ("intensity", "LyRef")
+
+    def __init__(self, case):
+        self.path = os.path.join(case, "system", "flowConditions")
+        d = foamdict.read(self.path)
+        e = foamdict.Entries(d, self.path)
+        self.intensity = e.number("intensity", positive=True, maximum=1.0)
+        self.LyRef = e.number("LyRef", positive=True)
+        with open(self.path) as f:
+            self.text = f.read()
+
+    def values(self, U):
+        k = 1.5 * (self.intensity * U) ** 2
+        eps = (2.0 / 3.0 * k) ** 1.5 / self.LyRef
+        return {"Uinf": U, "kInlet": k, "epsilonInlet": eps}
+
+    def write(self, case, U):
+        text = self.text
+        for key, v in self.values(U).items():
+            entry = f"{key:<15} {full(v)};  // velocity loop: k = 3/2 (I U)^2, epsilon = (2/3 k)^1.5 / LyRef"
+            text, n = re.subn(rf"^[ \t]*{key}\s[^;]*;[^\n]*$", lambda m: entry, text, count=1, flags=re.M)
+            if n == 0:
+                text = text.rstrip("\n") + "\n" + entry + "\n"
+        path = os.path.join(case, "system", "flowConditions")
+        with open(path + ".tmp", "w") as f:
+            f.write(text)
+        os.replace(path + ".tmp", path)
+
+
+def mpirun_args(np_):
+    """mpirun for np processes; --oversubscribe when np exceeds the cores
+    (Open MPI refuses more processes than slots otherwise)."""
+    args = ["mpirun", "-np", str(np_)]
+    if np_ > (os.cpu_count() or 1):
+        args.append("--oversubscribe")
+    return args
 
 
 class FlowSolver:
     def __init__(self, template, apps, np_, mesh_level, log=print):
         self.template, self.apps, self.np, self.mesh_level, self.log = template, apps, np_, mesh_level, log
+        self.conditions = FlowConditions(template)
 
     # -- helpers -------------------------------------------------------------
     def _run(self, case, stage, args, check=None):
         log = os.path.join(case, f"log.{stage}")
+        env = dict(os.environ, PWD=case)  # OpenFOAM takes the case path from PWD (a safe alias, see velocityLoop.py)
         with open(log, "w") as f:
-            status = subprocess.call(args, cwd=case, stdout=f, stderr=subprocess.STDOUT)
+            try:
+                status = subprocess.call(args, cwd=case, stdout=f, stderr=subprocess.STDOUT, env=env)
+            except OSError as e:
+                raise StageError(stage, log, f"cannot run {args[0]}: {e.strerror}") from None
         with open(log, errors="replace") as f:
             text = f.read()
         if status != 0 or "FOAM FATAL" in text:
@@ -103,10 +165,12 @@ class FlowSolver:
                 if os.path.isfile(alt):
                     shutil.copy2(alt, os.path.join(case, "system", name))
         write_state(case, q)
-        write_flow_conditions(case, U)
+        self.conditions.write(case, U)
+        decompose.write(os.path.join(case, "system", "decomposeParDict"), self.np)
 
     def _mesh(self, case):
-        self._run(case, "shellSurface", [os.path.join(self.apps, "shellSurface"), "-halfY"])
+        # No -halfY: shellSurface reads surface { mirrorY } of constant/shellProperties
+        self._run(case, "shellSurface", [os.path.join(self.apps, "shellSurface")])
         self._run(case, "blockMesh", ["blockMesh"])
         self._run(case, "snappyHexMesh", ["snappyHexMesh", "-overwrite"])
         text = self._run(case, "checkMesh", ["checkMesh"])
@@ -119,20 +183,31 @@ class FlowSolver:
                 break
         return cells
 
-    def _solve(self, case, previous):
-        if previous and os.path.isdir(previous):
-            # A mapped start converges in about half the iterations (coupling notes).
-            self._run(case, "mapFields", ["mapFields", previous, "-consistent", "-sourceTime", "latestTime"])
+    def _map(self, case, previous, safe):
+        """(mapped, reason): the previous solution mapped into 0/, or why not."""
+        if safe:
+            return False, "retry with safe settings: uniform start"
+        if not previous:
+            return False, "no previous solution: uniform start"
+        if not os.path.isdir(previous):
+            return False, f"previous solution {os.path.basename(previous)} is gone: uniform start"
+        source = os.path.relpath(previous, case)  # relative: no characters OpenFOAM rejects
+        try:
+            # A mapped start converges in about half the iterations (coupling notes in docs/results.md)
+            self._run(case, "mapFields", ["mapFields", source, "-consistent", "-sourceTime", "latestTime"])
+            return True, f"mapped from {os.path.basename(previous)}"
+        except StageError as e:
+            # mapFields may have written part of 0/: back to the uniform start
+            shutil.rmtree(os.path.join(case, "0"), ignore_errors=True)
+            shutil.copytree(os.path.join(case, "0.orig"), os.path.join(case, "0"))
+            reason = f"mapFields failed (log: {e.log}): uniform start"
+            self.log(f"  ! {reason}")
+            return False, reason
+
+    def _solve(self, case):
         if self.np > 1:
-            dp = os.path.join(case, "system", "decomposeParDict")
-            with open(dp) as f:
-                text = f.read()
-            text = re.sub(r"numberOfSubdomains\s+\d+;", f"numberOfSubdomains {self.np};", text)
-            text = re.sub(r"(\n\s*n\s+)\([^)]*\);", rf"\g<1>({self.np} 1 1);", text)
-            with open(dp, "w") as f:
-                f.write(text)
             self._run(case, "decomposePar", ["decomposePar", "-force"])
-            self._run(case, "simpleFoam", ["mpirun", "-np", str(self.np), "simpleFoam", "-parallel"])
+            self._run(case, "simpleFoam", mpirun_args(self.np) + ["simpleFoam", "-parallel"])
             self._run(case, "reconstructPar", ["reconstructPar", "-latestTime"])
             for d in os.listdir(case):
                 if d.startswith("processor"):
@@ -142,8 +217,11 @@ class FlowSolver:
         path = os.path.join(case, "postProcessing", "shellForces", "result.json")
         if not os.path.isfile(path):
             raise StageError("simpleFoam", os.path.join(case, "log.simpleFoam"), f"no {path}")
-        with open(path) as f:
-            data = json.load(f)
+        try:
+            with open(path) as f:
+                data = json.load(f)
+        except ValueError as e:
+            raise StageError("simpleFoam", os.path.join(case, "log.simpleFoam"), f"{path} is not JSON: {e}")
         values = [data.get("drag"), data.get("lift")] + generalised_forces(data)
         if not all(isinstance(v, (int, float)) and math.isfinite(v) for v in values):
             raise StageError("simpleFoam", os.path.join(case, "log.simpleFoam"),
@@ -162,9 +240,9 @@ class FlowSolver:
             try:
                 self._prepare(case, q, U, safe)
                 cells = self._mesh(case)
-                data = self._solve(case, None if safe else previous)
-                data["cells"] = cells
-                data["attempt"] = attempt + 1
+                mapped, reason = self._map(case, previous, safe)
+                data = self._solve(case)
+                data.update(cells=cells, attempt=attempt + 1, mapped=mapped, mapReason=reason)
                 return FlowResult(data, case, time.time() - t0)
             except StageError as e:
                 errors.append(str(e))

@@ -6,28 +6,41 @@
 # tests/foamCoupling/CMakeLists.txt (uses SNAPFOAM_FOAM_TEST_ENVIRONMENT from there).
 # SPDX-License-Identifier: GPL-3.0-or-later
 #
+#   velocityLoop.tools         every tool the checks need is there: a missing one FAILS
 #   velocityLoop.run           the loop to the end: loop.csv (one row per velocity), loop.json
 #                              finished, drag grows on the way up, each step starts from the
 #                              previous equilibrium, shapes/*.vtp + shapes.pvd, loop.png
 #   velocityLoop.resume        --max-steps 1, then again: resumes after 1 step, record unchanged
 #   velocityLoop.kill          SIGKILL of the process group in step 1, restart resumes, finishes
-#   velocityLoop.meshFailure   snappyHexMesh fails (locationInMesh outside): exit != 0 naming the
+#   velocityLoop.faults        fixedPoint loop SIGKILLed at 5 moments in a row (unloaded state,
+#                              meshing, mapping, solving, writing), resumed after each: the
+#                              record equals an uninterrupted run's bit for bit
+#   velocityLoop.meshFailure   snappyHexMesh fails (a failing one on PATH): exit 1 naming the
 #                              stage and its log, the finished step kept; fixed, it resumes
+#   velocityLoop.mapFailure    mapFields fails: uniform starts, recorded (solves.csv mapped,
+#                              mapReason; loop.csv mapFieldsFailures), the loop finishes
 #   velocityLoop.notConverged  endTime 3: result.json converged false -> exit != 0, "not converged"
 #   velocityLoop.missingKey    no Umax in system/velocityLoop: "missing entry 'Umax'"
+#   velocityLoop.fixedPoint    scheme fixedPoint to the end: consistent steps, scheme columns
+#   velocityLoop.stall         tolerance 1e-9: stalled/capped recorded with its spread, loop goes on
+#   velocityLoop.decompose     decomposeParDict for np 1, 2, 3 + decomposePar; a step with --np 3
+#   velocityLoop.fingerprint   a changed input (fvSchemes, 0.orig/U, meshLevels, ...) refuses
+#                              the resume naming the file; --np may change
+#   velocityLoop.corrupt       half-written / altered / empty progress.json refused (--fresh)
+#   velocityLoop.lock          a second loop in the case refuses (pid named); stale lock taken over
+#   velocityLoop.spaces        a case path with spaces and quotes
+#   velocityLoop.coupling      the schemes on a scripted context: snap on a later pass, stall,
+#                              cap, divergence (no tools)
+#   velocityLoop.fuzz          scripts/fuzzInputs.py --quick: mutated system/velocityLoop,
+#                              flowConditions and options end in a named error (no tools)
 
-find_program(SNAPFOAM_SIMPLEFOAM simpleFoam)
-find_program(SNAPFOAM_SNAPPYHEXMESH snappyHexMesh)
-find_program(SNAPFOAM_MAPFIELDS mapFields)
 # Debian's python3: the driver's plot needs its matplotlib (scripts/environment.sh)
 set(SNAPFOAM_LOOP_PYTHON /usr/bin/python3)
-if(NOT SNAPFOAM_BLOCKMESH OR NOT SNAPFOAM_SIMPLEFOAM OR NOT SNAPFOAM_SNAPPYHEXMESH
-   OR NOT SNAPFOAM_MAPFIELDS OR NOT EXISTS ${SNAPFOAM_LOOP_PYTHON})
-  message(STATUS "velocityLoop tests: blockMesh, snappyHexMesh, mapFields, simpleFoam or /usr/bin/python3 missing")
-  return()
+if(NOT EXISTS ${SNAPFOAM_LOOP_PYTHON})
+  message(WARNING "velocityLoop tests: ${SNAPFOAM_LOOP_PYTHON} is missing: the tests will fail")
 endif()
 
-# velocity_loop_test(<check> <timeout in s>)
+# velocity_loop_test(<check> <timeout in s> [needs tools])
 function(velocity_loop_test check timeout)
   add_test(NAME foamCoupling.velocityLoop.${check}
     COMMAND ${SNAPFOAM_LOOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/velocityLoopTest.py ${check}
@@ -37,11 +50,33 @@ function(velocity_loop_test check timeout)
   set_tests_properties(foamCoupling.velocityLoop.${check} PROPERTIES
     ENVIRONMENT "${SNAPFOAM_FOAM_TEST_ENVIRONMENT};PWD=${CMAKE_CURRENT_BINARY_DIR}"
     TIMEOUT ${timeout})
+  if(ARGN)
+    set_tests_properties(foamCoupling.velocityLoop.${check} PROPERTIES FIXTURES_REQUIRED velocityLoopTools)
+  endif()
 endfunction()
 
-velocity_loop_test(run 120)
-velocity_loop_test(resume 180)
-velocity_loop_test(kill 180)
-velocity_loop_test(meshFailure 180)
-velocity_loop_test(notConverged 90)
-velocity_loop_test(missingKey 30)
+# The OpenFOAM tools are looked up when the tests run, not here: a missing tool
+# is a failed test (velocityLoop.tools), never a silently skipped one.
+velocity_loop_test(tools 30)
+set_tests_properties(foamCoupling.velocityLoop.tools PROPERTIES FIXTURES_SETUP velocityLoopTools)
+velocity_loop_test(run 120 tools)
+velocity_loop_test(resume 180 tools)
+velocity_loop_test(kill 180 tools)
+velocity_loop_test(faults 300 tools)
+velocity_loop_test(meshFailure 180 tools)
+velocity_loop_test(mapFailure 120 tools)
+velocity_loop_test(notConverged 90 tools)
+velocity_loop_test(missingKey 30 tools)
+velocity_loop_test(fixedPoint 180 tools)
+velocity_loop_test(stall 180 tools)
+velocity_loop_test(decompose 180 tools)
+velocity_loop_test(fingerprint 180 tools)
+velocity_loop_test(corrupt 180 tools)
+velocity_loop_test(lock 180 tools)
+velocity_loop_test(spaces 120 tools)
+velocity_loop_test(coupling 30)
+
+add_test(NAME foamCoupling.velocityLoop.fuzz
+  COMMAND ${SNAPFOAM_LOOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/../../scripts/fuzzInputs.py --quick
+          --work ${CMAKE_CURRENT_BINARY_DIR}/velocityLoop/fuzz)
+set_tests_properties(foamCoupling.velocityLoop.fuzz PROPERTIES TIMEOUT 120)

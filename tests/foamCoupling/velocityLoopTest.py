@@ -61,8 +61,9 @@ def check(condition, message, output=None):
 class Loop:
     """A fresh copy of the case in WORK/<name> and the driver run on it."""
 
-    def __init__(self, args, name):
-        self.case = os.path.join(os.path.abspath(args.work), name)
+    def __init__(self, args, name, folder=None):
+        self.name = name
+        self.case = os.path.join(os.path.abspath(args.work), folder or name)
         self.apps = os.path.abspath(args.apps)
         if os.path.isdir(self.case):
             shutil.rmtree(self.case)
@@ -94,7 +95,14 @@ class Loop:
         print(f"--- run {self.runs} ({' '.join(extra) or 'no options'}): exit {p.returncode}, "
               f"{time.time() - t0:.1f} s", flush=True)
         print(p.stdout, flush=True)
+        if "Traceback" in p.stdout:
+            raise Failure("the driver printed a traceback:\n" + p.stdout[-3000:])
         return p.returncode, p.stdout
+
+    def start(self, *extra, log=None):
+        """The driver in the background (its own process group)."""
+        return subprocess.Popen(self.command(*extra), cwd=self.case, env=self.env, stdout=log or subprocess.DEVNULL,
+                                stderr=subprocess.STDOUT, start_new_session=True)
 
     def edit(self, rel, pattern, replacement):
         path = os.path.join(self.case, rel)
@@ -258,6 +266,19 @@ def do_kill(args):
     check(steps[:n] == before["steps"], "the steps finished before the kill changed on restart")
 
 
+def fake_tool(loop, name, message):
+    """A failing `name` first on the PATH of the loop's runs (an injected
+    fault of the tool, not a change of the case's inputs)."""
+    folder = os.path.join(os.path.dirname(loop.case), loop.name + ".fakebin")
+    os.makedirs(folder, exist_ok=True)
+    path = os.path.join(folder, name)
+    with open(path, "w") as f:
+        f.write(f"#!/bin/sh\necho '--> FOAM FATAL ERROR: {message}'\nexit 1\n")
+    os.chmod(path, 0o755)
+    loop.env["PATH"] = folder + os.pathsep + loop.env.get("PATH", "")
+    return folder
+
+
 def do_mesh_failure(args):
     loop = Loop(args, "meshFailure")
     status, output = loop.run("--max-steps", "1")
@@ -265,14 +286,13 @@ def do_mesh_failure(args):
     kept = loop.progress()["steps"]
     check(len(kept) == 1, f"{len(kept)} steps after --max-steps 1", output)
 
-    # Break the mesh of the next steps (not part of the record's fingerprint)
-    shm = "system/snappyHexMeshDict"
-    good = open(os.path.join(loop.case, shm)).read()
-    loop.edit(shm, r"^(\s*locationInMesh\s+)\([^)]*\);", r"\g<1>(5 5 5);")  # outside the domain
+    # snappyHexMesh fails (a fake one on PATH: the case's inputs stay as they were)
+    fake = fake_tool(loop, "snappyHexMesh", "injected meshing failure (velocityLoopTest meshFailure)")
     status, output = loop.run()
-    check(status != 0, "the loop with a failing snappyHexMesh exited with 0", output)
+    check(status == 1, f"the loop with a failing snappyHexMesh exited with {status}, not 1", output)
     check("resuming after 1 finished steps" in output, "no 'resuming after 1 finished steps'", output)
     check("snappyHexMesh failed" in output, "the message does not name the failing stage snappyHexMesh", output)
+    check("Traceback" not in output, "a traceback", output)
     logs = re.findall(r"\(log: ([^)\s]*log\.snappyHexMesh)\)", output)
     check(logs, "the message does not name the snappyHexMesh log", output)
     check(all(os.path.isfile(x) for x in logs), f"the named log {logs[0]} does not exist", output)
@@ -280,16 +300,38 @@ def do_mesh_failure(args):
     check(loop.progress()["steps"] == kept, "the finished step was not kept unchanged", output)
     check(len(loop.rows()) == 1, "loop.csv lost or gained rows", output)
     with open(logs[0], errors="replace") as f:
-        check("is not inside the mesh" in f.read(), f"{logs[0]} does not show snappyHexMesh's reason")
+        check("injected meshing failure" in f.read(), f"{logs[0]} does not show the tool's message")
 
     # Fixed, the loop resumes there and finishes
-    with open(os.path.join(loop.case, shm), "w") as f:
-        f.write(good)
+    loop.env["PATH"] = loop.env["PATH"].replace(fake + os.pathsep, "", 1)
     status, output = loop.run()
     check(status == 0, f"the loop after the fix exited with {status}", output)
     check("resuming after 1 finished steps" in output, "no 'resuming after 1 finished steps' after the fix", output)
     _, _, steps = check_finished(loop, output)
     check(steps[0] == kept[0], "the kept step changed")
+
+
+def do_map_failure(args):
+    """mapFields fails: the solves start from uniform fields, the loop
+    finishes, and the record says which solves were not mapped and why."""
+    loop = Loop(args, "mapFailure")
+    fake_tool(loop, "mapFields", "injected mapping failure (velocityLoopTest mapFailure)")
+    status, output = loop.run()
+    check(status == 0, f"the loop with a failing mapFields exited with {status}", output)
+    rows, summary, steps = check_finished(loop, output)
+    check("mapFields failed" in output, "the progress does not report the failed mapFields", output)
+    with open(os.path.join(loop.out, "solves.csv")) as f:
+        solves = list(csv.DictReader(f))
+    check([s["mapped"] for s in solves] == ["0", "0", "0"], f"solves.csv mapped {[s['mapped'] for s in solves]}")
+    check(solves[0]["mapReason"].startswith("no previous solution"), f"first solve: {solves[0]['mapReason']}")
+    for s in solves[1:]:
+        check("mapFields failed" in s["mapReason"] and "log.mapFields" in s["mapReason"],
+              f"solve {s['tag']}: mapReason {s['mapReason']!r} does not say mapFields failed and name its log")
+    check([r["mapFieldsFailures"] for r in rows] == ["0", "1", "1", "0"],
+          f"loop.csv mapFieldsFailures {[r['mapFieldsFailures'] for r in rows]}")
+    check(summary["mapFieldsFailures"] == 2, f"loop.json mapFieldsFailures {summary['mapFieldsFailures']}")
+    for s in steps[1:3]:
+        check(s["solves"][0]["mapped"] is False, f"step {s['step']} recorded as mapped")
 
 
 def do_not_converged(args):
@@ -320,8 +362,428 @@ def do_missing_key(args):
     check(not os.path.exists(os.path.join(loop.case, "loopWork")), "the loop started working without Umax", output)
 
 
+SOLVE_KEYS = ("tag", "pass", "q", "drag", "lift", "forces", "iterations", "attempt", "cells", "mapped",
+              "mapReason", "outsidePlanform", "farFromSurface", "snapped", "residual")
+STEP_KEYS = ("step", "U", "direction", "scheme", "q", "qFlow", "drag", "lift", "side", "forces", "branch",
+             "snapped", "snapPass", "consistent", "converged", "stalled", "fixedPointEnd", "residual",
+             "residuals", "spread", "shape", "flowDir")
+
+
+def compare_records(ref, got):
+    """Differences between two progress.json records, step by step: every
+    result (q, forces, iterations, ...) compared exactly (the tools are
+    deterministic for the same inputs); only wall times may differ."""
+    diffs = []
+    if ref["start"] != got["start"]:
+        diffs.append(f"start {ref['start']} != {got['start']}")
+    if len(ref["steps"]) != len(got["steps"]):
+        diffs.append(f"{len(got['steps'])} steps, expected {len(ref['steps'])}")
+    for a, b in zip(ref["steps"], got["steps"]):
+        for k in STEP_KEYS:
+            if a.get(k) != b.get(k):
+                diffs.append(f"step {a['step']} {k}: {a.get(k)!r} != {b.get(k)!r}")
+        if len(a["solves"]) != len(b["solves"]):
+            diffs.append(f"step {a['step']}: {len(b['solves'])} solves, expected {len(a['solves'])}")
+        for x, y in zip(a["solves"], b["solves"]):
+            for k in SOLVE_KEYS:
+                if x.get(k) != y.get(k):
+                    diffs.append(f"step {a['step']} solve {x['tag']} {k}: {x.get(k)!r} != {y.get(k)!r}")
+    return diffs
+
+
+def wait_for(p, predicate, what, log_path, timeout=RUN_TIMEOUT):
+    t0 = time.time()
+    while not predicate():
+        if p.poll() is not None:
+            raise Failure(f"the loop ended (exit {p.returncode}) before {what}:\n" + open(log_path).read()[-3000:])
+        if time.time() - t0 > timeout:
+            raise Failure(f"{what} did not happen within {timeout} s")
+        time.sleep(0.01)
+
+
+def kill_group(p):
+    if p.poll() is None:
+        os.killpg(p.pid, signal.SIGKILL)
+    p.wait()
+    for _ in range(200):
+        try:
+            os.killpg(p.pid, 0)
+        except ProcessLookupError:
+            return
+        time.sleep(0.05)
+    raise Failure("processes of the killed loop are still running")
+
+
+def fixed_point_case(loop):
+    """loopCase with scheme fixedPoint and a tolerance (0.002) below its lagged
+    steps' residuals (0.003-0.009): every flow step takes 2+ passes."""
+    loop.edit("system/velocityLoop", r"^scheme\s+\w+;", "scheme fixedPoint;")
+    loop.edit("system/velocityLoop", r"^fixedPointTolerance\s+[^;]+;", "fixedPointTolerance 0.002;")
+
+
+def do_faults(args):
+    """SIGKILL of the loop (fixedPoint scheme) at five moments in a row -- the
+    unloaded state, meshing, mapping, solving, writing the record's outputs --
+    each followed by a resume; the final record equals, step by step and bit
+    for bit, that of an uninterrupted run, and the outputs are complete."""
+    # Private copies of the shell tools: a rebuild by someone else during the
+    # test must not change the results it compares.
+    apps = os.path.join(os.path.abspath(args.work), "faults.apps")
+    os.makedirs(apps, exist_ok=True)
+    for tool in ("shellStep", "shellSurface"):
+        shutil.copy2(os.path.join(args.apps, tool), os.path.join(apps, tool))
+    args = argparse.Namespace(work=args.work, apps=apps, lib=args.lib)
+    ref = Loop(args, "faults.reference")
+    fixed_point_case(ref)
+    status, output = ref.run()
+    check(status == 0, f"the uninterrupted run exited with {status}", output)
+    check_finished(ref, output)
+    reference = ref.progress()
+
+    loop = Loop(args, "faults")
+    fixed_point_case(loop)
+    work = os.path.join(loop.case, "loopWork")
+    progress = os.path.join(loop.out, "progress.json")
+
+    def steps_recorded():
+        try:
+            with open(progress) as f:
+                return len(json.load(f)["steps"])
+        except (OSError, ValueError, KeyError):
+            return 0
+
+    def exists(rel):
+        return lambda: os.path.exists(os.path.join(work, rel))
+
+    moments = [("the unloaded state", lambda: True, 0.0, None),
+               ("meshing step 1", exists("step001.fp0/log.snappyHexMesh"), 0.0, "step001.fp0"),
+               ("mapping step 1, pass 1", exists("step001.fp1/log.mapFields"), 0.0, "step001.fp1"),
+               ("solving step 2", exists("step002.fp0/log.simpleFoam"), 0.3, "step002.fp0"),
+               ("writing after step 2", lambda: steps_recorded() >= 3, 0.0, None)]
+    log_path = os.path.join(os.path.abspath(args.work), "faults.log")
+    kills = []
+    for what, ready, delay, folder in moments:
+        if folder:  # markers of an unfinished step, left by a previous kill
+            shutil.rmtree(os.path.join(work, folder), ignore_errors=True)
+        before = steps_recorded()
+        with open(log_path, "w") as log:
+            p = loop.start(log=log)
+            wait_for(p, ready, what, log_path)
+            time.sleep(delay)
+            if p.poll() is not None:
+                raise Failure(f"the loop ended before the kill at {what}:\n{open(log_path).read()[-3000:]}")
+            kill_group(p)
+        after = steps_recorded()
+        kills.append(f"{what}: {before} -> {after} steps recorded")
+        print(f"--- SIGKILL at {what}: {after} finished steps recorded", flush=True)
+        if after:
+            got = loop.progress()
+            diffs = compare_records({"start": reference["start"], "steps": reference["steps"][:after]}, got)
+            check(not diffs, f"after the kill at {what} the record differs:\n" + "\n".join(diffs[:20]))
+    status, output = loop.run()
+    check(status == 0, f"the final resume exited with {status}", output)
+    check_finished(loop, output)
+    diffs = compare_records(reference, loop.progress())
+    check(not diffs, "the interrupted loop's record differs from the uninterrupted one:\n" + "\n".join(diffs[:20]))
+    for name in ("loop.csv", "solves.csv"):
+        with open(os.path.join(ref.out, name)) as f:
+            a = [{k: v for k, v in r.items() if k != "wall_s"} for r in csv.DictReader(f)]
+        with open(os.path.join(loop.out, name)) as f:
+            b = [{k: v for k, v in r.items() if k != "wall_s"} for r in csv.DictReader(f)]
+        check(a == b, f"{name} differs from the uninterrupted run's (wall times aside)")
+    print("kills: " + "; ".join(kills))
+
+
+def do_fixed_point(args):
+    """The fixedPoint scheme to the end: every flow step consistent (residual
+    below the tolerance), every shell step from the previous equilibrium, the
+    scheme named in loop.csv, solves.csv, loop.json and the plot's title."""
+    loop = Loop(args, "fixedPoint")
+    fixed_point_case(loop)
+    status, output = loop.run()
+    check(status == 0, f"the loop exited with {status}", output)
+    rows, summary, steps = check_finished(loop, output)
+    check(summary["scheme"] == "fixedPoint", f"loop.json scheme {summary.get('scheme')!r}")
+    check(all(r["scheme"] == "fixedPoint" for r in rows), "loop.csv scheme column is not fixedPoint everywhere")
+    with open(os.path.join(loop.out, "solves.csv")) as f:
+        solves = list(csv.DictReader(f))
+    check(all(r["scheme"] == "fixedPoint" for r in solves), "solves.csv scheme column is not fixedPoint")
+    for s in steps[:-1]:
+        check(s["consistent"] and s["converged"] and s["fixedPointEnd"] == "converged",
+              f"step {s['step']}: consistent {s['consistent']}, end {s['fixedPointEnd']}", output)
+        check(s["residual"] < 0.002, f"step {s['step']}: residual {s['residual']} not below the tolerance 0.002")
+        check(len(s["solves"]) >= 2, f"step {s['step']}: {len(s['solves'])} solves (a fixed point needs 2+)")
+        check([x["pass"] for x in s["solves"]] == list(range(len(s["solves"]))), f"step {s['step']} passes")
+        check(s["residuals"][-1] == s["residual"], f"step {s['step']}: residual is not the last pass's")
+        # the reported forces are those of the flow around qFlow, the last pass's shape
+        check(s["qFlow"] == s["solves"][-1]["q"] and s["forces"] == s["solves"][-1]["forces"],
+              f"step {s['step']}: reported forces are not those of the last pass")
+    check("scheme fixedPoint" in output, "the progress does not name the scheme", output)
+    check(any("fixedPoint solves" in line for line in output.splitlines()), "progress lines lack the scheme", output)
+
+
+def do_stall(args):
+    """A fixed point that cannot reach its tolerance (1e-9, far below the
+    remeshing noise) is recorded, not converged, with its spread, and the loop
+    goes on to the end; stalled is decided by the documented rule."""
+    loop = Loop(args, "stall")
+    loop.edit("system/velocityLoop", r"^scheme\s+\w+;", "scheme fixedPoint;")
+    loop.edit("system/velocityLoop", r"^fixedPointTolerance\s+[^;]+;", "fixedPointTolerance 1e-9;")
+    loop.edit("system/velocityLoop", r"^Umax\s+[^;]+;", "Umax 1;")
+    status, output = loop.run()
+    check(status == 0, f"the loop with a stalling fixed point exited with {status}", output)
+    steps = loop.progress()["steps"]
+    check([(s["U"], s["direction"]) for s in steps] == [(1.0, "up"), (0.0, "down")],
+          f"steps {[(s['U'], s['direction']) for s in steps]}", output)
+    s = steps[0]
+    check(s["converged"] is False and s["consistent"] is False, "the stalled step is marked converged", output)
+    res = s["residuals"]
+    window, cap = 2, 4  # loopCase/system/velocityLoop
+    best = min(res)
+    check(s["residual"] == best, f"the reported pass is not the best: residual {s['residual']}, best {best}")
+    k = res.index(best)
+    check(s["solves"][k]["q"] == s["qFlow"] and s["solves"][k]["forces"] == s["forces"],
+          "the reported forces are not those of the best pass")
+
+    def stalled(r):
+        return len(r) > window and min(r[-window:]) > 0.9 * min(r[:-window])
+    stop = next((i + 1 for i in range(len(res)) if stalled(res[:i + 1])), None)
+    check(len(res) == (stop or cap), f"{len(res)} passes; the rule stops after {stop or cap}")
+    check(s["stalled"] == stalled(res), f"stalled {s['stalled']} but residuals {res}")
+    check(s["fixedPointEnd"] == ("stalled" if s["stalled"] else "capped"), f"end {s['fixedPointEnd']}")
+    last = s["solves"][-window:]
+    check(s["spread"]["drag"] == [min(x["drag"] for x in last), max(x["drag"] for x in last)],
+          f"spread {s['spread']['drag']} is not min..max of the last {window} solves' drag")
+    rows = loop.rows()
+    check(rows[0]["converged"] == "0" and rows[0]["stalled"] == str(int(s["stalled"])) and rows[0]["drag_min_N"],
+          f"loop.csv row: converged {rows[0]['converged']} stalled {rows[0]['stalled']} drag_min {rows[0]['drag_min_N']!r}")
+    summary = loop.summary()
+    check(summary["converged"] is False and summary["notConverged"][0]["step"] == 0,
+          f"loop.json converged {summary['converged']}, notConverged {summary['notConverged']}")
+    check("NOT CONVERGED" in output and "the loop goes on" in output, "the progress line hides it", output)
+
+
+def do_decompose(args):
+    """The driver's decomposeParDict writer and decomposePar on loopCase's
+    mesh for 1, 2 and 3 processes; then one loop step with --np 3 (more
+    processes than cores) against the serial one."""
+    sys.path.insert(0, os.path.join(HERE, "..", "..", "scripts"))
+    from snapfoamloop import decompose
+    loop = Loop(args, "decompose")
+    env = dict(loop.env)
+    shutil.copytree(os.path.join(loop.case, "0.orig"), os.path.join(loop.case, "0"))
+    with open(os.path.join(loop.case, "system", "decomposeParDict"), "w") as f:
+        f.write("numberOfSubdomains 7; method hierarchical; coeffs { n (7 1 1); order xyz; }\n")  # one-line coeffs
+    p = subprocess.run(["blockMesh"], cwd=loop.case, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                       text=True)
+    check(p.returncode == 0, "blockMesh failed", p.stdout)
+    for n in (1, 2, 3):
+        decompose.write(os.path.join(loop.case, "system", "decomposeParDict"), n)
+        p = subprocess.run(["decomposePar", "-force"], cwd=loop.case, env=env, stdout=subprocess.PIPE,
+                           stderr=subprocess.STDOUT, text=True)
+        check(p.returncode == 0 and "FOAM FATAL" not in p.stdout, f"decomposePar for {n} failed", p.stdout)
+        dirs = sorted(d for d in os.listdir(loop.case) if d.startswith("processor"))
+        check(dirs == [f"processor{i}" for i in range(n)], f"np {n}: processor folders {dirs}")
+        cells = [int(x) for x in re.findall(r"Number of cells = (\d+)", p.stdout)]
+        check(len(cells) == n and all(c > 0 for c in cells), f"np {n}: cells per processor {cells}", p.stdout)
+        check(sum(cells) == 12 * 8 * 8 or sum(cells) > 0, f"np {n}: {sum(cells)} cells")
+        print(f"np {n}: {dirs}, cells {cells}")
+    for bad in (0, -1, "abc", 2.5, True):
+        try:
+            decompose.text(bad)
+        except ValueError:
+            continue
+        raise Failure(f"decompose.text({bad!r}) did not refuse")
+
+    serial = Loop(args, "decompose.serial")
+    status, output = serial.run("--max-steps", "1")
+    check(status == 0, f"the serial step exited with {status}", output)
+    par = Loop(args, "decompose.np3")
+    status, output = par.run("--max-steps", "1", "--np", "3")
+    check(status == 0, f"the step with --np 3 exited with {status}", output)
+    check("np 3" in output, "the progress does not say np 3", output)
+    log = os.path.join(par.case, "loopWork", "step000.lag", "log.decomposePar")
+    check(os.path.isfile(log), f"no {log}: the step did not run in parallel")
+    a, b = serial.progress()["steps"][0], par.progress()["steps"][0]
+    rel = abs(a["drag"] - b["drag"]) / abs(a["drag"])
+    check(rel < 0.02, f"drag serial {a['drag']} vs np 3 {b['drag']}: {100 * rel:.2f} % apart")
+    print(f"drag serial {a['drag']:.6g} N, np 3 {b['drag']:.6g} N ({100 * rel:.3f} % apart)")
+
+
+def do_fingerprint(args):
+    """A changed input refuses the resume and names the file; np may change."""
+    loop = Loop(args, "fingerprint")
+    status, output = loop.run("--max-steps", "1")
+    check(status == 0, f"--max-steps 1 exited with {status}", output)
+    for rel, pattern, repl in (("system/fvSchemes", r"^(ddtSchemes.*)$", r"\g<1> // changed"),
+                               ("0.orig/U", r"^(dimensions.*)$", r"\g<1> // changed"),
+                               ("system/meshLevels/coarse", r"\Z", "\n// changed\n"),
+                               ("constant/transportProperties", r"^nu\s+1e-3;", "nu 1.1e-3;"),
+                               ("system/velocityLoop", r"^minimiser\s+\w+;", "minimiser lbfgs;")):
+        path = os.path.join(loop.case, rel)
+        good = open(path).read()
+        loop.edit(rel, pattern, repl)
+        status, output = loop.run()
+        check(status == 2, f"a resume after changing {rel} exited with {status}, not 2", output)
+        check(rel in output and "--fresh" in output, f"the refusal does not name {rel} and --fresh", output)
+        with open(path, "w") as f:
+            f.write(good)
+    status, output = loop.run("--max-steps", "1", "--np", "2")
+    check(status == 0 and "resuming after 1 finished steps" in output, "--np 2 did not resume", output)
+    check(len(loop.progress()["steps"]) == 2, "the resume with --np 2 did not add a step", output)
+
+
+def do_corrupt(args):
+    """A half-written or altered progress.json is refused with --fresh advice."""
+    loop = Loop(args, "corrupt")
+    status, output = loop.run("--max-steps", "2")
+    check(status == 0, f"--max-steps 2 exited with {status}", output)
+    path = os.path.join(loop.out, "progress.json")
+    good = open(path).read()
+    with open(path, "w") as f:
+        f.write(good[:len(good) // 2])  # half-written
+    status, output = loop.run()
+    check(status == 2 and "corrupted or half-written" in output and "--fresh" in output,
+          f"a half-written record: exit {status}", output)
+    data = json.loads(good)
+    data["steps"][1]["drag"] *= 1.01  # valid JSON, altered value
+    with open(path, "w") as f:
+        json.dump(data, f)
+    status, output = loop.run()
+    check(status == 2 and "checksum mismatch" in output and "--fresh" in output,
+          f"an altered record: exit {status}", output)
+    with open(path, "w") as f:
+        f.write("")
+    status, output = loop.run()
+    check(status == 2 and "corrupted" in output, f"an empty record: exit {status}", output)
+    with open(path, "w") as f:
+        f.write(good)
+    status, output = loop.run()
+    check(status == 0 and "resuming after 2 finished steps" in output, "the restored record did not resume", output)
+    check_finished(loop, output)
+    status, output = loop.run("--fresh", "--max-steps", "1")
+    check(status == 0 and "resuming" not in output, "--fresh did not start over", output)
+
+
+def do_lock(args):
+    """A second loop in the same case refuses (naming the first's pid); a
+    stale lock of a dead process is detected and taken over."""
+    loop = Loop(args, "lock")
+    log_path = os.path.join(os.path.abspath(args.work), "lock.log")
+    with open(log_path, "w") as log:
+        p = loop.start(log=log)
+        try:
+            lock = os.path.join(loop.case, "postProcessing", "loop.lock")
+            wait_for(p, lambda: os.path.isfile(lock) and open(lock).read().strip(), "the lock", log_path)
+            status, output = loop.run()
+            check(status == 2, f"the second loop exited with {status}, not 2", output)
+            check(f"another velocity loop (pid {p.pid})" in output, "the refusal does not name the first's pid", output)
+        finally:
+            kill_group(p)
+    # The killed loop left its pid in the lock file: stale
+    status, output = loop.run()
+    check(status == 0, f"the loop after a stale lock exited with {status}", output)
+    check(f"stale lock of pid {p.pid}" in output, "the stale lock was not reported", output)
+    check_finished(loop, output)
+
+
+def do_spaces(args):
+    """A case path with spaces and quotes (OpenFOAM rejects them in a case
+    path: the driver runs the tools in an alias)."""
+    loop = Loop(args, "spaces", folder="with space 'single' \"double\"/case dir")
+    status, output = loop.run()
+    check(status == 0, f"the loop in {loop.case!r} exited with {status}", output)
+    check_finished(loop, output)
+
+
+def do_coupling(args):
+    """The coupling schemes on a scripted context (no tools): a snap found on
+    a later pass than the first is recorded with its pass; a fixed point that
+    stalls is reported with the best pass and its spread; divergence raises."""
+    sys.path.insert(0, os.path.join(HERE, "..", "..", "scripts"))
+    from snapfoamloop import coupling
+
+    class Cfg:
+        relaxation, tolerance, maxFixedPoint, stallWindow = 1.0, 1e-4, 10, 2
+
+    class Flow:
+        def __init__(self, f):
+            self.forces, self.drag, self.lift, self.side = [f], 10 * f, -f, 0.0
+            self.iterations, self.wall, self.data = 50, 1.0, {"attempt": 1}
+            self.mapped, self.map_reason, self.outside_planform, self.far_from_surface = True, "mapped", 0, 0
+
+    class Ctx:
+        """Shell: G(x) = target(x); snapped when the target is beyond 1."""
+        def __init__(self, target):
+            self.target, self.calls = target, []
+
+        def log(self, m):
+            pass
+
+        def flow(self, q, U, tag):
+            return Flow(q[0])
+
+        def shell(self, q_from, forces):
+            self.calls.append(list(q_from))
+            x = self.target(forces[0], len(self.calls))
+            return {"q": [x], "snapped": x > 1.0, "scale": [1.0], "names": ["q1"]}
+
+    # contraction towards 1.111 from 0: G = 1.0 (pass 0, same branch), 1.1 (pass 1, snapped), ...
+    ctx = Ctx(lambda x, n: 1.0 + 0.1 * x)
+    out = coupling.FixedPoint(ctx, Cfg()).advance(5.0, [0.0], "t")
+    check(out.converged and out.snapped, f"converged {out.converged}, snapped {out.snapped}")
+    check(out.snap_pass == 1, f"snapPass {out.snap_pass}, expected 1 (the first pass beyond 1)")
+    check(all(c == [0.0] for c in ctx.calls), "a shell step did not start from the previous equilibrium")
+    check([s["snapped"] for s in out.solves][:3] == [False, True, True], "per-solve snapped flags")
+    # lagged: pass 0 does not snap, so no re-solve, no snap
+    out = coupling.LaggedStep(Ctx(lambda x, n: 0.6 + 0.5 * x), Cfg()).advance(5.0, [0.0], "t")
+    check(not out.snapped and len(out.solves) == 1 and out.end == "single", "lagged without a snap")
+    # lagged with a snap on its pass 0: re-solved to the consistent state, snapPass 0
+    ctx = Ctx(lambda x, n: 1.05 + 0.1 * x)
+    out = coupling.LaggedStep(ctx, Cfg()).advance(5.0, [0.0], "t")
+    check(out.snapped and out.snap_pass == 0 and out.converged and len(out.solves) > 2,
+          f"lagged snap: snapped {out.snapped}, snapPass {out.snap_pass}, {len(out.solves)} solves")
+    check(all(c == [0.0] for c in ctx.calls), "a lagged re-solve's shell step did not start from q_n")
+    # a noise floor: G(x) = 0.5 + 0.05 (-1)^n, |G(x) - x| >= 0.05 - |x - 0.5|
+    out = coupling.FixedPoint(Ctx(lambda x, n: 0.5 + 0.05 * (-1) ** n), Cfg()).advance(5.0, [0.0], "t")
+    check(not out.converged and out.stalled and out.end == "stalled", f"end {out.end}, residuals {out.residuals}")
+    check(len(out.solves) < Cfg.maxFixedPoint, f"the stall was not detected early: {len(out.solves)} solves")
+    k = out.residuals.index(min(out.residuals))
+    check(out.residual == out.residuals[k] and out.q_flow == out.solves[k]["q"], "not the best pass reported")
+    last = out.solves[-Cfg.stallWindow:]
+    check(out.spread["drag"] == [min(s["drag"] for s in last), max(s["drag"] for s in last)], "spread")
+    # still improving at the cap: capped, not stalled
+    out = coupling.FixedPoint(Ctx(lambda x, n: x + 0.5 ** n), Cfg()).advance(5.0, [0.0], "t")
+    check(not out.converged and not out.stalled and out.end == "capped" and len(out.solves) == 10,
+          f"end {out.end}, {len(out.solves)} solves, residuals {out.residuals}")
+    # divergence
+    try:
+        coupling.FixedPoint(Ctx(lambda x, n: 30 * x + 1), Cfg()).advance(5.0, [0.0], "t")
+    except coupling.CouplingError as e:
+        check("diverged" in str(e), str(e))
+    else:
+        raise Failure("a diverging fixed point was not refused")
+
+
+def do_tools(args):
+    """Every tool the coupled checks need is there (a missing one FAILS)."""
+    missing = [t for t in ("blockMesh", "snappyHexMesh", "checkMesh", "mapFields", "simpleFoam", "decomposePar",
+                           "reconstructPar", "mpirun") if not shutil.which(t)]
+    missing += [t for t in ("shellStep", "shellSurface") if not os.access(os.path.join(args.apps, t), os.X_OK)]
+    if not os.path.isfile(os.path.join(args.lib, "libsnapfoamFoamCoupling.so")):
+        missing.append(os.path.join(args.lib, "libsnapfoamFoamCoupling.so"))
+    try:
+        import matplotlib  # noqa: F401
+    except ImportError:
+        missing.append(f"matplotlib for {sys.executable}")
+    check(not missing, "missing: " + ", ".join(missing))
+
+
 CHECKS = {"run": do_run, "resume": do_resume, "kill": do_kill, "meshFailure": do_mesh_failure,
-          "notConverged": do_not_converged, "missingKey": do_missing_key}
+          "mapFailure": do_map_failure, "notConverged": do_not_converged, "missingKey": do_missing_key,
+          "faults": do_faults, "fixedPoint": do_fixed_point, "stall": do_stall, "decompose": do_decompose,
+          "fingerprint": do_fingerprint, "corrupt": do_corrupt, "lock": do_lock, "spaces": do_spaces,
+          "coupling": do_coupling, "tools": do_tools}
 
 
 def main():
