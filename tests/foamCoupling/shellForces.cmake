@@ -19,6 +19,8 @@
 #                                  FatalIOError saying it moved to shellProperties surface {}
 #   shellForces.mismatch           (7) a shellState q other than the meshed one: the faces do
 #                                  not map (FatalError naming the counts and tolerances)
+#   shellForces.tolerated(.check)  (8) the same below maxUnmappedFraction 1: the run goes on,
+#                                  the faces included (total = forces) and reported each line
 #   shellForces.tools              every tool the tests need is there ("<tool> not found")
 
 # Debian's python3 (the checks use only the standard library)
@@ -102,6 +104,11 @@ set_tests_properties(foamCoupling.shellForces.missing.patches
   foamCoupling.shellForces.moved.mirrorY foamCoupling.shellForces.moved.surfaceModel
   foamCoupling.shellForces.mismatch
   PROPERTIES FIXTURES_REQUIRED shellForcesMesh)
+# (8) Below maxUnmappedFraction (1 here) the run goes on with the faces included and reported
+shell_forces_test(tolerated REQUIRED shellForcesMesh SETUP shellForcesTolerated
+  COMMAND ${SHELL_FORCES_RUN} tolerated ${SHELL_FORCES_WORK})
+shell_forces_test(tolerated.check REQUIRED shellForcesTolerated
+  COMMAND ${SHELL_FORCES_CHECK} tolerated ${SHELL_FORCES_WORK}/tolerated)
 # The mapping failure writes result.json (writtenAt mappingFailure, the counts)
 add_test(NAME foamCoupling.shellForces.mismatch.check
   COMMAND ${SHELL_FORCES_CHECK} mismatch ${SHELL_FORCES_WORK}/mismatch)

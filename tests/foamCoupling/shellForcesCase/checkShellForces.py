@@ -6,6 +6,7 @@
 #   checkShellForces.py compare <a> <b>     two runs (serial, -np 2) agree
 #   checkShellForces.py mirror <half> <full> mirrorY: whole-shell values from the half case
 #   checkShellForces.py mismatch <case>     the mapping failure's result.json (counts, keys)
+#   checkShellForces.py tolerated <case>    unmapped faces below the limit: reported, included
 #
 # Sign of F_q1: q1 > 0 curls the shell (centreline angle theta = q1 x turns
 # the tip up and back, towards the oncoming flow). The flow along +x pushes
@@ -215,6 +216,36 @@ def mismatch(case):
                                        m["unmappedAbsForceFraction"], m["maxUnmappedFraction"]))
 
 
+def tolerated(case):
+    """Unmapped faces below maxUnmappedFraction: included, reported every iteration."""
+    rows, result = shell_forces(case)
+    m = result["mapping"]
+    nF = len(result["generalisedForces"])
+    if result["writtenAt"] == "mappingFailure" or m["maxUnmappedFraction"] != 1:
+        fail("writtenAt %s, maxUnmappedFraction %s" % (result["writtenAt"], m["maxUnmappedFraction"]))
+    if not (0 < m["unmapped"] <= m["faces"] and m["farFromSurface"] > 0):
+        fail("counts " + json.dumps(m))
+    if m["unmapped"] < max(m["farFromSurface"], m["outsidePlanform"]) or \
+            m["unmapped"] > m["farFromSurface"] + m["outsidePlanform"]:
+        fail("unmapped is not the union of far and outside: " + json.dumps(m))
+    for it, v in rows.items():
+        if v[7 + nF] != m["unmapped"] or not v[8 + nF] > 0:
+            fail("iteration %d: unmapped %g, force fraction %g" % (it, v[7 + nF], v[8 + nF]))
+    # Included: the generalised forces are not those of the mapped faces alone, and the
+    # total force is still the built-in one (all faces)
+    forces = builtin_forces(case)
+    it = max(set(rows) & set(forces))
+    drag, lift, side = rows[it][0:3]
+    ref = forces[it]
+    err = math.sqrt((drag - ref[0]) ** 2 + (side - ref[1]) ** 2 + (lift - ref[2]) ** 2) / \
+        math.sqrt(sum(r * r for r in ref))
+    if err > FORCE_TOLERANCE:
+        fail("total force differs from forces by %.3g" % err)
+    print("(8) tolerated: %d of %d faces unmapped (%d far, %d outside), included; %.3g of the "
+          "force; total force = forces to %.3g" % (m["unmapped"], m["faces"], m["farFromSurface"],
+                                                   m["outsidePlanform"], m["unmappedForceFraction"], err))
+
+
 if __name__ == "__main__":
     if len(sys.argv) == 3 and sys.argv[1] == "run":
         check_run(sys.argv[2])
@@ -222,8 +253,10 @@ if __name__ == "__main__":
         mirror(sys.argv[2], sys.argv[3])
     elif len(sys.argv) == 3 and sys.argv[1] == "mismatch":
         mismatch(sys.argv[2])
+    elif len(sys.argv) == 3 and sys.argv[1] == "tolerated":
+        tolerated(sys.argv[2])
     elif len(sys.argv) == 4 and sys.argv[1] == "compare":
         compare(sys.argv[2], sys.argv[3])
     else:
-        fail("usage: checkShellForces.py run <case> | compare <serial> <parallel> | mirror <half> <full> | mismatch <case>")
+        fail("usage: checkShellForces.py run <case> | compare <serial> <parallel> | mirror <half> <full> | mismatch <case> | tolerated <case>")
     print("OK")
