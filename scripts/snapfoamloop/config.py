@@ -18,7 +18,7 @@ from . import foamdict
 UMAX_LIMIT = 150.0          # m/s: far above the wind tunnel's 30 m/s, still incompressible-ish
 MAX_VELOCITIES = 1000       # velocities in one schedule
 MAX_FIXED_POINT = 100       # flow solves at one velocity
-MAX_LOAD_INCREMENTS = 100000
+MAX_LOAD_INCREMENTS = 10000     # shellStep fails beyond (its continuation step cap)
 MAX_NP = 256
 
 KEYS = ("Umax", "step", "fineStep", "fineUp", "fineDown", "scheme", "initialRelaxation",

@@ -193,7 +193,7 @@ class FlowSolver:
             return False, f"previous solution {os.path.basename(previous)} is gone: uniform start"
         source = os.path.relpath(previous, case)  # relative: no characters OpenFOAM rejects
         try:
-            # A mapped start converges in about half the iterations (coupling notes in docs/results.md)
+            # A mapped start needs about half the iterations of a uniform one
             self._run(case, "mapFields", ["mapFields", source, "-consistent", "-sourceTime", "latestTime"])
             return True, f"mapped from {os.path.basename(previous)}"
         except StageError as e:
