@@ -225,6 +225,12 @@ int main(int argc, char *argv[])
             << " and the shellForces function object alike; drop -halfY or"
             << " set mirrorY yes" << nl << exit(FatalError);
     }
+    if (args.found("halfY"))
+    {
+        Info<< "Option -halfY is redundant (mirrorY yes in the surface"
+            << " sub-dictionary of " << shellProperties.objectPath()
+            << " writes the half y >= 0); it will be removed" << nl;
+    }
     if (args.found("q") && args.found("unloaded"))
     {
         FatalErrorInFunction
