@@ -14,12 +14,27 @@ Usage: velocityLoopTest.py <check> --work DIR --apps BUILD/apps --lib BUILD/src/
                 finished, the first step's record unchanged (JSON-equal)
   kill          SIGKILL of the process group while the second step runs; the
                 restart resumes after the finished step and finishes
-  meshFailure   a snappyHexMeshDict with locationInMesh outside the domain after
-                one good step: exit != 0, "snappyHexMesh failed" and the log path
-                named, the finished step kept; fixed, the loop resumes and finishes
+  meshFailure   a failing snappyHexMesh first on PATH after one good step: exit 1,
+                "snappyHexMesh failed" and the log path named, the finished step
+                kept; removed, the loop resumes and finishes
+  mapFailure    a failing mapFields: uniform starts, the loop finishes, solves.csv
+                mapped 0 / mapReason, loop.csv mapFieldsFailures, loop.json
   notConverged  endTime 3 (shellForces cannot converge): exit != 0, "not converged"
   missingKey    Umax deleted from system/velocityLoop: exit != 0,
                 "missing entry 'Umax'", nothing run
+  faults        fixedPoint loop SIGKILLed at 5 moments in a row, resumed after each:
+                the record equals an uninterrupted run's, bit for bit
+  fixedPoint    scheme fixedPoint to the end: consistent steps, scheme columns
+  stall         tolerance 1e-9: not converged, stalled/capped by the documented
+                rule, best pass and spread reported, the loop goes on
+  decompose     decomposeParDict for np 1, 2, 3 + decomposePar; a step with --np 3
+  fingerprint   changed inputs refuse the resume naming the file; --np may change
+  corrupt       half-written / altered / empty progress.json refused with --fresh advice
+  lock          a second loop refuses naming the first's pid; a stale lock is taken over
+  spaces        the loop in a case path with spaces and quotes
+  coupling      the schemes on a scripted context (no tools): a snap on a later pass,
+                stall, cap, divergence, lagged re-solve
+  tools         every tool the coupled checks need is there (a missing one fails)
 
 Each check works in a fresh copy of the case in WORK/<check>; exit 0 on success,
 1 with the reason (and the driver's output) on failure.
@@ -577,6 +592,7 @@ def do_decompose(args):
     p = subprocess.run(["blockMesh"], cwd=loop.case, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                        text=True)
     check(p.returncode == 0, "blockMesh failed", p.stdout)
+    total = None
     for n in (1, 2, 3):
         decompose.write(os.path.join(loop.case, "system", "decomposeParDict"), n)
         p = subprocess.run(["decomposePar", "-force"], cwd=loop.case, env=env, stdout=subprocess.PIPE,
@@ -586,7 +602,8 @@ def do_decompose(args):
         check(dirs == [f"processor{i}" for i in range(n)], f"np {n}: processor folders {dirs}")
         cells = [int(x) for x in re.findall(r"Number of cells = (\d+)", p.stdout)]
         check(len(cells) == n and all(c > 0 for c in cells), f"np {n}: cells per processor {cells}", p.stdout)
-        check(sum(cells) == 12 * 8 * 8 or sum(cells) > 0, f"np {n}: {sum(cells)} cells")
+        total = total if n > 1 else sum(cells)
+        check(sum(cells) == total, f"np {n}: {sum(cells)} cells in all, np 1 had {total}")
         print(f"np {n}: {dirs}, cells {cells}")
     for bad in (0, -1, "abc", 2.5, True):
         try:
