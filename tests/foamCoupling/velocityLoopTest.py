@@ -506,6 +506,16 @@ def do_faults(args):
         with open(os.path.join(loop.out, name)) as f:
             b = [{k: v for k, v in r.items() if k != "wall_s"} for r in csv.DictReader(f)]
         check(a == b, f"{name} differs from the uninterrupted run's (wall times aside)")
+    # the other outputs are complete too
+    for s in loop.progress()["steps"]:
+        vtp = os.path.join(loop.out, "shapes", s["shape"])
+        check(os.path.isfile(vtp) and os.path.getsize(vtp) > 0, f"no shape {vtp} after the kills")
+    with open(os.path.join(loop.out, "shapes.pvd")) as f:
+        check(len(re.findall(r"<DataSet ", f.read())) == len(SCHEDULE), "shapes.pvd does not list every step")
+    check(loop.summary() == ref.summary() | {"wall_s": loop.summary()["wall_s"]},
+          "loop.json differs from the uninterrupted run's (wall time aside)")
+    with open(os.path.join(loop.out, "loop.png"), "rb") as f:
+        check(f.read(8) == b"\x89PNG\r\n\x1a\n", "no loop.png after the kills")
     print("kills: " + "; ".join(kills))
 
 
