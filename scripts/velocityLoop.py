@@ -285,18 +285,23 @@ def main(argv=None):
     out_dir = os.path.join(case, "postProcessing", "loop")
     work_real = os.path.join(case, "loopWork")
     lock = Lock(os.path.join(case, "postProcessing", "loop.lock"))
-    note = lock.acquire()
+    try:
+        note = lock.acquire()
+    except OSError as e:
+        raise InputError(f"cannot create the lock {lock.path}: {e.strerror}") from None
     try:
         if note:
             log(f"velocityLoop: {note}")
         if a.fresh:
             shutil.rmtree(out_dir, ignore_errors=True)
             shutil.rmtree(work_real, ignore_errors=True)
-        rec = record.Record(out_dir, fingerprint, names, cfg.scheme, tools)
         try:
+            rec = record.Record(out_dir, fingerprint, names, cfg.scheme, tools)
             rec.load(LoopConfig.changed_inputs)
         except record.RecordError as e:
             raise InputError(str(e)) from None
+        except OSError as e:
+            raise InputError(f"cannot read or write {out_dir}: {e.strerror}") from None
         for w in rec.warnings:
             log(f"velocityLoop: warning: {w}")
         os.makedirs(work_real, exist_ok=True)
