@@ -14,6 +14,34 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 
 option(SNAPFOAM_WITH_OPENFOAM "Build the OpenFOAM coupling and utilities" ON)
 option(SNAPFOAM_BUILD_TESTS "Build the GoogleTest suite" ON)
+# Checks of our own code (docs/sanitizers.md): warnings are errors in the
+# shell library, its tests and benches; the sanitizer build instruments the
+# same targets (not the OpenFOAM-linked code, whose headers we do not control).
+option(SNAPFOAM_WERROR "Warnings are errors in src/shell, tests/shell and bench" ON)
+option(SNAPFOAM_SANITIZE "AddressSanitizer + UndefinedBehaviorSanitizer for src/shell, tests/shell and bench" OFF)
+if(SNAPFOAM_SANITIZE AND SNAPFOAM_WITH_OPENFOAM)
+  message(FATAL_ERROR "SNAPFOAM_SANITIZE instruments the shell library only: configure a separate build with "
+                      "-DSNAPFOAM_WITH_OPENFOAM=OFF (scripts/sanitizerCheck.sh does)")
+endif()
+
+# snapfoam_shell_checks(<target>): the warning and sanitizer flags of our own code.
+function(snapfoam_shell_checks target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic)
+  if(SNAPFOAM_WERROR)
+    target_compile_options(${target} PRIVATE -Werror)
+  endif()
+  if(SNAPFOAM_SANITIZE)
+    target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer
+                                             -fno-sanitize-recover=all)
+    # The runtime is needed by whatever links the instrumented library.
+    get_target_property(type ${target} TYPE)
+    if(type STREQUAL "EXECUTABLE")
+      target_link_options(${target} PRIVATE -fsanitize=address,undefined)
+    else()
+      target_link_options(${target} INTERFACE -fsanitize=address,undefined)
+    endif()
+  endif()
+endfunction()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 

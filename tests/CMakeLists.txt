@@ -3,6 +3,7 @@ include(GoogleTest)
 file(GLOB SNAPFOAM_SHELL_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shell/*.cpp)
 add_executable(shellTests ${SNAPFOAM_SHELL_TESTS})
 target_link_libraries(shellTests PRIVATE snapfoam::shell GTest::gtest_main)
+snapfoam_shell_checks(shellTests)
 gtest_discover_tests(shellTests DISCOVERY_TIMEOUT 60)
 
 if(SNAPFOAM_WITH_OPENFOAM)

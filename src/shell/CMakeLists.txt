@@ -5,7 +5,7 @@ add_library(snapfoamShell ${SNAPFOAM_SHELL_SOURCES})
 add_library(snapfoam::shell ALIAS snapfoamShell)
 target_include_directories(snapfoamShell PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(snapfoamShell PUBLIC Eigen3::Eigen)
-target_compile_options(snapfoamShell PRIVATE -Wall -Wextra -Wpedantic)
+snapfoam_shell_checks(snapfoamShell)
 
 find_package(CGAL REQUIRED)
 find_package(NLopt REQUIRED)

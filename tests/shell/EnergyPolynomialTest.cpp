@@ -106,7 +106,7 @@ TEST(ShellEnergy, GradientAndHessianMatchFiniteDifferencesAtCurledAndFlatStates)
     const ShellEnergyModel model(ShellParameters::paper(), Kinematics::paperAnsatz());
     const Eigen::VectorXd scale = model.coordinateScale();
     const EnergyPolynomial scaled = model.total().scaled(scale);
-    for (const Eigen::Vector3d q : {Eigen::Vector3d(13.3, -39.3, -10.4), Eigen::Vector3d(0.1, 0.2, 0.3),
+    for (const Eigen::Vector3d& q : {Eigen::Vector3d(13.3, -39.3, -10.4), Eigen::Vector3d(0.1, 0.2, 0.3),
                                     Eigen::Vector3d(-5.0, 30.0, 40.0)})
         expectDerivativesMatchFiniteDifferences(scaled, q.cwiseQuotient(scale), 1e-5, 1e-6);
 }

@@ -131,7 +131,9 @@ TEST_F(PaperShell, SweepTracksThreeBranchesAndLabelsStability)
     EXPECT_EQ(sweep.branchCount, 3);
     EXPECT_EQ(sweep.rejectedRoots, 0);
     for (const auto& p : sweep.points)
-        if (p.branch == 1) EXPECT_FALSE(p.state.stable);  // the middle (saddle) branch
+        if (p.branch == 1) {
+            EXPECT_FALSE(p.state.stable);  // the middle (saddle) branch
+        }
 }
 
 TEST(EquilibriaHardCases, FlatPlateHasNoBistability)

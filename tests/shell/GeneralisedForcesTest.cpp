@@ -185,7 +185,9 @@ TEST(GeneralisedForces, RefinedFaceSetsConvergeAtSecondOrder)
         EXPECT_EQ(r.diagnostics.outsidePlanform + r.diagnostics.farFromSurface, 0) << r.report();
         F.push_back(r.generalised);
         errors.push_back(relativeError(r.generalised, reference));
-        if (n == 8) EXPECT_LT((r.totalForce - totalRef).norm() / totalRef.norm(), 1e-3);
+        if (n == 8) {
+            EXPECT_LT((r.totalForce - totalRef).norm() / totalRef.norm(), 1e-3);
+        }
     }
     for (std::size_t k = 0; k + 2 < F.size(); ++k) {
         const double ratio = (F[k + 1] - F[k]).norm() / (F[k + 2] - F[k + 1]).norm();

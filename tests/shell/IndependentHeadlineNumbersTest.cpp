@@ -269,7 +269,7 @@ TEST(IndependentHeadlineNumbers, UnloadedStateAndFoldsFromABruteForceEnergy)
 
     // The energies agree pointwise (same Ritz space, different bases and
     // quadrature): a direct check before any solver is involved.
-    for (const Eigen::Vector3d q : {Eigen::Vector3d(13.3, -39.3, -10.4), Eigen::Vector3d(-2.3, 4.4, 28.3)})
+    for (const Eigen::Vector3d& q : {Eigen::Vector3d(13.3, -39.3, -10.4), Eigen::Vector3d(-2.3, 4.4, 28.3)})
         EXPECT_NEAR(brute.energy(q), model.total().value(q), 1e-10 * std::abs(brute.energy(q)));
 
     const std::vector<Eigen::Vector3d> unloaded = stableEquilibria(brute, 0.0);
