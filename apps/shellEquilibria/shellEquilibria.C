@@ -30,8 +30,19 @@ Description
     Writes postProcessing/shellEquilibria/{branches.csv, thresholds.json,
     largeRotationBranch.csv, largeRotationFollowerBranch.csv, branches.png}.
 
+    With -loadDirection '(c1 c3 c4)' (one value per coordinate, generalised
+    forces per unit lambda, SI) it instead studies the dead load lambda c
+    frozen in that direction over [lambdaMin, lambdaMax] (-lambdaMax is then
+    required): every equilibrium, the stability of each branch, the folds
+    (ascending lambda, located exactly) and, with -lambda, the equilibria at
+    that lambda. Writes postProcessing/shellEquilibria/frozenLoad.json (keys
+    in src/shell/equilibria/FrozenLoadStudy.cpp); the equilibria {}
+    sub-dictionary is not needed then.
+
 Usage
     shellEquilibria [-case DIR] [-printEnergy] [-noPlot]
+    shellEquilibria [-case DIR] -loadDirection '(c1 c3 c4)' -lambdaMax L
+                    [-lambdaMin L0] [-nLoads N] [-lambda value]
 
 \*---------------------------------------------------------------------------*/
 
@@ -44,6 +55,7 @@ Usage
 #include "shellModelDictionary.H"
 
 #include "equilibria/EquilibriumStudy.hpp"
+#include "equilibria/FrozenLoadStudy.hpp"
 #include "core/Error.hpp"
 
 #include <cstdlib>
@@ -62,6 +74,11 @@ int main(int argc, char* argv[])
     argList::noParallel();
     argList::addBoolOption("printEnergy", "print the energy polynomial's coefficients");
     argList::addBoolOption("noPlot", "do not run the plotting script");
+    argList::addOption("loadDirection", "(c1 c3 c4)", "study the dead load lambda c instead (frozenLoad.json)");
+    argList::addOption("lambdaMin", "value", "with -loadDirection: smallest lambda (default 0)");
+    argList::addOption("lambdaMax", "value", "with -loadDirection: largest lambda (required)");
+    argList::addOption("nLoads", "N", "with -loadDirection: sweep points (default 401)");
+    argList::addOption("lambda", "value", "with -loadDirection: also list the equilibria at this lambda");
 
     #include "setRootCase.H"
     #include "createTime.H"
@@ -71,6 +88,47 @@ int main(int argc, char* argv[])
     const shellCoupling::shellModelInputs inputs =
         shellCoupling::readShellModel(properties);
 
+    const fileName outDir = runTime.path()/"postProcessing"/"shellEquilibria";
+    if (args.found("loadDirection"))
+    {
+        const scalarList c(args.lookup("loadDirection")());
+        if (c.size() != inputs.kinematics.size())
+        {
+            FatalErrorInFunction << "-loadDirection has " << c.size() << " values, the kinematics has "
+                << inputs.kinematics.size() << " coordinates" << exit(FatalError);
+        }
+        if (!args.found("lambdaMax"))
+        {
+            FatalErrorInFunction << "Missing option -lambdaMax (the end of the lambda range)"
+                << exit(FatalError);
+        }
+        sh::FrozenLoadOptions frozen;
+        frozen.lambdaMin = args.getOrDefault<scalar>("lambdaMin", 0);
+        frozen.lambdaMax = args.get<scalar>("lambdaMax");
+        frozen.loadCount = int(args.getOrDefault<label>("nLoads", 401));
+        if (args.found("lambda")) frozen.lambda = args.get<scalar>("lambda");
+        Eigen::VectorXd direction(c.size());
+        forAll(c, j) { direction[j] = c[j]; }
+        try
+        {
+            const sh::ShellEnergyModel model(inputs.parameters, inputs.kinematics, inputs.airyOrder);
+            const sh::FrozenLoadResult result = sh::runFrozenLoadStudy(model, direction, frozen);
+            mkDir(outDir);
+            sh::writeFrozenLoadJson(outDir/"frozenLoad.json", model, frozen, result);
+            Info<< sh::summariseFrozenLoad(result).c_str()
+                << "Wrote " << outDir/"frozenLoad.json" << nl << "End" << endl;
+        }
+        catch (const sh::InputError& e)
+        {
+            FatalErrorInFunction << "Invalid input: " << e.what() << exit(FatalError);
+        }
+        catch (const sh::ConvergenceError& e)
+        {
+            FatalErrorInFunction << "Did not converge: " << e.what() << exit(FatalError);
+        }
+        return 0;
+    }
+
     const dictionary& eqDict = shellCoupling::requireSubDict(properties, "equilibria");
     sh::EquilibriumStudyOptions options;
     options.firstLoad = shellCoupling::readFiniteScalar(eqDict, "firstLoad");
@@ -79,7 +137,6 @@ int main(int argc, char* argv[])
     options.thresholdMaxLoad = shellCoupling::readPositiveScalar(eqDict, "thresholdMaxLoad");
     options.largeRotationMaxLoad = shellCoupling::readPositiveScalar(eqDict, "largeRotationMaxLoad");
 
-    const fileName outDir = runTime.path()/"postProcessing"/"shellEquilibria";
     mkDir(outDir);
 
     try

@@ -71,3 +71,14 @@ snapfoam_foam_test(shellStep.zeroIncrements failure "-loadIncrements must be at 
 snapfoam_foam_test(shellStep.noForces failure "Missing option -forces" ${step})
 snapfoam_foam_test(shellStep.wrongSize failure "-forces has 2 values, the kinematics has 3" ${step} -forces "(1 2)")
 snapfoam_foam_test(shellStep.badMinimiser failure "Unknown -minimiser simplex" ${step} -forces "(0 0 0)" -minimiser simplex)
+
+# Dead load frozen in direction: c = the tip load per newton (-dw(Lx,0)/dq), so the folds are F1 and F2.
+set(frozen $<TARGET_FILE:shellEquilibria> -case ${cases}/step -loadDirection "(-0.05445 -0.0059895 0)")
+snapfoam_foam_test(shellEquilibria.frozenLoad success
+  "3 branch\\(es\\), 2 fold\\(s\\) at lambda = 14\\.3[0-9]* \\(min\\), 25\\.8[0-9]* \\(max\\).*2 stable.*frozenLoad.json.*End"
+  ${frozen} -lambdaMax 40 -lambda 20)
+snapfoam_foam_test(shellEquilibria.frozenLoadNoLambdaMax failure "Missing option -lambdaMax" ${frozen})
+snapfoam_foam_test(shellEquilibria.frozenLoadWrongSize failure "-loadDirection has 2 values, the kinematics has 3"
+  $<TARGET_FILE:shellEquilibria> -case ${cases}/step -loadDirection "(1 2)" -lambdaMax 40)
+snapfoam_foam_test(shellEquilibria.frozenLoadZeroDirection failure "load direction must be finite and non-zero"
+  $<TARGET_FILE:shellEquilibria> -case ${cases}/step -loadDirection "(0 0 0)" -lambdaMax 40)
