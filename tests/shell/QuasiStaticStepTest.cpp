@@ -5,6 +5,7 @@
 // under the shallow tip load, independently of the number of increments and
 // of the landing minimiser.
 #include "core/Error.hpp"
+#include "equilibria/LoadPathFollower.hpp"
 #include "equilibria/LoadSweep.hpp"
 #include "equilibria/QuasiStaticStep.hpp"
 
@@ -240,4 +241,15 @@ TEST_F(TipLoadedShell, RepeatedSnapsAreFollowedAndCapped)
         }
     }
     EXPECT_EQ(twice, 1);
+}
+
+TEST_F(TipLoadedShell, PathFollowerStartedAtTheEndReturnsTheEquilibriumThere)
+{
+    const Eigen::VectorXd q = branchAt(0.0, unloaded, 10.0);
+    const LoadPathFollower follower(model, 5.0 * g, 10.0 * g);
+    const PathSegment s = follower.follow(q, 1.0);
+    EXPECT_TRUE(s.reachedEnd);
+    EXPECT_EQ(s.steps, 0);
+    EXPECT_LT(distance(s.q, q), 1e-12);
+    EXPECT_THROW(follower.follow(q + Eigen::Vector3d(1.0, 0, 0), 0.0), InputError);  // not an equilibrium at t = 0
 }

@@ -10,6 +10,12 @@
 
 namespace snapfoam::shell {
 
+namespace {
+// Relative residual a start may have (rounding of grad E at a converged
+// state is ~1e-15; a state off its branch is off by far more).
+constexpr double startTolerance = 1e-8;
+}  // namespace
+
 // Unknowns z = (x, u): x = q / scale, u = t L, with L the distance in x the
 // start moves per unit t, so that both parts of the arclength are O(1).
 class LoadPathFollower::System {
@@ -222,13 +228,16 @@ PathSegment LoadPathFollower::follow(const Eigen::Ref<const Eigen::VectorXd>& q0
     {
         sys.L = 1.0;
         z[n] = t0;
+        // Only polished here, never moved: a start off equilibrium could be
+        // corrected onto another branch without anyone noticing.
+        const double startResidual = sys.residual(z);
         int it = 0;
-        const auto zc = sys.correct(z, z, up, 0.0, it);
+        const auto zc = startResidual < startTolerance ? sys.correct(z, z, up, 0.0, it) : std::nullopt;
         out.newtonIterations += it;
         if (!zc) {
             std::ostringstream msg;
-            msg << "load path: the start is not near an equilibrium of the load at t = " << t0
-                << " (relative residual " << sys.residual(z) << ")";
+            msg << "load path: the start is not an equilibrium of the load at t = " << t0
+                << " (relative residual " << startResidual << ", at most " << startTolerance << " accepted)";
             throw InputError(msg.str());
         }
         z = *zc;
@@ -244,7 +253,8 @@ PathSegment LoadPathFollower::follow(const Eigen::Ref<const Eigen::VectorXd>& q0
     // Lands on t = 1 between za and zb (both stable, t(za) < 1 <= t(zb)).
     auto endAtOne = [&](const Eigen::VectorXd& za, const Eigen::VectorXd& zb) {
         const double ta = sys.t(za), tb = sys.t(zb);
-        Eigen::VectorXd guess = za + (zb - za) * ((1.0 - ta) / (tb - ta));
+        // Linear interpolation to t = 1 (the start itself when it is there already).
+        Eigen::VectorXd guess = tb > ta ? Eigen::VectorXd(za + (zb - za) * ((1.0 - ta) / (tb - ta))) : za;
         guess[n] = sys.L;
         int it = 0;
         const auto ze = sys.correct(guess, guess, up, 0.0, it);

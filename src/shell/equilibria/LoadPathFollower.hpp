@@ -51,8 +51,8 @@ public:
     LoadPathFollower(const ShellEnergyModel& model, const Eigen::Ref<const Eigen::VectorXd>& startForces,
                      const Eigen::Ref<const Eigen::VectorXd>& endForces, const PathFollowOptions& options = {});
 
-    /// From an equilibrium q0 at F(t0) (corrected by Newton at fixed t0 first;
-    /// InputError when it is not near one) towards t = 1. A start whose
+    /// From an equilibrium q0 at F(t0) (relative residual at most 1e-8,
+    /// else InputError; polished by Newton at fixed t0) towards t = 1. A start whose
     /// Hessian is not positive definite returns at once with critical set
     /// (t = t0, fold = false): it is not on a stable branch. Throws
     /// ConvergenceError when the corrector fails at the smallest step.
