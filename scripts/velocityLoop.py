@@ -189,6 +189,10 @@ class Context:
             raise coupling.CouplingError(f"shellStep did not converge: {step.get('message', '')}")
         return step
 
+    def load_of(self, q):
+        """The generalised forces q is in equilibrium with, grad E(q) (shellStep's startForces)."""
+        return list(self.shell(q, [0.0] * len(q))["startForces"])
+
     def shape(self, q, target):
         """VTK of shape q (ParaView), written by shellSurface in the shell case."""
         foamrun.write_state(self.shell_case, q)
@@ -374,7 +378,7 @@ def run(a, case, work, apps, cfg, rec, out_dir, log):
         wall = time.time() - t0
         rec.steps.append({"step": index, "U": U, "direction": direction, "scheme": cfg.scheme, "q": out.q,
                           "qFlow": out.q_flow, "drag": drag, "lift": lift, "side": side, "forces": forces,
-                          "branch": branch, "snapped": out.snapped, "snapPass": out.snap_pass,
+                          "branch": branch, "snapped": out.snapped, "snapPass": out.snap_pass, "snapEvents": out.snap_events,
                           "consistent": out.consistent, "converged": out.converged, "stalled": out.stalled,
                           "fixedPointEnd": out.end, "residual": out.residual, "residuals": out.residuals,
                           "spread": out.spread, "solves": out.solves, "wall": wall, "shape": shape,

@@ -10,23 +10,40 @@ LaggedStep   the paper's scheme: the flow at U around the previous shape q_n
              snap (the step jumps to another branch) that velocity is solved
              again on the new shape with the fixed point until consistent.
 
-Every shell step of a velocity starts from the previous equilibrium q_n
-(the load path goes from the load q_n carries to the new forces), so its
-step["snapped"] says, on every pass, whether the state of that pass is on
-the other branch than q_n. The step's snap is that of the pass it reports;
-snapPass is the first pass that snapped.
+The fixed point relaxes the load, not the shape, so that every iterate is
+an exact equilibrium of the shell on a branch it reached along a load path.
+Pass k: x_k is the equilibrium of the load L_k it carries (L_0 = grad E(q_n),
+x_0 = q_n for the fixed-point scheme); the flow around x_k gives F(x_k); the
+residual is r_k = |G(x_k) - x_k| in scaled coordinates, with G(x_k) the
+equilibrium reached from x_k under F(x_k). The next load is
+L_{k+1} = L_k + omega_k (F(x_k) - L_k), omega_k by Aitken on the load
+residual F(x_k) - L_k (scaled force units), and x_{k+1} the equilibrium
+reached from x_k along the straight load path L_k -> L_{k+1} (shellStep).
+If that path meets a fold well inside the full step F(x_k) - L_k, the step
+stops short of the fold (FOLD_APPROACH of the way; shell steps only, no
+flow solve) and the next pass looks again with the flow around that
+shape: the iteration leaves a branch only when the fold lies within
+FOLD_ACCEPT of the full step, i.e. when the branch cannot carry the flow's
+load at this velocity however the step is relaxed. Such a crossing is a snap event (pass,
+load fraction, from, to); Aitken and the stall test restart on the new
+branch, whose residuals are the only ones the stall test then judges.
 
-The fixed point, pass k: flow around the iterate x_k gives F(x_k); the
-shell step from q_n under F(x_k) gives the equilibrium G(x_k); the residual
-r_k = |G(x_k) - x_k| in scaled coordinates. It ends
+Whether the velocity snapped is decided from the reported state, not from
+the events (an iteration may snap and snap back): the state is on the
+branch of q_n when the load path from its load back to the load of q_n
+meets no fold and ends at q_n (same_branch).
+
+A fixed point ends
   converged   r_k < fixedPointTolerance: reports G(x_k) and F(x_k);
-  stalled     after more than stallWindow passes, the best residual of the
-              last stallWindow passes is not 10% below the best before them
-              (the mesh-noise floor: every shape is meshed afresh), or the
-              cap maxFixedPointIterations is reached that way;
+  stalled     after more than stallWindow passes on the present branch, the
+              best residual of the last stallWindow passes is not 10% below
+              the best before them (the mesh-noise floor: every shape is
+              meshed afresh), or the cap maxFixedPointIterations is reached
+              that way;
   capped      maxFixedPointIterations reached while still improving;
-  diverged    r_k not finite, or above 1 and 10 times the first residual:
-              a CouplingError (the loop stops, the finished steps are kept).
+  diverged    r_k not finite, or above 1 and 10 times the first residual
+              with no snap in between: a CouplingError (the loop stops, the
+              finished steps are kept).
 A stalled or capped fixed point reports the pass with the smallest residual
 (its equilibrium G(x_k) and the forces F(x_k) that made it), converged false,
 and the spread (min..max) of drag, lift and the generalised forces over its
@@ -34,6 +51,11 @@ last stallWindow solves as the error bar; the loop goes on.
 
 A continuation in lambda = 1/2 rho U^2 fits the same interface (planned)."""
 import math
+
+FOLD_ACCEPT = 0.05       # a fold within this fraction of the full load step F(x) - L(x) is crossed (the snap)
+FOLD_APPROACH = 0.9      # otherwise the step stops at this fraction of the way to the fold
+MAX_APPROACH = 8         # shell steps tried per pass (a path that folds again nearer is taken shorter)
+BRANCH_TOLERANCE = 1e-6   # scaled distance: the same equilibrium, found again by the load path
 
 
 class CouplingError(RuntimeError):
@@ -60,6 +82,8 @@ class Outcome:
         self.residual = None      # scaled |G(x) - x| of the reported pass
         self.residuals = []       # of every fixed-point pass
         self.spread = None        # error bar of a non-converged fixed point
+        self.residuals_branch_start = 0  # stall is judged on the residuals since the last snap
+        self.snap_events = []     # every fold the relaxed load path crossed: pass, U, loadFraction, from, to
 
 
 def scaled_norm(dq, scale):
@@ -97,51 +121,95 @@ class Scheme:
         out.solves.append(solve)
         return r, solve
 
-    def _accept(self, out, q_n, passes, index):
+    def _accept(self, out, U, q_n, passes, index):
         k, x, r, step, norm = passes[index]
         out.q, out.flow, out.q_flow, out.residual = step["q"], r, list(x), norm
-        out.snapped = bool(step["snapped"])
+        # Snapped: the reported state is not on the branch of q_n (checked,
+        # not inferred from the passes, which may snap and snap back).
+        out.snapped = not self.same_branch(out.q, q_n)
         if out.snapped:
-            out.snap_pass = next(p[0] for p in passes if p[3]["snapped"])
+            out.snap_pass = out.snap_events[0]["pass"] if out.snap_events else k
+
+    def same_branch(self, q, q_n):
+        """True when the equilibrium q is on the branch of q_n: the load path
+        from the load q carries back to the load q_n carries meets no fold
+        and ends at q_n (the branch is the set of states connected without a
+        fold; a load path that folds, or ends elsewhere, left it)."""
+        back = self.ctx.shell(q, self.ctx.load_of(q_n))
+        return (not back["snapped"]) and scaled_norm([a - b for a, b in zip(back["q"], q_n)],
+                                                     back["scale"]) < BRANCH_TOLERANCE
 
     def fixed_point(self, out, U, q_n, x0, tag, first_pass):
-        """Aitken-relaxed fixed point from the iterate x0; every shell step
-        from the previous equilibrium q_n. See the module's docstring."""
-        x, omega, prev_res = list(x0), self.cfg.relaxation, None
+        """Load-relaxed fixed point; see the module's docstring."""
+        x = list(x0)
+        load = self.ctx.load_of(x)           # the load x carries: x is its exact equilibrium
+        omega, prev_rho = self.cfg.relaxation, None
         passes = []
         for i in range(self.cfg.maxFixedPoint):
             k = first_pass + i
             r, solve = self._solve(out, x, U, f"{tag}.fp{i}", k)
-            step = self.ctx.shell(q_n, r.forces)
-            res = [a - b for a, b in zip(step["q"], x)]
-            norm = scaled_norm(res, step["scale"])
-            solve.update(snapped=bool(step["snapped"]), residual=norm)
+            full = self.ctx.shell(x, r.forces)          # G(x): the unrelaxed step, for the residual
+            norm = scaled_norm([a - b for a, b in zip(full["q"], x)], full["scale"])
+            solve.update(snapped=bool(full["snapped"]), residual=norm)
             out.residuals.append(norm)
-            passes.append((k, x, r, step, norm))
+            passes.append((k, x, r, full, norm))
             self.ctx.log(f"    pass {k}: residual {norm:.3g} (tolerance {self.cfg.tolerance:g})"
-                         f"{', on the other branch' if step['snapped'] else ''}")
+                         f"{', the full step leaves the branch' if full['snapped'] else ''}")
             if norm < self.cfg.tolerance:
-                self._accept(out, q_n, passes, len(passes) - 1)
+                self._accept(out, U, q_n, passes, len(passes) - 1)
                 out.consistent, out.converged, out.end = True, True, "converged"
                 return out
             first = out.residuals[0]
-            if not math.isfinite(norm) or (i >= 1 and norm > 1.0 and norm > DIVERGENCE_FACTOR * first):
+            if not math.isfinite(norm) or (i >= 1 and norm > 1.0 and norm > DIVERGENCE_FACTOR * first
+                                           and not out.snap_events):
                 raise CouplingError(f"fixed point at U = {U} m/s diverged: scaled residual {norm:.3g} after "
                                     f"{i + 1} solves (first {first:.3g})")
-            if stalled(out.residuals, self.cfg.stallWindow):
+            if stalled(out.residuals[out.residuals_branch_start:], self.cfg.stallWindow):
                 break
-            if prev_res is not None:
-                d = [a - b for a, b in zip(res, prev_res)]
-                dd = sum((v / s) ** 2 for v, s in zip(d, step["scale"]))
+            # Aitken on the load residual rho = (F(x) - L(x)), in scaled force units.
+            scale = full["scale"]
+            rho = [(f - l) * s for f, l, s in zip(r.forces, load, scale)]
+            if prev_rho is not None:
+                d = [a - b for a, b in zip(rho, prev_rho)]
+                dd = sum(v * v for v in d)
                 if dd > 0:
-                    omega = -omega * sum((p / s) * (v / s) for p, v, s in zip(prev_res, d, step["scale"])) / dd
+                    omega = -omega * sum(p * v for p, v in zip(prev_rho, d)) / dd
                     omega = min(1.0, max(0.05, omega))
-            x = [a + omega * b for a, b in zip(x, res)]
-            prev_res = res
+            # A relaxed load that crosses a fold of the branch: where the fold
+            # lies well inside the step, stop short of it (FOLD_APPROACH of the
+            # way) and look again with the flow around that shape; only a fold
+            # within FOLD_ACCEPT of the full step F(x) - L(x), i.e. a branch
+            # that cannot carry the flow's load however the step is relaxed,
+            # is crossed: that is the snap.
+            target = [l + omega * (f - l) for l, f in zip(load, r.forces)]
+            step = self.ctx.shell(x, target)
+            for _ in range(MAX_APPROACH):
+                if not step["snapped"]:
+                    break
+                reach = omega * float(step.get("snapLoadFraction") or 0.0)
+                if reach <= FOLD_ACCEPT:
+                    break
+                self.ctx.log(f"    pass {k}: omega {omega:.3g} crosses a fold at {reach:.3g} of the full step: "
+                             f"stopping at {FOLD_APPROACH * reach:.3g}")
+                omega = FOLD_APPROACH * reach
+                target = [l + omega * (f - l) for l, f in zip(load, r.forces)]
+                step = self.ctx.shell(x, target)
+            if step["snapped"]:
+                # The relaxed load path left the branch at a fold: the shell
+                # snaps there. The residual history belongs to the old branch.
+                out.snap_events.append({"pass": k, "U": U, "loadFraction": step.get("snapLoadFraction"),
+                                        "from": list(x), "to": list(step["q"])})
+                self.ctx.log(f"    pass {k}: the relaxed load (omega {omega:.3g}) crosses a fold at load fraction "
+                             f"{step.get('snapLoadFraction')}: snap to q ({', '.join(f'{v:.4g}' for v in step['q'])})")
+                omega, prev_rho = self.cfg.relaxation, None
+                out.residuals_branch_start = len(out.residuals)
+            else:
+                prev_rho = rho
+            x, load = list(step["q"]), target
         best = min(range(len(passes)), key=lambda j: passes[j][4])
-        self._accept(out, q_n, passes, best)
+        self._accept(out, U, q_n, passes, best)
         out.consistent, out.converged = False, False
-        out.stalled = stalled(out.residuals, self.cfg.stallWindow)
+        out.stalled = stalled(out.residuals[out.residuals_branch_start:], self.cfg.stallWindow)
         out.end = "stalled" if out.stalled else "capped"
         fp = [s for s in out.solves if s["tag"].startswith(f"{tag}.fp")]
         out.spread = spread(fp[-self.cfg.stallWindow:])

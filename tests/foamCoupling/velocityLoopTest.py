@@ -724,14 +724,19 @@ def do_spaces(args):
 
 
 def do_coupling(args):
-    """The coupling schemes on a scripted context (no tools): a snap found on
-    a later pass than the first is recorded with its pass; a fixed point that
-    stalls is reported with the best pass and its spread; divergence raises."""
+    """The coupling schemes on a scripted context (no tools): a toy bistable
+    shell (curled branch x = L for L < 1, opened branch x = 2 + L for
+    L > 0.5; a load path that passes the end of its branch snaps to the
+    other) under a flow load F(x) = c (1 - 0.1 x). Checked: convergence on
+    the branch, a snap-through where the curled branch cannot carry the load
+    (c > 1.11), staying opened where both branches carry it (bistable), a
+    snap-back, the lagged scheme's re-solve, the stall, cap and divergence
+    ends."""
     sys.path.insert(0, os.path.join(HERE, "..", "..", "scripts"))
     from snapfoamloop import coupling
 
     class Cfg:
-        relaxation, tolerance, maxFixedPoint, stallWindow = 1.0, 1e-4, 10, 2
+        relaxation, tolerance, maxFixedPoint, stallWindow = 0.5, 1e-6, 40, 3
 
     class Flow:
         def __init__(self, f):
@@ -739,53 +744,92 @@ def do_coupling(args):
             self.iterations, self.wall, self.data = 50, 1.0, {"attempt": 1}
             self.mapped, self.map_reason, self.outside_planform, self.far_from_surface = True, "mapped", 0, 0
 
+    def opened(x):
+        return x > 1.5
+
     class Ctx:
-        """Shell: G(x) = target(x); snapped when the target is beyond 1."""
-        def __init__(self, target):
-            self.target, self.calls = target, []
+        def __init__(self, aero):
+            self.aero, self.solves, self.starts = aero, 0, []
 
         def log(self, m):
             pass
 
         def flow(self, q, U, tag):
-            return Flow(q[0])
+            self.solves += 1
+            return Flow(self.aero(q[0], self.solves))
+
+        def load_of(self, q):
+            return [q[0] - 2.0 if opened(q[0]) else q[0]]
 
         def shell(self, q_from, forces):
-            self.calls.append(list(q_from))
-            x = self.target(forces[0], len(self.calls))
-            return {"q": [x], "snapped": x > 1.0, "scale": [1.0], "names": ["q1"]}
+            x0, L = q_from[0], forces[0]
+            L0 = self.load_of(q_from)[0]
+            self.starts.append(x0)
+            if opened(x0) and L <= 0.5:
+                t = (0.5 - L0) / (L - L0)  # the fraction of the load path at which the branch ends
+                return {"q": [L], "snapped": True, "snapLoadFraction": t, "scale": [1.0], "startForces": [L0]}
+            if not opened(x0) and L >= 1.0:
+                t = (1.0 - L0) / (L - L0)
+                return {"q": [2.0 + L], "snapped": True, "snapLoadFraction": t, "scale": [1.0],
+                        "startForces": [L0]}
+            return {"q": [2.0 + L if opened(x0) else L], "snapped": False, "snapLoadFraction": None,
+                    "scale": [1.0], "startForces": [L0]}
 
-    # contraction towards 1.111 from 0: G = 1.0 (pass 0, same branch), 1.1 (pass 1, snapped), ...
-    ctx = Ctx(lambda x, n: 1.0 + 0.1 * x)
-    out = coupling.FixedPoint(ctx, Cfg()).advance(5.0, [0.0], "t")
-    check(out.converged and out.snapped, f"converged {out.converged}, snapped {out.snapped}")
-    check(out.snap_pass == 1, f"snapPass {out.snap_pass}, expected 1 (the first pass beyond 1)")
-    check(all(c == [0.0] for c in ctx.calls), "a shell step did not start from the previous equilibrium")
-    check([s["snapped"] for s in out.solves][:3] == [False, True, True], "per-solve snapped flags")
-    # lagged: pass 0 does not snap, so no re-solve, no snap
-    out = coupling.LaggedStep(Ctx(lambda x, n: 0.6 + 0.5 * x), Cfg()).advance(5.0, [0.0], "t")
+    def aero(c):
+        return lambda x, n: c * (1.0 - 0.1 * x)
+
+    def run(c, x0, scheme=coupling.FixedPoint):
+        ctx = Ctx(aero(c))
+        out = scheme(ctx, Cfg()).advance(5.0, [x0], "t")
+        return ctx, out
+
+    # on the curled branch: x = c / (1 + 0.1 c)
+    ctx, out = run(0.5, 0.3)
+    check(out.converged and not out.snapped and abs(out.q[0] - 0.5 / 1.05) < 1e-5,
+          f"curled: converged {out.converged}, snapped {out.snapped}, q {out.q}")
+    check(not out.snap_events, f"curled: snap events {out.snap_events}")
+    # snap-through: the curled branch cannot carry c = 2; opened x = (2 + c) / (1 + 0.1 c)
+    ctx, out = run(2.0, 0.45)
+    check(out.converged and out.snapped and abs(out.q[0] - 4.0 / 1.2) < 1e-5,
+          f"snap-through: converged {out.converged}, snapped {out.snapped}, q {out.q}")
+    check(len(out.snap_events) == 1 and out.snap_pass == out.snap_events[0]["pass"],
+          f"snap-through events {out.snap_events}, snapPass {out.snap_pass}")
+    # bistable c = 0.8: from the opened side it stays opened (x = 2.8 / 1.08), from the curled side curled
+    ctx, out = run(0.8, 2.6)
+    check(out.converged and not out.snapped and abs(out.q[0] - 2.8 / 1.08) < 1e-5,
+          f"bistable from opened: snapped {out.snapped}, q {out.q}")
+    ctx, out = run(0.8, 0.7)
+    check(out.converged and not out.snapped and abs(out.q[0] - 0.8 / 1.08) < 1e-5,
+          f"bistable from curled: snapped {out.snapped}, q {out.q}")
+    # snap-back: the opened branch cannot carry c = 0.4; curled x = 0.4 / 1.04
+    ctx, out = run(0.4, 2.59)
+    check(out.converged and out.snapped and abs(out.q[0] - 0.4 / 1.04) < 1e-5,
+          f"snap-back: converged {out.converged}, snapped {out.snapped}, q {out.q}")
+    # lagged: no snap -> one solve; a snap -> re-solved to the consistent opened state
+    ctx, out = run(0.5, 0.3, coupling.LaggedStep)
     check(not out.snapped and len(out.solves) == 1 and out.end == "single", "lagged without a snap")
-    # lagged with a snap on its pass 0: re-solved to the consistent state, snapPass 0
-    ctx = Ctx(lambda x, n: 1.05 + 0.1 * x)
-    out = coupling.LaggedStep(ctx, Cfg()).advance(5.0, [0.0], "t")
-    check(out.snapped and out.snap_pass == 0 and out.converged and len(out.solves) > 2,
-          f"lagged snap: snapped {out.snapped}, snapPass {out.snap_pass}, {len(out.solves)} solves")
-    check(all(c == [0.0] for c in ctx.calls), "a lagged re-solve's shell step did not start from q_n")
-    # a noise floor: G(x) = 0.5 + 0.05 (-1)^n, |G(x) - x| >= 0.05 - |x - 0.5|
-    out = coupling.FixedPoint(Ctx(lambda x, n: 0.5 + 0.05 * (-1) ** n), Cfg()).advance(5.0, [0.0], "t")
+    ctx, out = run(2.0, 0.45, coupling.LaggedStep)
+    check(out.snapped and out.snap_pass == 0 and out.converged and abs(out.q[0] - 4.0 / 1.2) < 1e-5,
+          f"lagged snap: snapped {out.snapped}, snapPass {out.snap_pass}, q {out.q}")
+    # a noise floor on the curled branch: stalled, best pass reported with the spread
+    ctx, out = run(0.5, 0.3)
+    noisy = Ctx(lambda x, n: 0.5 * (1 - 0.1 * x) + 0.02 * (-1) ** n)
+    out = coupling.FixedPoint(noisy, Cfg()).advance(5.0, [0.3], "t")
     check(not out.converged and out.stalled and out.end == "stalled", f"end {out.end}, residuals {out.residuals}")
     check(len(out.solves) < Cfg.maxFixedPoint, f"the stall was not detected early: {len(out.solves)} solves")
     k = out.residuals.index(min(out.residuals))
     check(out.residual == out.residuals[k] and out.q_flow == out.solves[k]["q"], "not the best pass reported")
     last = out.solves[-Cfg.stallWindow:]
     check(out.spread["drag"] == [min(s["drag"] for s in last), max(s["drag"] for s in last)], "spread")
-    # still improving at the cap: capped, not stalled
-    out = coupling.FixedPoint(Ctx(lambda x, n: x + 0.5 ** n), Cfg()).advance(5.0, [0.0], "t")
-    check(not out.converged and not out.stalled and out.end == "capped" and len(out.solves) == 10,
+
+    class Capped(Cfg):
+        maxFixedPoint = 2
+    out = coupling.FixedPoint(Ctx(aero(0.5)), Capped()).advance(5.0, [0.0], "t")
+    check(not out.converged and not out.stalled and out.end == "capped" and len(out.solves) == 2,
           f"end {out.end}, {len(out.solves)} solves, residuals {out.residuals}")
-    # divergence
+    # divergence: a load that grows without bound with the shape
     try:
-        coupling.FixedPoint(Ctx(lambda x, n: 30 * x + 1), Cfg()).advance(5.0, [0.0], "t")
+        coupling.FixedPoint(Ctx(lambda x, n: -30.0 * x - 0.2 if n > 1 else 0.1), Cfg()).advance(5.0, [0.0], "t")
     except coupling.CouplingError as e:
         check("diverged" in str(e), str(e))
     else:
