@@ -35,7 +35,7 @@ TEST(LoadModel, TipLoadsMatchTheSurfaceAndTheShallowLoadWhenFlat)
     const LargeRotationTipLoad dead(kinematics, planform);
     const LargeRotationFollowerTipLoad follower(kinematics, planform);
     const ShallowTipLoad shallow(kinematics, planform);
-    for (const Eigen::Vector3d q : {Eigen::Vector3d(13.3, -39.3, -10.4), Eigen::Vector3d(4.0, 10.0, 20.0)}) {
+    for (const Eigen::Vector3d& q : {Eigen::Vector3d(13.3, -39.3, -10.4), Eigen::Vector3d(4.0, 10.0, 20.0)}) {
         const Eigen::Matrix3Xd dS = surface.virtualDisplacements(q, planform.Lx, 0.0);
         const Eigen::Vector3d n = surface.frame(q, planform.Lx, 0.0).n;
         const Eigen::VectorXd cd = dead.forces(q), cf = follower.forces(q);
@@ -54,7 +54,7 @@ TEST(LoadModel, JacobiansMatchFiniteDifferences)
 {
     const LargeRotationTipLoad dead(kinematics, planform);
     const LargeRotationFollowerTipLoad follower(kinematics, planform);
-    for (const Eigen::Vector3d q : {Eigen::Vector3d(13.3, -39.3, -10.4), Eigen::Vector3d(-2.0, 8.0, 25.0)}) {
+    for (const Eigen::Vector3d& q : {Eigen::Vector3d(13.3, -39.3, -10.4), Eigen::Vector3d(-2.0, 8.0, 25.0)}) {
         expectJacobianMatchesFiniteDifferences(dead, q);
         expectJacobianMatchesFiniteDifferences(follower, q);
     }

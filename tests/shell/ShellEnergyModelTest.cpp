@@ -52,7 +52,7 @@ TEST(ShellEnergy, BendingCoefficientsMatchClosedForms)
 TEST(ShellEnergy, MembranePolynomialEqualsDirectRitzSolve)
 {
     const ShellEnergyModel model(ShellParameters::paper(), Kinematics::paperAnsatz(), 8);
-    for (const Eigen::Vector3d q : {Eigen::Vector3d(13.3, -39.3, -10.4), Eigen::Vector3d(-2, 5, 28),
+    for (const Eigen::Vector3d& q : {Eigen::Vector3d(13.3, -39.3, -10.4), Eigen::Vector3d(-2, 5, 28),
                                     Eigen::Vector3d(0, 0, 0)}) {
         const double direct = model.membraneEnergyBySolve(q);
         EXPECT_NEAR(model.membrane().value(q), direct, 1e-9 * std::abs(direct) + 1e-14);
