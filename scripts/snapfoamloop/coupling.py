@@ -47,7 +47,7 @@ A fixed point ends
 A stalled or capped fixed point reports the pass with the smallest residual
 (its equilibrium G(x_k) and the forces F(x_k) that made it), converged false,
 and the spread (min..max) of drag, lift and the generalised forces over its
-last stallWindow solves as the error bar; the loop goes on.
+last stallWindow + 1 solves as the error bar; the loop goes on.
 
 A continuation in lambda = 1/2 rho U^2 fits the same interface (planned)."""
 import math
@@ -212,7 +212,7 @@ class Scheme:
         out.stalled = stalled(out.residuals[out.residuals_branch_start:], self.cfg.stallWindow)
         out.end = "stalled" if out.stalled else "capped"
         fp = [s for s in out.solves if s["tag"].startswith(f"{tag}.fp")]
-        out.spread = spread(fp[-self.cfg.stallWindow:])
+        out.spread = spread(fp[-(self.cfg.stallWindow + 1):])
         return out
 
 

@@ -576,9 +576,9 @@ def do_stall(args):
     check(len(res) == (stop or cap), f"{len(res)} passes; the rule stops after {stop or cap}")
     check(s["stalled"] == stalled(res), f"stalled {s['stalled']} but residuals {res}")
     check(s["fixedPointEnd"] == ("stalled" if s["stalled"] else "capped"), f"end {s['fixedPointEnd']}")
-    last = s["solves"][-window:]
+    last = s["solves"][-(window + 1):]
     check(s["spread"]["drag"] == [min(x["drag"] for x in last), max(x["drag"] for x in last)],
-          f"spread {s['spread']['drag']} is not min..max of the last {window} solves' drag")
+          f"spread {s['spread']['drag']} is not min..max of the last {window + 1} solves' drag")
     rows = loop.rows()
     check(rows[0]["converged"] == "0" and rows[0]["stalled"] == str(int(s["stalled"])) and rows[0]["drag_min_N"],
           f"loop.csv row: converged {rows[0]['converged']} stalled {rows[0]['stalled']} drag_min {rows[0]['drag_min_N']!r}")
@@ -819,7 +819,7 @@ def do_coupling(args):
     check(len(out.solves) < Cfg.maxFixedPoint, f"the stall was not detected early: {len(out.solves)} solves")
     k = out.residuals.index(min(out.residuals))
     check(out.residual == out.residuals[k] and out.q_flow == out.solves[k]["q"], "not the best pass reported")
-    last = out.solves[-Cfg.stallWindow:]
+    last = out.solves[-(Cfg.stallWindow + 1):]
     check(out.spread["drag"] == [min(s["drag"] for s in last), max(s["drag"] for s in last)], "spread")
 
     class Capped(Cfg):
