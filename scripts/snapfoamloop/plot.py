@@ -21,6 +21,8 @@ def plot_loop(out_dir):
     with open(os.path.join(out_dir, "loop.json")) as f:
         summary = json.load(f)
     scheme = summary.get("scheme") or (rows[0].get("scheme") if rows else "?")
+    Umax = max((float(r["U_m_s"]) for r in rows), default=0.0)
+    case = os.path.basename(os.path.dirname(os.path.dirname(os.path.abspath(out_dir))))
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.8))
     for ax, key, label in ((axes[0], "drag", "drag (N)"), (axes[1], "lift", "lift (N)")):
         for direction, style, colour in (("up", "-o", "C0"), ("down", "--s", "C3")):
@@ -42,19 +44,28 @@ def plot_loop(out_dir):
                             label=f"not converged ({direction}): spread of the last solves")
         for s in summary["snaps"]:
             r = [x for x in rows if int(x["step"]) == s["step"]][0]
-            ax.annotate("snap", (float(r["U_m_s"]), float(r[f"{key}_N"])), xytext=(0, 18),
-                        textcoords="offset points", ha="center", arrowprops={"arrowstyle": "->"})
-        ax.axvspan(28.5, 29.5, color="C0", alpha=0.12, label="wind tunnel snap-through ~29 m/s")
-        ax.axvspan(15, 17, color="C3", alpha=0.12, label="wind tunnel snap-back 15-17 m/s")
+            what = "snap-through" if s["direction"] == "up" else "snap-back"
+            ax.annotate(f"{what} {float(r['U_m_s']):g} m/s", (float(r["U_m_s"]), float(r[f"{key}_N"])),
+                        xytext=(0, 22 if s["direction"] == "up" else -28), textcoords="offset points",
+                        ha="center", fontsize=8, arrowprops={"arrowstyle": "->"})
+        # The wind tunnel's snaps (the aileron's; not fitted), where the loop reaches them.
+        if Umax >= 28.5:
+            ax.axvspan(28.5, 29.5, color="C0", alpha=0.12, label="wind tunnel snap-through ~29 m/s")
+        if Umax >= 15:
+            ax.axvspan(15, 17, color="C3", alpha=0.12, label="wind tunnel snap-back 15-17 m/s")
         ax.set_xlabel("freestream velocity U (m/s)")
         ax.set_ylabel(label)
         ax.grid(True, alpha=0.3)
-    axes[0].set_title(f"Drag against velocity, scheme {scheme} (shaded: wind tunnel snaps)")
-    axes[1].set_title(f"Lift against velocity, scheme {scheme}")
+    shaded = " (shaded: wind tunnel snaps)" if Umax >= 15 else ""
+    axes[0].set_title(f"Drag against velocity, case {case}, scheme {scheme}{shaded}", fontsize=10)
+    axes[1].set_title(f"Lift against velocity, case {case}, scheme {scheme}", fontsize=10)
     axes[0].legend(loc="upper left", fontsize=8)
     fig.tight_layout()
     out = os.path.join(out_dir, "loop.png")
-    fig.savefig(out + ".tmp.png", dpi=130)
+    # What the figure marks, also as PNG text (tests read it back).
+    marked = {"case": case, "scheme": scheme,
+              "snaps": [{"step": s["step"], "U": s["U"], "direction": s["direction"]} for s in summary["snaps"]]}
+    fig.savefig(out + ".tmp.png", dpi=130, metadata={"Description": json.dumps(marked)})
     os.replace(out + ".tmp.png", out)
     plt.close(fig)
     return out

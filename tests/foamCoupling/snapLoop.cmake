@@ -1,0 +1,24 @@
+# The coupled snap, end to end (tests/foamCoupling/snapLoopTest.py): the velocity loop on
+# tests/foamCoupling/snapCase, a small soft shell that snaps through near 3 m/s and back
+# near 1.5 m/s, run to the end with each coupling scheme (about 40 flow solves of 14k
+# cells, 3-5 min each); the snap velocities are checked against the folds of the shell
+# under the measured forces frozen in direction (shellEquilibria -loadDirection), the
+# landing states against the exhaustive equilibria and the unloading path, and loop.json,
+# loop.csv and loop.png against each other. Included from tests/foamCoupling/CMakeLists.txt
+# after velocityLoop.cmake (its tools fixture: a missing tool fails velocityLoop.tools).
+# SPDX-License-Identifier: GPL-3.0-or-later
+#
+#   snapLoop.fixedPoint   the consistent scheme (the default of cases/aileron)
+#   snapLoop.lagged       the paper's scheme (a snap re-solved to the consistent state)
+
+foreach(scheme fixedPoint lagged)
+  add_test(NAME foamCoupling.snapLoop.${scheme}
+    COMMAND ${SNAPFOAM_LOOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/snapLoopTest.py ${scheme}
+            --work ${CMAKE_CURRENT_BINARY_DIR}/snapLoop
+            --apps $<TARGET_FILE_DIR:shellStep>
+            --lib $<TARGET_FILE_DIR:snapfoamFoamCoupling>)
+  set_tests_properties(foamCoupling.snapLoop.${scheme} PROPERTIES
+    ENVIRONMENT "${SNAPFOAM_FOAM_TEST_ENVIRONMENT};PWD=${CMAKE_CURRENT_BINARY_DIR}"
+    TIMEOUT 1800
+    FIXTURES_REQUIRED velocityLoopTools)
+endforeach()
