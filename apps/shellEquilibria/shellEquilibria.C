@@ -136,6 +136,26 @@ int main(int argc, char* argv[])
     options.loadCount = int(shellCoupling::readPositiveLabel(eqDict, "nLoads"));
     options.thresholdMaxLoad = shellCoupling::readPositiveScalar(eqDict, "thresholdMaxLoad");
     options.largeRotationMaxLoad = shellCoupling::readPositiveScalar(eqDict, "largeRotationMaxLoad");
+    // A tip force beyond this is no load of a shell (the energy overflows long
+    // before: 1e300 N ended in a floating point exception in the sweep).
+    const scalar maxLoad = 1e9;
+    for (const word key : {"firstLoad", "lastLoad", "thresholdMaxLoad", "largeRotationMaxLoad"})
+    {
+        const scalar v = eqDict.get<scalar>(key);
+        if (mag(v) > maxLoad)
+        {
+            FatalIOErrorInFunction(eqDict)
+                << "Entry '" << key << "' = " << v << " in " << eqDict.name()
+                << ": a tip load of magnitude above " << maxLoad << " N is not a load of this shell"
+                << exit(FatalIOError);
+        }
+    }
+    if (options.loadCount > 1000000)
+    {
+        FatalIOErrorInFunction(eqDict)
+            << "Entry 'nLoads' = " << options.loadCount << " in " << eqDict.name()
+            << ": at most 1000000 sweep points" << exit(FatalIOError);
+    }
 
     mkDir(outDir);
 

@@ -21,9 +21,10 @@ Description
     of the step (keys listed in writeRecord below). A step that does not
     converge is a FatalError, never a silent number.
 
-    -loadIncrements N caps the continuation step in t at 1/N (the result does
-    not depend on it). -snapDistance is deprecated and ignored (accepted with
-    a warning so that existing drivers keep working).
+    -loadIncrements N (an integer in [1, 10000]) caps the continuation step in
+    t at 1/N (the result does not depend on it). -snapDistance was removed
+    (snaps are decided by the load path): giving it is an error that says so.
+    -forces values must be finite and at most 1e9 in magnitude.
 
 Usage
     shellStep [-case DIR] -forces '(F1 F3 F4)' [-minimiser newton|lbfgs]
@@ -44,7 +45,9 @@ Usage
 #include "core/Json.hpp"
 #include "equilibria/QuasiStaticStep.hpp"
 
+#include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 
 using namespace Foam;
@@ -140,7 +143,33 @@ sh::json::Json stepRecord
     return r;
 }
 
+// A strictly positive integer option, at most `maximum`; anything else
+// (a word, a fraction, a huge value) is an error that names the option.
+label positiveCount(const argList& args, const word& name, const label fallback, const label maximum)
+{
+    if (!args.found(name)) return fallback;
+    const std::string text = args[name];
+    std::size_t used = 0;
+    long long value = 0;
+    try
+    {
+        value = std::stoll(text, &used);
+    }
+    catch (const std::exception&)
+    {
+        used = 0;
+    }
+    if (used != text.size() || value < 1 || value > maximum)
+    {
+        FatalErrorInFunction << "-" << name << " '" << text.c_str() << "' must be an integer in [1, "
+            << maximum << "]" << exit(FatalError);
+    }
+    return label(value);
+}
+
 } // End anonymous namespace
+
+
 
 
 int main(int argc, char* argv[])
@@ -150,7 +179,7 @@ int main(int argc, char* argv[])
     argList::addOption("forces", "(F1 F3 F4)", "generalised forces, kinematics order (SI)");
     argList::addOption("minimiser", "newton|lbfgs", "local minimiser (default newton)");
     argList::addOption("output", "file", "step record (default postProcessing/shellStep/step.json)");
-    argList::addOption("snapDistance", "value", "deprecated and ignored: snaps are decided by the load path");
+    argList::addOption("snapDistance", "value", "removed (an error): snaps are decided by the load path");
     argList::addOption("loadIncrements", "N", "largest continuation step in t is 1/N (default 20; the result does not depend on it)");
     argList::addBoolOption("noUpdate", "do not overwrite constant/shellState");
 
@@ -183,17 +212,24 @@ int main(int argc, char* argv[])
     }
     if (args.found("snapDistance"))
     {
-        WarningInFunction
-            << "-snapDistance is deprecated and ignored: a snap is now decided by"
-            << " the equilibrium path (the branch losing stability before the load"
-            << " is reached), not by a distance" << endl;
+        // Removed, not ignored: a value that silently does nothing would let
+        // a user believe it still decides the snaps.
+        FatalErrorInFunction
+            << "-snapDistance was removed: a snap is decided by the equilibrium path"
+            << " (the branch ending at a fold or losing stability before the load is"
+            << " reached), not by a distance; drop the option" << exit(FatalError);
     }
-    const label increments = args.getOrDefault<label>("loadIncrements", 20);
-    if (increments < 1)
+    options.loadIncrements = int(positiveCount(args, "loadIncrements", 20, 10000));
+    for (label j = 0; j < n; ++j)
     {
-        FatalErrorInFunction << "-loadIncrements must be at least 1, got " << increments << exit(FatalError);
+        // Beyond this the quartic energy overflows (1e300 ended in a floating
+        // point exception); no generalised force of a shell comes near it.
+        if (!std::isfinite(F[j]) || mag(F[j]) > 1e9)
+        {
+            FatalErrorInFunction << "-forces: value " << j + 1 << " = " << F[j]
+                << " is not a finite generalised force of magnitude at most 1e9" << exit(FatalError);
+        }
     }
-    options.loadIncrements = int(increments);
 
     Eigen::VectorXd qn(n), forces(n);
     for (label j = 0; j < n; ++j) { qn[j] = q0[j]; forces[j] = F[j]; }
@@ -219,7 +255,17 @@ int main(int argc, char* argv[])
     (
         "output", runTime.path()/"postProcessing"/"shellStep"/"step.json"
     );
-    mkDir(output.path());
+    // std::filesystem, not Foam::mkDir: mkDir retries a directory it cannot
+    // create forever (seen with -output /proc/nope/step.json).
+    {
+        std::error_code ec;
+        std::filesystem::create_directories(std::string(output.path()), ec);
+        if (ec)
+        {
+            FatalErrorInFunction << "-output: cannot create the folder " << output.path()
+                << " (" << ec.message().c_str() << ")" << exit(FatalError);
+        }
+    }
     try
     {
         sh::json::writeFile

@@ -633,16 +633,8 @@ def build_cases(args):
 # apps/shellEquilibria, src/shell): reported in docs/reliability.md, run by the full fuzz
 # (printed as OPEN, not counted as failures unless --strict), left out of the quick ctest.
 KNOWN_OPEN = {
-    "props.equilibria.huge@shellEquilibria":
-        "lastLoad 1e300: floating point exception in the sweep (shellEquilibria.C / src/shell)",
-    "cli.shellStep.forces.huge": "-forces '(1e300 0 0)': floating point exception (shellStep.C / src/shell)",
-    "cli.shellStep.loadIncrements.word": "-loadIncrements ten: argList's parse error does not name the option",
-    "cli.shellStep.loadIncrements.fraction": "-loadIncrements 2.5: argList's parse error does not name the option",
-    "cli.shellStep.loadIncrements.huge": "-loadIncrements 1e9: 'load path: t = 1 not reached', option not named",
-    "cli.shellStep.snapDistance.nan": "-snapDistance is deprecated and ignored, any value accepted",
-    "cli.shellStep.snapDistance.negative": "-snapDistance is deprecated and ignored, any value accepted",
-    "cli.shellStep.snapDistance.word": "-snapDistance is deprecated and ignored, any value accepted",
-    "cli.shellStep.output.unwritable": "-output /proc/nope/step.json: hangs in mkDir (shellStep.C)",
+    # none: the nine found on 2026-12-16 (shellEquilibria lastLoad 1e300, shellStep -forces 1e300,
+    # -loadIncrements ten/2.5/1e9, -snapDistance anything, -output /proc/nope) are fixed
 }
 
 
