@@ -180,7 +180,7 @@ int main(int argc, char* argv[])
     argList::addOption("minimiser", "newton|lbfgs", "local minimiser (default newton)");
     argList::addOption("output", "file", "step record (default postProcessing/shellStep/step.json)");
     argList::addOption("snapDistance", "value", "removed (an error): snaps are decided by the load path");
-    argList::addOption("loadIncrements", "N", "largest continuation step in t is 1/N (default 20; the result does not depend on it)");
+    argList::addOption("loadIncrements", "N", "largest continuation step in t is 1/N (default: StepOptions, src/shell/equilibria/QuasiStaticStep.hpp; the result does not depend on it)");
     argList::addBoolOption("noUpdate", "do not overwrite constant/shellState");
 
     #include "setRootCase.H"
@@ -219,7 +219,8 @@ int main(int argc, char* argv[])
             << " (the branch ending at a fold or losing stability before the load is"
             << " reached), not by a distance; drop the option" << exit(FatalError);
     }
-    options.loadIncrements = int(positiveCount(args, "loadIncrements", 20, 10000));
+    // One default, the library's (StepOptions), not a second one here.
+    options.loadIncrements = int(positiveCount(args, "loadIncrements", options.loadIncrements, 10000));
     for (label j = 0; j < n; ++j)
     {
         // Beyond this the quartic energy overflows (1e300 ended in a floating
