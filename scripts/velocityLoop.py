@@ -22,6 +22,7 @@ import argparse
 import fcntl
 import hashlib
 import json
+import math
 import os
 import re
 import shutil
@@ -188,6 +189,27 @@ class Context:
         if step.get("converged") is False:
             raise coupling.CouplingError(f"shellStep did not converge: {step.get('message', '')}")
         return step
+
+    def frozen_folds(self, q, forces, U, U_probe):
+        """How close a snap is: where the branch of q would end if the flow kept
+        the pattern of these forces, frozen in direction and scaled with U^2.
+        The load path from q (an equilibrium of `forces`) to (U_probe / U)^2
+        forces, and to zero, is followed by shellStep; the first fold on each
+        gives a velocity (None where the path meets none). An estimate, named
+        as such: the real pattern changes with the shape. Returns
+        (above, below, error): error is the shellStep failure, if any."""
+        try:
+            ratio = (U_probe / U) ** 2
+            up = self.shell(q, [f * ratio for f in forces])
+            down = self.shell(q, [0.0] * len(q))
+        except coupling.CouplingError as e:
+            return None, None, str(e).splitlines()[0]
+        above = below = None
+        if up["snapped"] and up.get("snapLoadFraction") is not None:
+            above = U * math.sqrt(1.0 + up["snapLoadFraction"] * (ratio - 1.0))
+        if down["snapped"] and down.get("snapLoadFraction") is not None:
+            below = U * math.sqrt(max(0.0, 1.0 - down["snapLoadFraction"]))
+        return above, below, None
 
     def load_of(self, q):
         """The generalised forces q is in equilibrium with, grad E(q) (shellStep's startForces)."""
@@ -374,6 +396,12 @@ def run(a, case, work, apps, cfg, rec, out_dir, log):
             return 1
         if out.snapped:
             branch = 1 - branch
+        fold_above = fold_below = fold_error = None
+        if U > 0.0:
+            fold_above, fold_below, fold_error = ctx.frozen_folds(out.q, forces, U, 2.0 * cfg.Umax)
+            if fold_error:
+                log(f"velocityLoop: warning: step {index}: no frozen-direction fold estimate ({fold_error}); "
+                    "recorded as such")
         q = out.q  # the next step starts from this equilibrium (quasi-static)
         wall = time.time() - t0
         rec.steps.append({"step": index, "U": U, "direction": direction, "scheme": cfg.scheme, "q": out.q,
@@ -382,6 +410,8 @@ def run(a, case, work, apps, cfg, rec, out_dir, log):
                           "consistent": out.consistent, "converged": out.converged, "stalled": out.stalled,
                           "fixedPointEnd": out.end, "residual": out.residual, "residuals": out.residuals,
                           "spread": out.spread, "solves": out.solves, "wall": wall, "shape": shape,
+                          "frozenFoldAbove": fold_above, "frozenFoldBelow": fold_below,
+                          "frozenFoldError": fold_error,
                           "flowDir": os.path.basename(ctx.previous) if ctx.previous else None})
         rec.save()
         try:
@@ -393,7 +423,11 @@ def run(a, case, work, apps, cfg, rec, out_dir, log):
         session_walls.append(wall)
         left = len(schedule) - index - 1
         eta = left * sum(session_walls) / len(session_walls)
-        log(step_line(index, len(schedule), U, direction, out, branch, wall, eta))
+        margin = ""
+        if fold_above is not None or fold_below is not None:
+            margin = " frozen-direction fold " + ", ".join(
+                f"{what} {fmt(v)} m/s" for what, v in (("above", fold_above), ("below", fold_below)) if v is not None)
+        log(step_line(index, len(schedule), U, direction, out, branch, wall, eta) + margin)
         if not out.converged:
             log(f"velocityLoop: warning: step {index} at U = {U} m/s is not converged ({out.end}); recorded with "
                 f"converged false and its spread as the error bar; the loop goes on")

@@ -108,6 +108,9 @@ class Record:
                         "mapFieldsFailures": sum(1 for x in solves if "mapFields failed" in x.get("mapReason", "")),
                         "maxOutsidePlanform": max(outside) if outside else "",
                         "maxFarFromSurface": max(far) if far else "",
+                        # how close a snap is (velocityLoop.Context.frozen_folds): empty where none
+                        "frozenFoldAbove_m_s": "" if s.get("frozenFoldAbove") is None else s["frozenFoldAbove"],
+                        "frozenFoldBelow_m_s": "" if s.get("frozenFoldBelow") is None else s["frozenFoldBelow"],
                         "wall_s": round(s["wall"], 2)})
             rows.append(row)
         if rows:

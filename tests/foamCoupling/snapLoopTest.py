@@ -239,6 +239,10 @@ def main():
         u_fold = velocity(min(maxima))
         print(f"snapLoopTest {args.scheme}: snap-through at {s_up['U']} m/s (after {before_up['U']}); "
               f"frozen-direction fold at {u_fold:.4g} m/s")
+        driver = before_up.get("frozenFoldAbove")
+        check(driver is not None and abs(driver - u_fold) <= SAME_FOLD * u_fold,
+              f"step {before_up['step']}: the loop's frozen-direction fold above ({driver} m/s, its load path) "
+              f"differs from the exhaustive study's {u_fold:.6g} m/s")
         check(before_up["U"] < u_fold <= s_up["U"] + du,
               f"snap-through at {s_up['U']} m/s, frozen-direction fold {u_fold:.4g} m/s outside "
               f"({before_up['U']}, {s_up['U'] + du}]")
@@ -251,6 +255,10 @@ def main():
         u_fold = velocity(max(minima))
         print(f"snapLoopTest {args.scheme}: snap-back at {s_down['U']} m/s (after {before_down['U']}); "
               f"frozen-direction fold at {u_fold:.4g} m/s")
+        driver = before_down.get("frozenFoldBelow")
+        check(driver is not None and abs(driver - u_fold) <= SAME_FOLD * u_fold,
+              f"step {before_down['step']}: the loop's frozen-direction fold below ({driver} m/s, its load path) "
+              f"differs from the exhaustive study's {u_fold:.6g} m/s")
         check(s_down["U"] - du <= u_fold < before_down["U"],
               f"snap-back at {s_down['U']} m/s, frozen-direction fold {u_fold:.4g} m/s outside "
               f"[{s_down['U'] - du}, {before_down['U']})")
