@@ -2,6 +2,7 @@
 #include "equilibria/Continuation.hpp"
 
 #include "core/Error.hpp"
+#include "equilibria/BorderedSystem.hpp"
 #include "numerics/SymmetricSpectrum.hpp"
 
 #include <Eigen/Dense>
@@ -63,20 +64,12 @@ public:
         Eigen::VectorXd R;
         Eigen::MatrixXd J, Rx;
         evaluate(z, R, J, Rx);
-        Eigen::MatrixXd A(n_ + 1, n_ + 1);
-        A.topRows(n_) = J;
-        A.row(n_) = previous.transpose();
-        Eigen::VectorXd b = Eigen::VectorXd::Zero(n_ + 1);
-        b[n_] = 1.0;
-        const Eigen::FullPivLU<Eigen::MatrixXd> lu(A);
-        Eigen::VectorXd t = lu.solve(b);
-        if (!lu.isInvertible() || !t.allFinite() || t.norm() == 0.0)
+        const auto t = unitTangent(J, previous);
+        if (!t)
             throw ConvergenceError("continuation: the tangent is undefined at lambda = "
                                    + std::to_string(z[n_] * lambdaScale_)
                                    + " (singular extended Jacobian: a bifurcation, not a regular point)");
-        t.normalize();
-        if (t.dot(previous) < 0) t = -t;
-        return t;
+        return *t;
     }
 
     // Newton on R(z) = 0, normal . (z - anchor) = offset. nullopt on failure.
@@ -93,17 +86,9 @@ public:
             if (r < 1e-12 && std::abs(c) < 1e-12) return z;
             if (iterations > 3 && r > 0.5 * previous) return std::nullopt;  // not converging quadratically
             previous = r;
-            Eigen::MatrixXd A(n_ + 1, n_ + 1);
-            A.topRows(n_) = J;
-            A.row(n_) = normal.transpose();
-            Eigen::VectorXd rhs(n_ + 1);
-            rhs.head(n_) = R;
-            rhs[n_] = c;
-            const Eigen::FullPivLU<Eigen::MatrixXd> lu(A);
-            if (!lu.isInvertible()) return std::nullopt;  // the caller shortens the step
-            const Eigen::VectorXd dz = lu.solve(rhs);
-            if (!dz.allFinite()) return std::nullopt;
-            z -= dz;
+            const auto dz = borderedNewtonStep(J, normal, R, c);
+            if (!dz) return std::nullopt;  // the caller shortens the step
+            z -= *dz;
         }
         evaluate(z, R, J, Rx);
         if (relative(R) < 1e-10) return z;

@@ -5,7 +5,6 @@
 #include "core/Json.hpp"
 
 #include <algorithm>
-#include <limits>
 #include <map>
 #include <sstream>
 
@@ -21,24 +20,6 @@ void FrozenLoadOptions::validate() const
     if (loadCount < 3) throw InputError("nLoads must be at least 3, got " + std::to_string(loadCount));
     if (lambda) requireFinite(*lambda, "lambda");
 }
-
-namespace {
-
-// The equilibrium of another branch at the same load nearest to `end`: the
-// partner it merges with at the fold (none if the branch ends alone).
-const SweepPoint* partnerOf(const LoadSweepResult& sweep, const SweepPoint& end, const Eigen::VectorXd& scale)
-{
-    const SweepPoint* best = nullptr;
-    double bestDistance = std::numeric_limits<double>::infinity();
-    for (const auto& p : sweep.points) {
-        if (p.load != end.load || p.branch == end.branch) continue;
-        const double d = (p.state.q - end.state.q).cwiseQuotient(scale).norm();
-        if (d < bestDistance) { bestDistance = d; best = &p; }
-    }
-    return best;
-}
-
-}  // namespace
 
 FrozenLoadResult runFrozenLoadStudy(const ShellEnergyModel& model, const Eigen::Ref<const Eigen::VectorXd>& direction,
                                     const FrozenLoadOptions& options)
@@ -79,9 +60,7 @@ FrozenLoadResult runFrozenLoadStudy(const ShellEnergyModel& model, const Eigen::
         for (const SweepPoint* end : {e.first, e.second}) {
             const bool atLow = end == e.first;
             if ((atLow && end->load <= first) || (!atLow && end->load >= last)) continue;
-            const SweepPoint* partner = partnerOf(r.sweep, *end, scale);
-            const FoldPoint f = partner ? locator.locateFromPair(finder, end->state.q, partner->state.q, end->load)
-                                        : locator.locate(end->state.q, end->load);
+            const FoldPoint f = locateFoldAtBranchEnd(locator, finder, r.sweep, *end);
             bool known = false;
             for (const auto& k : r.folds)
                 known = known

@@ -2,6 +2,7 @@
 #include "equilibria/LoadPathFollower.hpp"
 
 #include "core/Error.hpp"
+#include "equilibria/BorderedSystem.hpp"
 #include "numerics/SymmetricSpectrum.hpp"
 
 #include <Eigen/Dense>
@@ -67,21 +68,14 @@ public:
         Eigen::VectorXd R;
         Eigen::MatrixXd J, H;
         evaluate(z, R, J, H);
-        Eigen::MatrixXd A(n_ + 1, n_ + 1);
-        A.topRows(n_) = J;
-        A.row(n_) = previous.transpose();
-        Eigen::VectorXd b = Eigen::VectorXd::Zero(n_ + 1);
-        b[n_] = 1.0;
-        const Eigen::FullPivLU<Eigen::MatrixXd> lu(A);
-        Eigen::VectorXd tan = lu.solve(b);
-        if (!lu.isInvertible() || !tan.allFinite() || tan.norm() == 0.0) {
+        const auto tan = unitTangent(J, previous);
+        if (!tan) {
             std::ostringstream msg;
             msg << "load path: the tangent of the branch is undefined at t = " << t(z)
                 << " (singular extended Jacobian: not a regular point of the branch)";
             throw ConvergenceError(msg.str());
         }
-        tan.normalize();
-        return tan.dot(previous) < 0 ? Eigen::VectorXd(-tan) : tan;
+        return *tan;
     }
 
     // Newton on R(z) = 0, normal.(z - anchor) = offset. Empty on failure.
@@ -97,17 +91,9 @@ public:
             if (r < 1e-13 && std::abs(c) < 1e-13) return z;
             if (iterations > 3 && r > 0.5 * previous) break;  // not converging quadratically
             previous = r;
-            Eigen::MatrixXd A(n_ + 1, n_ + 1);
-            A.topRows(n_) = J;
-            A.row(n_) = normal.transpose();
-            Eigen::VectorXd rhs(n_ + 1);
-            rhs.head(n_) = R;
-            rhs[n_] = c;
-            const Eigen::FullPivLU<Eigen::MatrixXd> lu(A);
-            if (!lu.isInvertible()) return std::nullopt;
-            const Eigen::VectorXd dz = lu.solve(rhs);
-            if (!dz.allFinite()) return std::nullopt;
-            z -= dz;
+            const auto dz = borderedNewtonStep(J, normal, R, c);
+            if (!dz) return std::nullopt;
+            z -= *dz;
         }
         // Rounding may stall Newton just above the strict target; accept a
         // residual that is still small, never a large one.

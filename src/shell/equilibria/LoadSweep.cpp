@@ -85,6 +85,8 @@ const SweepPoint* foldPartner(const LoadSweepResult& sweep, const SweepPoint& en
     return best;
 }
 
+}  // namespace
+
 FoldPoint locateFoldAtBranchEnd(const FoldLocator& folds, const EquilibriumFinder& finder,
                                 const LoadSweepResult& sweep, const SweepPoint& end)
 {
@@ -92,8 +94,6 @@ FoldPoint locateFoldAtBranchEnd(const FoldLocator& folds, const EquilibriumFinde
     if (!partner) return folds.locate(end.state.q, end.load);
     return folds.locateFromPair(finder, end.state.q, partner->state.q, end.load);
 }
-
-}  // namespace
 
 BistabilityThresholds findBistabilityThresholds(const ShellEnergyModel& model, const EquilibriumFinder& finder,
                                                 const Eigen::Ref<const Eigen::VectorXd>& direction,

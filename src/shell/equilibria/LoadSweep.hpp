@@ -46,6 +46,12 @@ BistabilityThresholds findBistabilityThresholds(const ShellEnergyModel& model, c
 
 /// Generalised forces per newton of a dead tip force at (Lx, 0) along -z in
 /// the shallow description (F > 0 opens the shell): g_j = -dw(Lx, 0)/dq_j.
+/// The fold at which the sweep's branch ends at `end`: from the pair of
+/// equilibria that merge there (the nearest state of another branch at the
+/// same load) when the sweep saw one, else from `end` alone.
+FoldPoint locateFoldAtBranchEnd(const FoldLocator& folds, const EquilibriumFinder& finder,
+                                const LoadSweepResult& sweep, const SweepPoint& end);
+
 Eigen::VectorXd shallowTipLoadDirection(const ShellEnergyModel& model);
 
 }  // namespace snapfoam::shell
