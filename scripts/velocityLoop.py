@@ -45,24 +45,17 @@ def fmt(v, n=4):
     return f"{v:.{n}g}" if isinstance(v, (int, float)) else "n/a"
 
 
-def positive_int(text):
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"'{text}' is not an integer") from None
-    if v < 1:
-        raise argparse.ArgumentTypeError(f"{v} must be at least 1")
-    return v
-
-
-def count(text):
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"'{text}' is not an integer") from None
-    if v < 0:
-        raise argparse.ArgumentTypeError(f"{v} must not be negative")
-    return v
+def integer_at_least(minimum, what):
+    """An argparse type: an integer >= minimum."""
+    def parse(text):
+        try:
+            v = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"'{text}' is not an integer") from None
+        if v < minimum:
+            raise argparse.ArgumentTypeError(f"{v} {what}")
+        return v
+    return parse
 
 
 # OpenFOAM strips (and, in debug, refuses) whitespace and quotes in a case
@@ -147,6 +140,7 @@ class Context:
         shutil.copy2(os.path.join(case, "constant", "shellProperties"), os.path.join(self.shell_case, "constant"))
         self.scale = None
         self.names = None
+        self.loads = {}  # grad E(q) by state q, from the steps' startForces (load_of)
 
     def flow(self, q, U, tag):
         folder = os.path.join(self.work, tag)
@@ -188,6 +182,8 @@ class Context:
             raise coupling.CouplingError(f"shellStep wrote no usable {out}: {e}") from None
         if step.get("converged") is False:
             raise coupling.CouplingError(f"shellStep did not converge: {step.get('message', '')}")
+        if "startForces" in step:
+            self.loads[tuple(float(v) for v in q_from)] = list(step["startForces"])
         return step
 
     def frozen_folds(self, q, forces, U, U_probe):
@@ -212,8 +208,13 @@ class Context:
         return above, below, None
 
     def load_of(self, q):
-        """The generalised forces q is in equilibrium with, grad E(q) (shellStep's startForces)."""
-        return list(self.shell(q, [0.0] * len(q))["startForces"])
+        """The generalised forces q is in equilibrium with, grad E(q): shellStep's
+        startForces of any step from q (kept from every step; a step to zero
+        load only for a state no step has started from yet)."""
+        key = tuple(float(v) for v in q)
+        if key not in self.loads:
+            self.shell(q, [0.0] * len(q))
+        return list(self.loads[key])
 
     def shape(self, q, target):
         """VTK of shape q (ParaView), written by shellSurface in the shell case."""
@@ -270,9 +271,9 @@ def step_line(index, total, U, direction, out, branch, wall, eta):
 def parse_args(argv):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("case", nargs="?", default=".")
-    ap.add_argument("--np", type=positive_int, help="processes per flow solve (overrides the dictionary)")
+    ap.add_argument("--np", type=integer_at_least(1, "must be at least 1"), help="processes per flow solve (overrides the dictionary)")
     ap.add_argument("--fresh", action="store_true", help="discard the record and start again")
-    ap.add_argument("--max-steps", type=count, help="stop after this many new steps (the rest resumes later)")
+    ap.add_argument("--max-steps", type=integer_at_least(0, "must not be negative"), help="stop after this many new steps (the rest resumes later)")
     ap.add_argument("--apps", default=os.path.join(os.environ.get("SNAPFOAM_BUILD_DIR", "build"), "apps"))
     return ap.parse_args(argv)
 

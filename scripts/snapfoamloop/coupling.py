@@ -181,8 +181,11 @@ class Scheme:
             # within FOLD_ACCEPT of the full step F(x) - L(x), i.e. a branch
             # that cannot carry the flow's load however the step is relaxed,
             # is crossed: that is the snap.
-            target = [l + omega * (f - l) for l, f in zip(load, r.forces)]
-            step = self.ctx.shell(x, target)
+            if omega == 1.0:   # the unrelaxed step: already taken, as G(x)
+                target, step = list(r.forces), full
+            else:
+                target = [l + omega * (f - l) for l, f in zip(load, r.forces)]
+                step = self.ctx.shell(x, target)
             for _ in range(MAX_APPROACH):
                 if not step["snapped"]:
                     break

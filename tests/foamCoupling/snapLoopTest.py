@@ -43,6 +43,8 @@ import sys
 import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+from velocityLoopTest import tool_environment  # noqa: E402  (one definition for both test drivers)
 TEMPLATE = os.path.join(HERE, "snapCase")
 DRIVER = os.path.join(HERE, "..", "..", "scripts", "velocityLoop.py")
 PYTHON = "/usr/bin/python3"
@@ -97,13 +99,7 @@ class Case:
         check(n == 1, f"{path}: no scheme entry to set")
         with open(path, "w") as f:
             f.write(text)
-        self.env = dict(os.environ)
-        lib = os.path.abspath(args.lib)
-        self.env["LD_LIBRARY_PATH"] = lib + (":" + self.env["LD_LIBRARY_PATH"]
-                                             if self.env.get("LD_LIBRARY_PATH") else "")
-        self.env.setdefault("WM_PROJECT_DIR", "/usr/share/openfoam")
-        self.env.setdefault("OMPI_ALLOW_RUN_AS_ROOT", "1")
-        self.env.setdefault("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+        self.env = tool_environment(args.lib)
         self.out = os.path.join(self.case, "postProcessing", "loop")
         with open(os.path.join(self.case, "system", "controlDict")) as f:
             m = re.search(r"\n\s*rhoInf\s+([0-9.eE+-]+)\s*;", f.read())

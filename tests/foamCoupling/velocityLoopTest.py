@@ -66,6 +66,18 @@ class Failure(Exception):
     pass
 
 
+def tool_environment(lib):
+    """The environment the coupled tools need (what scripts/environment.sh
+    sets), with the function object's library folder `lib` on the loader path."""
+    env = dict(os.environ)
+    lib = os.path.abspath(lib)
+    env["LD_LIBRARY_PATH"] = lib + (":" + env["LD_LIBRARY_PATH"] if env.get("LD_LIBRARY_PATH") else "")
+    env.setdefault("WM_PROJECT_DIR", "/usr/share/openfoam")
+    env.setdefault("OMPI_ALLOW_RUN_AS_ROOT", "1")
+    env.setdefault("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+    return env
+
+
 def check(condition, message, output=None):
     if not condition:
         if output is not None:
@@ -84,13 +96,7 @@ class Loop:
             shutil.rmtree(self.case)
         os.makedirs(os.path.dirname(self.case), exist_ok=True)
         shutil.copytree(TEMPLATE, self.case)
-        self.env = dict(os.environ)
-        lib = os.path.abspath(args.lib)
-        self.env["LD_LIBRARY_PATH"] = lib + (":" + self.env["LD_LIBRARY_PATH"]
-                                             if self.env.get("LD_LIBRARY_PATH") else "")
-        self.env.setdefault("WM_PROJECT_DIR", "/usr/share/openfoam")
-        self.env.setdefault("OMPI_ALLOW_RUN_AS_ROOT", "1")
-        self.env.setdefault("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+        self.env = tool_environment(args.lib)
         self.env["PWD"] = self.case
         self.out = os.path.join(self.case, "postProcessing", "loop")
         self.runs = 0
