@@ -264,15 +264,8 @@ def do_kill(args):
             if p.poll() is None:
                 os.killpg(p.pid, signal.SIGKILL)
             p.wait()
-    # Nothing of the group (OpenFOAM children) survives
-    for _ in range(100):
-        try:
-            os.killpg(p.pid, 0)
-        except ProcessLookupError:
-            break
-        time.sleep(0.05)
-    else:
-        raise Failure("processes of the killed loop are still running")
+    # Nothing of the group (OpenFOAM children) survives, within 5 s
+    kill_group(p, polls=100)
     killed_output = open(log_path).read()
     print(f"--- killed run (SIGKILL after {time.time() - t0:.1f} s, exit {p.returncode}):\n{killed_output}")
     check(p.returncode == -signal.SIGKILL, f"the loop was not killed (exit {p.returncode})", killed_output)
@@ -422,11 +415,13 @@ def wait_for(p, predicate, what, log_path, timeout=RUN_TIMEOUT):
         time.sleep(0.01)
 
 
-def kill_group(p):
+def kill_group(p, polls=200):
+    """SIGKILL the process group of p; Failure if any of it is still there
+    after `polls` checks 0.05 s apart."""
     if p.poll() is None:
         os.killpg(p.pid, signal.SIGKILL)
     p.wait()
-    for _ in range(200):
+    for _ in range(polls):
         try:
             os.killpg(p.pid, 0)
         except ProcessLookupError:
