@@ -19,7 +19,6 @@ shapes/*.vtp + shapes.pvd. Exit status 0 when the schedule is done (or
 --max-steps reached), 1 on a failed step, 2 on bad inputs.
 """
 import argparse
-import fcntl
 import hashlib
 import json
 import math
@@ -35,6 +34,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 from snapfoamloop import coupling, foamdict, foamrun, plot, record  # noqa: E402
 from snapfoamloop.config import LoopConfig, sha256_file  # noqa: E402
+from snapfoamloop.lock import Lock, LockBusy  # noqa: E402
 
 
 class InputError(Exception):
@@ -81,50 +81,6 @@ def foam_path(real):
     os.symlink(real, tmp)
     os.replace(tmp, alias)
     return alias
-
-
-class Lock:
-    """CASE/postProcessing/loop.lock: an flock (released by the kernel when
-    the holder dies, however it dies) with the holder's pid in the file."""
-
-    def __init__(self, path):
-        self.path = path
-        self.fd = None
-
-    def acquire(self):
-        os.makedirs(os.path.dirname(self.path), exist_ok=True)
-        fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            holder = os.read(fd, 100).decode(errors="replace").strip() or "?"
-            os.close(fd)
-            raise InputError(f"another velocity loop (pid {holder}) is running in this case "
-                             f"(lock {self.path}); wait for it to end or stop it first") from None
-        stale = os.read(fd, 100).decode(errors="replace").strip()
-        note = None
-        if stale:
-            try:
-                os.kill(int(stale), 0)
-                alive = True
-            except (ValueError, ProcessLookupError):
-                alive = False
-            except PermissionError:
-                alive = True
-            note = (f"stale lock of pid {stale} ({'a process of that pid runs, but it does not hold the lock' if alive else 'not running'}); "
-                    "taken over")
-        os.ftruncate(fd, 0)
-        os.lseek(fd, 0, os.SEEK_SET)
-        os.write(fd, f"{os.getpid()}\n".encode())
-        os.fsync(fd)
-        self.fd = fd
-        return note
-
-    def release(self):
-        if self.fd is not None:
-            os.ftruncate(self.fd, 0)
-            os.close(self.fd)
-            self.fd = None
 
 
 class Context:
@@ -314,6 +270,8 @@ def main(argv=None):
     lock = Lock(os.path.join(case, "postProcessing", "loop.lock"))
     try:
         note = lock.acquire()
+    except LockBusy as e:
+        raise InputError(str(e)) from None
     except OSError as e:
         raise InputError(f"cannot create the lock {lock.path}: {e.strerror}") from None
     try:
