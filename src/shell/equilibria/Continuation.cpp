@@ -177,12 +177,18 @@ ContinuationResult continueEquilibria(const ShellEnergyModel& model, const LoadM
         if (!zc) throw ConvergenceError("continuation: the start is not near an equilibrium");
         z = *zc;
     }
+    if (options.initialDirection != 1 && options.initialDirection != -1)
+        throw InputError("continuation: initialDirection must be +1 or -1");
     Eigen::VectorXd up = Eigen::VectorXd::Zero(n + 1);
-    up[n] = 1.0;
+    up[n] = options.initialDirection;
     Eigen::VectorXd t = sys.tangent(z, up);
 
     ContinuationResult out;
     out.points.push_back(sys.point(z));
+    if (options.stopAt && options.stopAt(out.points.back())) {
+        out.stopReason = "stopAt: the start point";
+        return out;
+    }
     double ds = options.initialStep;
     for (int step = 0; step < options.maxSteps; ++step) {
         int iterations = 0;
@@ -205,6 +211,10 @@ ContinuationResult continueEquilibria(const ShellEnergyModel& model, const LoadM
         z = *next;
         t = tNext;
         out.points.push_back(sys.point(z));
+        if (options.stopAt && options.stopAt(out.points.back())) {
+            out.stopReason = "stopAt";
+            return out;
+        }
         if (iterations <= 3) ds = std::min(options.maxStep, 1.5 * ds);
         const double lambda = z[n] * options.lambdaScale;
         if (lambda > options.lambdaMax || lambda < options.lambdaMin) {

@@ -10,9 +10,13 @@
 #include "model/ShellEnergyModel.hpp"
 
 #include <Eigen/Core>
+#include <functional>
+#include <string>
 #include <vector>
 
 namespace snapfoam::shell {
+
+struct ContinuationPoint;
 
 struct ContinuationOptions {
     double lambdaMin = -1e300, lambdaMax = 1e300;  ///< stop when leaving this range
@@ -22,6 +26,10 @@ struct ContinuationOptions {
     int maxSteps = 5000;
     double lambdaScale = 1.0;    ///< typical size of lambda (e.g. 10 N) so both unknowns are O(1)
     int maxFolds = 10;           ///< stop after this many folds
+    int initialDirection = +1;   ///< +1: start towards increasing lambda, -1: decreasing
+    /// Optional: true stops the trace after this point (e.g. it left the region
+    /// where the load model is trusted); the point is kept, stopReason says so.
+    std::function<bool(const ContinuationPoint&)> stopAt;
 };
 
 struct ContinuationPoint {
@@ -39,7 +47,8 @@ struct ContinuationResult {
     std::string stopReason;
 };
 
-/// Traces from an equilibrium (q0, lambda0), initially towards increasing lambda.
+/// Traces from an equilibrium (q0, lambda0), initially towards increasing lambda
+/// (decreasing with initialDirection = -1).
 /// Throws ConvergenceError when the corrector fails at the minimum step.
 ContinuationResult continueEquilibria(const ShellEnergyModel& model, const LoadModel& load,
                                       const Eigen::Ref<const Eigen::VectorXd>& q0, double lambda0,

@@ -1,0 +1,1 @@
+snapfoam_add_foam_app(shellContinuation LINK snapfoam::shell)

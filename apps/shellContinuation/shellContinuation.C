@@ -1,0 +1,272 @@
+/*---------------------------------------------------------------------------*\
+  snapfoam: reduced shell model of a pre-stressed aileron coupled to OpenFOAM
+-------------------------------------------------------------------------------
+License
+    This file is part of snapfoam, GPL-3.0-or-later (see the repository).
+
+Application
+    shellContinuation
+
+Description
+    Every equilibrium branch of the shell under the aerodynamic load,
+    grad E(q) = lambda c(q) with lambda = 1/2 rho U^2, traced through its
+    folds on a Gaussian-process model of c(q) learned from the flow solves
+    stored in the case (src/shell/aero/AeroelasticStudy.hpp): stability,
+    fold velocities with error bars, the bistable interval, the verification
+    of folds and branch points by direct flow solves, and the flow solves the
+    diagram still needs. scripts/continuationStudy.py runs it in a loop with
+    the flow solves it asks for; run alone, it reports on what is stored.
+
+    Reads constant/shellProperties (the shell), system/continuation:
+
+    \verbatim
+    Umax                     60;     // m/s, trace branches up to here
+    solveVelocityMin         10;     // m/s, slower samples are solved at this U
+    modelTolerance           0.05;   // relative error of c(q) along a branch
+    verifyTolerance          0.05;   // coupled residual of a verification solve
+    verifyPointsPerBranch    3;
+    maxExploreSamples        4;      // solves spent looking for other branches
+    meshForceBias            0.07;   // generalised forces low by (mesh study)
+    meshForceBiasUncertainty 0.03;
+    noiseFraction            -1;     // < 0: fitted; else fixed fraction of RMS
+    \endverbatim
+
+    and the store postProcessing/aeroStore/solves.json (samples with q, U,
+    rho, lambda, forces, drag, lift, meshKey, kind). Writes
+    postProcessing/continuation/{branches.csv, folds.json, requests.json},
+    and with -thicknessFactors thicknessSweep.{csv,json}: the same study for
+    a laminate of scaled thickness (A x f, D x f^3) on the stored solves, no
+    new solve asked, saying where the stored solves do not cover the branches.
+
+Usage
+    shellContinuation [-case DIR] [-store FILE] [-meshKey KEY]
+                      [-thicknessFactors '(0.9 1 1.1)']
+
+\*---------------------------------------------------------------------------*/
+
+#include "argList.H"
+#include "Time.H"
+#include "IOdictionary.H"
+#include "OSspecific.H"
+
+#include "dictionaryReading.H"
+#include "shellModelDictionary.H"
+
+#include "aero/AeroelasticStudy.hpp"
+#include "core/Error.hpp"
+#include "core/Json.hpp"
+
+#include <fstream>
+#include <iomanip>
+#include <set>
+
+using namespace Foam;
+namespace sh = ::snapfoam::shell;
+
+namespace
+{
+
+sh::AeroelasticStudyOptions readOptions(const dictionary& dict)
+{
+    sh::AeroelasticStudyOptions o;
+    o.velocityMax = shellCoupling::readPositiveScalar(dict, "Umax");
+    o.solveVelocityMin = shellCoupling::readPositiveScalar(dict, "solveVelocityMin");
+    o.modelTolerance = shellCoupling::readPositiveScalar(dict, "modelTolerance");
+    o.verifyTolerance = shellCoupling::readPositiveScalar(dict, "verifyTolerance");
+    o.verifyPointsPerBranch = int(shellCoupling::readNonNegativeLabel(dict, "verifyPointsPerBranch"));
+    o.maxExploreSamples = int(shellCoupling::readNonNegativeLabel(dict, "maxExploreSamples"));
+    o.meshForceBias = shellCoupling::readFiniteScalar(dict, "meshForceBias");
+    o.meshForceBiasUncertainty = shellCoupling::readFiniteScalar(dict, "meshForceBiasUncertainty");
+    o.process.noiseFraction = shellCoupling::readFiniteScalar(dict, "noiseFraction");
+    return o;
+}
+
+// The store's samples of one mesh (the flow's settings key), with the density
+// they share; a store that mixes meshes without -meshKey is refused.
+std::vector<sh::AerodynamicSample> readStore(const fileName& path, const word& meshKey, label size, double& rho)
+{
+    std::vector<sh::AerodynamicSample> out;
+    if (!isFile(path)) return out;
+    sh::json::Json j;
+    try
+    {
+        std::ifstream is(path);
+        j = sh::json::Json::parse(is);
+    }
+    catch (const std::exception& e)
+    {
+        FatalErrorInFunction << "The store " << path << " is not JSON: " << e.what() << exit(FatalError);
+    }
+    if (!j.contains("samples") || !j["samples"].is_array())
+    {
+        FatalErrorInFunction << "The store " << path << " has no samples list" << exit(FatalError);
+    }
+    std::set<std::string> keys;
+    std::set<double> densities;
+    for (const auto& s : j["samples"])
+    {
+        const std::string id = s.value("id", std::string("?"));
+        try
+        {
+            const std::string key = s.at("meshKey").get<std::string>();
+            if (!meshKey.empty() && key != meshKey) continue;
+            keys.insert(key);
+            sh::AerodynamicSample a;
+            a.id = id;
+            a.kind = s.value("kind", std::string());
+            const auto q = s.at("q").get<std::vector<double>>();
+            const auto F = s.at("forces").get<std::vector<double>>();
+            if (label(q.size()) != size || label(F.size()) != size)
+            {
+                FatalErrorInFunction << "Sample " << id << " of " << path << " has " << q.size()
+                    << " coordinates and " << F.size() << " forces, the kinematics has " << size
+                    << " (a store of another model?)" << exit(FatalError);
+            }
+            a.q = Eigen::Map<const Eigen::VectorXd>(q.data(), size);
+            a.forces = Eigen::Map<const Eigen::VectorXd>(F.data(), size);
+            a.velocity = s.at("U").get<double>();
+            a.lambda = s.at("lambda").get<double>();
+            a.drag = s.at("drag").get<double>();
+            a.lift = s.at("lift").get<double>();
+            densities.insert(s.at("rho").get<double>());
+            if (!s.value("converged", true)) continue;  // never a sample of a flow that did not converge
+            out.push_back(a);
+        }
+        catch (const sh::json::Json::exception& e)
+        {
+            FatalErrorInFunction << "Sample " << id << " of " << path << ": " << e.what() << exit(FatalError);
+        }
+    }
+    if (keys.size() > 1)
+    {
+        FatalErrorInFunction << "The store " << path << " holds solves of " << label(keys.size())
+            << " different flow settings (meshKey); choose one with -meshKey" << exit(FatalError);
+    }
+    if (densities.size() > 1)
+    {
+        FatalErrorInFunction << "The samples of " << path << " disagree on the density rho" << exit(FatalError);
+    }
+    if (!densities.empty()) rho = *densities.begin();
+    return out;
+}
+
+void writeThicknessSweep(const fileName& dir, const sh::ShellEnergyModel& base, const shellCoupling::shellModelInputs& inputs,
+                         const scalarList& factors, const std::vector<sh::AerodynamicSample>& samples,
+                         sh::AeroelasticStudyOptions options)
+{
+    options.requestVerification = false;
+    std::ofstream csv(dir/"thicknessSweep.csv");
+    csv << "thicknessFactor,snapThrough_m_s,snapThroughError_m_s,snapBack_m_s,snapBackError_m_s,"
+           "bistableFrom_m_s,bistableTo_m_s,folds,branches,covered,newSolvesNeeded\n" << std::setprecision(8);
+    sh::json::Json j = sh::json::Json::array();
+    for (const scalar f : factors)
+    {
+        if (!(f > 0)) FatalErrorInFunction << "-thicknessFactors: " << f << " is not positive" << exit(FatalError);
+        sh::ShellParameters p = inputs.parameters;
+        p.stiffness.A *= f;
+        p.stiffness.D *= f * f * f;
+        const sh::ShellEnergyModel model(p, inputs.kinematics, inputs.airyOrder);
+        const sh::AeroelasticStudyResult r = sh::runAeroelasticStudy(model, samples, options);
+        const sh::AeroFold* through = nullptr;
+        const sh::AeroFold* back = nullptr;
+        for (const auto& fold : r.folds)
+        {
+            if (fold.kind == "snapThrough" && (!through || fold.point.velocity < through->point.velocity)) through = &fold;
+            if (fold.kind == "snapBack" && (!back || fold.point.velocity > back->point.velocity)) back = &fold;
+        }
+        auto cell = [](const sh::AeroFold* x, bool error) {
+            std::ostringstream os;
+            os << std::setprecision(6);
+            if (x) os << (error ? x->error.total : x->point.velocity);
+            return os.str();
+        };
+        csv << f << ',' << cell(through, false) << ',' << cell(through, true) << ',' << cell(back, false) << ','
+            << cell(back, true) << ',';
+        if (r.bistableInterval) csv << r.bistableInterval->first << ',' << r.bistableInterval->second;
+        else csv << ',';
+        csv << ',' << r.folds.size() << ',' << r.branches.size() << ',' << (r.complete ? 1 : 0) << ','
+            << r.requests.size() << '\n';
+        sh::json::Json e;
+        e["thicknessFactor"] = f;
+        e["snapThrough_m_s"] = through ? sh::json::number(through->point.velocity) : sh::json::Json(nullptr);
+        e["snapBack_m_s"] = back ? sh::json::number(back->point.velocity) : sh::json::Json(nullptr);
+        e["covered"] = r.complete;
+        e["newSolvesNeeded"] = sh::json::Json::array();
+        for (const auto& q : r.requests)
+            e["newSolvesNeeded"].push_back({{"q", sh::json::array(q.q)}, {"U", q.velocity}, {"kind", q.kind},
+                                            {"reason", q.reason}});
+        j.push_back(e);
+        Info<< "thickness x " << f << ": " << sh::summariseAeroelasticStudy(r).c_str();
+    }
+    sh::json::writeFile(dir/"thicknessSweep.json", j);
+}
+
+} // namespace
+
+int main(int argc, char* argv[])
+{
+    argList::addNote
+    (
+        "Every equilibrium branch of the shell under the aerodynamic load, on a"
+        " model of the stored flow solves; folds, stability, verification, and"
+        " the flow solves still needed"
+    );
+    argList::noParallel();
+    argList::addOption("store", "file", "the flow-solve store (default postProcessing/aeroStore/solves.json)");
+    argList::addOption("meshKey", "key", "use the stored solves of these flow settings only");
+    argList::addOption("thicknessFactors", "(f1 f2 ..)", "also the study for laminates f times as thick");
+
+    #include "setRootCase.H"
+    #include "createTime.H"
+
+    const IOdictionary properties = shellCoupling::readConstantDictionary(runTime, "shellProperties");
+    const shellCoupling::shellModelInputs inputs = shellCoupling::readShellModel(properties);
+    IOdictionary studyDict
+    (
+        IOobject("continuation", runTime.system(), runTime, IOobject::MUST_READ, IOobject::NO_WRITE)
+    );
+    sh::AeroelasticStudyOptions options = readOptions(studyDict);
+
+    const fileName store = args.getOrDefault<fileName>
+    (
+        "store", runTime.path()/"postProcessing"/"aeroStore"/"solves.json"
+    );
+    const word meshKey = args.getOrDefault<word>("meshKey", word::null);
+    const fileName outDir = runTime.path()/"postProcessing"/"continuation";
+    mkDir(outDir);
+
+    try
+    {
+        const std::vector<sh::AerodynamicSample> samples =
+            readStore(store, meshKey, inputs.kinematics.size(), options.density);
+        const sh::ShellEnergyModel model(inputs.parameters, inputs.kinematics, inputs.airyOrder);
+        Info<< "Continuation on " << label(samples.size()) << " stored flow solves (" << store << ")"
+            << ", Umax " << options.velocityMax << " m/s" << endl;
+        const sh::AeroelasticStudyResult r = sh::runAeroelasticStudy(model, samples, options);
+        sh::writeAeroBranchesCsv(outDir/"branches.csv", model, r);
+        sh::writeAeroFoldsJson(outDir/"folds.json", model, options, r);
+        sh::writeAeroRequestsJson(outDir/"requests.json", r);
+        Info<< sh::summariseAeroelasticStudy(r).c_str();
+        if (args.found("thicknessFactors"))
+        {
+            if (!r.complete)
+            {
+                WarningInFunction << "The study is not complete: the thickness sweep uses the solves stored so far"
+                    << endl;
+            }
+            writeThicknessSweep(outDir, model, inputs, args.lookup("thicknessFactors")(), samples, options);
+        }
+    }
+    catch (const sh::InputError& e)
+    {
+        FatalErrorInFunction << "Invalid input: " << e.what() << exit(FatalError);
+    }
+    catch (const sh::ConvergenceError& e)
+    {
+        FatalErrorInFunction << "Did not converge: " << e.what() << exit(FatalError);
+    }
+    Info<< "Wrote " << outDir/"branches.csv" << ", folds.json, requests.json" << nl << "End" << endl;
+    return 0;
+}
+
+// ************************************************************************* //

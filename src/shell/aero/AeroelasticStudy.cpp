@@ -1,0 +1,583 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "aero/AeroelasticStudy.hpp"
+
+#include "core/Error.hpp"
+#include "core/Json.hpp"
+#include "equilibria/Continuation.hpp"
+#include "equilibria/Equilibria.hpp"
+#include "equilibria/FrozenLoadStudy.hpp"
+#include "loads/LoadModel.hpp"
+#include "numerics/SymmetricSpectrum.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <map>
+#include <sstream>
+
+namespace snapfoam::shell {
+
+void AeroelasticStudyOptions::validate() const
+{
+    requirePositive(density, "continuation density");
+    requirePositive(velocityMax, "continuation Umax");
+    requirePositive(solveVelocityMin, "continuation solveVelocityMin");
+    if (solveVelocityMin >= velocityMax)
+        throw InputError("continuation: solveVelocityMin (" + std::to_string(solveVelocityMin)
+                         + " m/s) must be below Umax (" + std::to_string(velocityMax) + " m/s)");
+    requirePositive(modelTolerance, "continuation modelTolerance");
+    requirePositive(verifyTolerance, "continuation verifyTolerance");
+    requirePositive(verifyMatchDistance, "continuation verifyMatchDistance");
+    requirePositive(distinctBranchDistance, "continuation distinctBranchDistance");
+    if (verifyPointsPerBranch < 0 || verifyPointsPerBranch > 100)
+        throw InputError("continuation: verifyPointsPerBranch must be in [0, 100]");
+    if (maxExploreSamples < 0) throw InputError("continuation: maxExploreSamples must be >= 0");
+    requireFinite(meshForceBias, "continuation meshForceBias");
+    if (meshForceBias <= -1 || meshForceBias > 1) throw InputError("continuation: meshForceBias must be in (-1, 1]");
+    if (!(meshForceBiasUncertainty >= 0) || meshForceBiasUncertainty > 1)
+        throw InputError("continuation: meshForceBiasUncertainty must be in [0, 1]");
+    if (modelTolerance >= 1) throw InputError("continuation: modelTolerance must be below 1 (a fraction)");
+    process.validate();
+}
+
+namespace {
+
+// Everything a round needs about the shell, the model and the options.
+class Study {
+public:
+    Study(const ShellEnergyModel& model, const AerodynamicModel& aero, const AeroelasticStudyOptions& options)
+        : model_(model), aero_(aero), options_(options), scale_(model.coordinateScale()),
+          energy_(model.total().scaled(scale_)), quad_(model.kinematics(), model.parameters().planform)
+    {
+        // The relative error of c is measured against |c|, floored at a tenth of
+        // the samples' median |c| (a shell edge-on to the flow has c ~ 0, and
+        // "relative to nothing" would ask for solves for ever).
+        std::vector<double> sizes;
+        for (const auto& s : aero.samples()) sizes.push_back((s.forces / s.lambda).cwiseProduct(scale_).norm());
+        std::nth_element(sizes.begin(), sizes.begin() + sizes.size() / 2, sizes.end());
+        errorFloor_ = 0.1 * sizes[sizes.size() / 2];
+    }
+
+    double lambdaOf(double U) const { return 0.5 * options_.density * U * U; }
+    double velocityOf(double lambda) const { return lambda > 0 ? std::sqrt(2 * lambda / options_.density) : 0.0; }
+    const Eigen::VectorXd& scale() const { return scale_; }
+
+    double modelError(const Eigen::VectorXd& q) const
+    {
+        const double size = aero_.forces(q).cwiseProduct(scale_).norm();
+        return aero_.forcesStandardDeviation(q).cwiseProduct(scale_).norm() / std::max(size, errorFloor_);
+    }
+    bool trusted(const Eigen::VectorXd& q) const { return modelError(q) <= options_.modelTolerance; }
+
+    // K = Hess E - lambda dc/dq in scaled coordinates.
+    Eigen::MatrixXd stiffness(const Eigen::VectorXd& q, double lambda) const
+    {
+        const Eigen::MatrixXd H = energy_.hessian(q.cwiseQuotient(scale_));
+        return H - lambda * scale_.asDiagonal() * aero_.forceJacobian(q) * scale_.asDiagonal();
+    }
+
+    AeroBranchPoint point(const Eigen::VectorXd& q, double lambda) const
+    {
+        AeroBranchPoint p;
+        p.q = q;
+        p.lambda = lambda;
+        p.velocity = velocityOf(lambda);
+        p.drag = lambda * aero_.dragPerLambda(q);
+        p.lift = lambda * aero_.liftPerLambda(q);
+        const Eigen::Vector2d sd = aero_.dragLiftStandardDeviation(q);
+        p.dragSd = std::abs(lambda) * sd[0];
+        p.liftSd = std::abs(lambda) * sd[1];
+        p.tipRotationDeg = quad_.thetaAtTip.dot(q) * 180.0 / M_PI;
+        const Eigen::MatrixXd K = stiffness(q, lambda);
+        const Eigen::EigenSolver<Eigen::MatrixXd> eig(K, false);
+        if (eig.info() != Eigen::Success)
+            throw ConvergenceError("aeroelastic study: eigenvalues of the stiffness at U = "
+                                   + std::to_string(p.velocity) + " m/s did not converge");
+        p.smallestRealPart = eig.eigenvalues().real().minCoeff();
+        p.complexPair = (eig.eigenvalues().imag().cwiseAbs().array() > 1e-9 * K.norm()).any();
+        p.stable = p.smallestRealPart > 0;
+        p.smallestSymmetric = smallestEigenvalue(0.5 * (K + K.transpose()), "aeroelastic study: symmetric stiffness");
+        p.modelError = modelError(q);
+        return p;
+    }
+
+    // Newton on grad E(q) = lambda c(q) at fixed lambda (scaled coordinates).
+    std::optional<Eigen::VectorXd> equilibriumAt(Eigen::VectorXd q, double lambda) const
+    {
+        for (int it = 0; it < 30; ++it) {
+            const Eigen::VectorXd x = q.cwiseQuotient(scale_);
+            const Eigen::VectorXd c = aero_.forces(q).cwiseProduct(scale_);
+            const Eigen::VectorXd R = energy_.gradient(x) - lambda * c;
+            const double size = energy_.hessian(x).norm() * (x.norm() + 1) + std::abs(lambda) * c.norm();
+            if (!R.allFinite()) return std::nullopt;
+            if (R.norm() < 1e-11 * size) return q;
+            const Eigen::VectorXd dx = stiffness(q, lambda).fullPivLu().solve(R);
+            if (!dx.allFinite()) return std::nullopt;
+            const double step = std::min(1.0, 0.5 / std::max(dx.norm(), 1e-300));  // at most 0.5 scaled per step
+            q -= (step * dx).cwiseProduct(scale_);
+        }
+        return std::nullopt;
+    }
+
+    // One trace from an equilibrium (q, lambda) in one direction of lambda.
+    ContinuationResult trace(const Eigen::VectorXd& q, double lambda, int direction) const
+    {
+        ContinuationOptions o;
+        o.lambdaScale = lambdaOf(options_.velocityMax) / 4;
+        o.lambdaMin = -1e-9 * o.lambdaScale;
+        o.lambdaMax = lambdaOf(options_.velocityMax);
+        o.initialStep = 0.02;
+        o.maxStep = 0.08;
+        o.maxSteps = 20000;
+        o.initialDirection = direction;
+        o.stopAt = [this](const ContinuationPoint& p) { return !trusted(p.q); };
+        return continueEquilibria(model_, aero_, q, lambda, o);
+    }
+
+    // Scaled distance from q to the polyline of a branch.
+    double distanceToBranch(const Eigen::VectorXd& q, const AeroBranch& b) const
+    {
+        const Eigen::VectorXd x = q.cwiseQuotient(scale_);
+        double best = 1e300;
+        for (std::size_t i = 0; i < b.points.size(); ++i) {
+            const Eigen::VectorXd a = b.points[i].q.cwiseQuotient(scale_);
+            best = std::min(best, (x - a).norm());
+            if (i + 1 < b.points.size()) {
+                const Eigen::VectorXd d = b.points[i + 1].q.cwiseQuotient(scale_) - a;
+                const double t = std::clamp(d.dot(x - a) / std::max(d.squaredNorm(), 1e-300), 0.0, 1.0);
+                best = std::min(best, (x - a - t * d).norm());
+            }
+        }
+        return best;
+    }
+
+    double distanceToSamples(const Eigen::VectorXd& q) const
+    {
+        double best = 1e300;
+        for (const auto& s : aero_.samples()) best = std::min(best, (q - s.q).cwiseQuotient(scale_).norm());
+        return best;
+    }
+
+    // The coupled residual of a flow solve at its own shape and velocity.
+    double coupledResidual(const AerodynamicSample& s) const
+    {
+        const Eigen::VectorXd F = s.forces.cwiseProduct(scale_);
+        const Eigen::VectorXd R = energy_.gradient(s.q.cwiseQuotient(scale_)) - F;
+        return R.norm() / std::max(F.norm(), 1e-300);
+    }
+
+    // Error bar of a fold's velocity: delta lambda / lambda = |psi.(delta c)| / |psi.c|
+    // with psi the left null vector of K (first-order perturbation of the fold).
+    FoldErrorBar foldError(const AeroBranchPoint& f) const
+    {
+        const Eigen::MatrixXd K = stiffness(f.q, f.lambda);
+        const Eigen::JacobiSVD<Eigen::MatrixXd> svd(K, Eigen::ComputeFullU);
+        const Eigen::VectorXd psi = svd.matrixU().col(K.rows() - 1);
+        const Eigen::VectorXd c = aero_.forces(f.q).cwiseProduct(scale_);
+        const double psic = std::max(std::abs(psi.dot(c)), 1e-300);
+        auto relative = [&](const Eigen::VectorXd& sd) {
+            return psi.cwiseProduct(sd.cwiseProduct(scale_)).norm() / psic;
+        };
+        FoldErrorBar e;
+        // U ~ sqrt(lambda): half the relative error of lambda.
+        e.model = 0.5 * f.velocity * relative(aero_.forcesStandardDeviation(f.q));
+        e.noise = 0.5 * f.velocity * relative(aero_.forcesNoise());
+        e.mesh = 0.5 * f.velocity * options_.meshForceBiasUncertainty / (1 + options_.meshForceBias);
+        e.total = std::sqrt(e.model * e.model + e.noise * e.noise + e.mesh * e.mesh);
+        return e;
+    }
+
+    AeroBranch branchFrom(const ContinuationResult& forward, const ContinuationResult* backward, int id,
+                          const std::string& origin, std::vector<AeroFold>& folds) const
+    {
+        AeroBranch b;
+        b.id = id;
+        b.origin = origin;
+        auto addFolds = [&](const ContinuationResult& r) {
+            for (std::size_t k = 0; k < r.folds.size(); ++k) {
+                AeroFold f;
+                f.branch = id;
+                f.point = point(r.folds[k].q, r.folds[k].lambda);
+                f.loadMaximum = r.foldIsMaximum[k] == 1;
+                f.kind = f.loadMaximum ? "snapThrough" : "snapBack";
+                f.error = foldError(f.point);
+                f.velocityMeshCorrected = f.point.velocity / std::sqrt(1 + options_.meshForceBias);
+                folds.push_back(f);
+            }
+        };
+        std::string reasons;
+        if (backward) {
+            for (auto it = backward->points.rbegin(); it != backward->points.rend(); ++it)
+                b.points.push_back(point(it->q, it->lambda));
+            if (!b.points.empty()) b.points.pop_back();  // the seed, again first in `forward`
+            addFolds(*backward);
+            reasons = "decreasing lambda: " + backward->stopReason + "; ";
+            b.needsSamples = backward->stopReason == "stopAt" || backward->stopReason == "stopAt: the start point";
+        }
+        for (const auto& p : forward.points) b.points.push_back(point(p.q, p.lambda));
+        addFolds(forward);
+        b.stopReason = reasons + (backward ? "increasing lambda: " : "") + forward.stopReason;
+        b.needsSamples = b.needsSamples || forward.stopReason == "stopAt" || forward.stopReason == "stopAt: the start point";
+        return b;
+    }
+
+    // The first untrusted point of a trace: where the next sample goes.
+    std::optional<AeroRequest> extension(const ContinuationResult& r, const std::string& what) const
+    {
+        if (r.stopReason != "stopAt" && r.stopReason != "stopAt: the start point") return std::nullopt;
+        const auto& p = r.points.back();
+        AeroRequest q;
+        q.q = p.q;
+        q.velocity = std::max(options_.solveVelocityMin, velocityOf(p.lambda));
+        q.kind = "extend";
+        std::ostringstream os;
+        os << what << ": the model's error reaches " << std::setprecision(3) << modelError(p.q)
+           << " at U = " << velocityOf(p.lambda) << " m/s";
+        q.reason = os.str();
+        return q;
+    }
+
+private:
+    const ShellEnergyModel& model_;
+    const AerodynamicModel& aero_;
+    const AeroelasticStudyOptions& options_;
+    Eigen::VectorXd scale_;
+    EnergyPolynomial energy_;
+    CentrelineQuadrature quad_;
+    double errorFloor_ = 0;
+};
+
+std::vector<Eigen::VectorXd> stableUnloadedStates(const ShellEnergyModel& model)
+{
+    const EquilibriumFinder finder(model);
+    std::vector<Eigen::VectorXd> out;
+    for (const auto& e : finder.solve(Eigen::VectorXd::Zero(model.size())).equilibria)
+        if (e.stable) out.push_back(e.q);
+    if (out.empty()) throw ConvergenceError("aeroelastic study: the unloaded shell has no stable equilibrium");
+    return out;
+}
+
+std::string fmt(double v, int digits = 4)
+{
+    std::ostringstream os;
+    os << std::setprecision(digits) << v;
+    return os.str();
+}
+
+}  // namespace
+
+AeroelasticStudyResult runAeroelasticStudy(const ShellEnergyModel& model, const std::vector<AerodynamicSample>& samples,
+                                           const AeroelasticStudyOptions& options)
+{
+    options.validate();
+    AeroelasticStudyResult out;
+    out.unloaded = stableUnloadedStates(model);
+    out.samples = static_cast<int>(samples.size());
+    const double Uref = std::clamp(options.velocityMax / 3, options.solveVelocityMin, options.velocityMax);
+
+    // Round zero: the unloaded shape at two velocities (the start of the curled
+    // branch, and the U^2 scaling of its forces measured, not assumed).
+    if (samples.empty()) {
+        for (const auto& q0 : out.unloaded) {
+            out.requests.push_back({q0, Uref, "start", "the unloaded shape: start of its branch"});
+            out.requests.push_back({q0, std::min(2 * Uref, options.velocityMax), "scaling",
+                                    "the unloaded shape at a second velocity: is F / (1/2 rho U^2) independent of U?"});
+        }
+        out.notes.push_back("no flow solve stored yet");
+        return out;
+    }
+
+    const AerodynamicModel aero(samples, model.coordinateScale(), options.process);
+    out.hyperparameters = aero.process().hyperparameters();
+    out.forcesNoise = aero.forcesNoise();
+    const Study study(model, aero, options);
+    const Eigen::VectorXd& scale = study.scale();
+
+    // The scaling check: two solves at the same shape, different velocities.
+    for (std::size_t i = 0; i < samples.size(); ++i)
+        for (std::size_t j = i + 1; j < samples.size(); ++j) {
+            const auto &a = samples[i], &b = samples[j];
+            if ((a.q - b.q).cwiseQuotient(scale).norm() > 1e-9 || std::abs(a.velocity - b.velocity) < 1e-6) continue;
+            const Eigen::VectorXd ca = (a.forces / a.lambda).cwiseProduct(scale);
+            const Eigen::VectorXd cb = (b.forces / b.lambda).cwiseProduct(scale);
+            out.scalingDifference = (ca - cb).norm() / (0.5 * (ca.norm() + cb.norm()));
+            out.notes.push_back("U^2 scaling at one shape: c at " + fmt(a.velocity) + " and " + fmt(b.velocity)
+                                + " m/s differ by " + fmt(100 * *out.scalingDifference, 3) + "% (" + a.id + ", " + b.id
+                                + ")");
+        }
+
+    // Branches from the unloaded states.
+    for (std::size_t k = 0; k < out.unloaded.size(); ++k) {
+        const std::string what = "branch of unloaded state " + std::to_string(k);
+        const ContinuationResult r = study.trace(out.unloaded[k], 0.0, +1);
+        out.branches.push_back(study.branchFrom(r, nullptr, static_cast<int>(out.branches.size()), what, out.folds));
+        if (auto e = study.extension(r, what)) out.requests.push_back(*e);
+    }
+
+    // Seeds of other branches: each sample's forces frozen in direction give
+    // every equilibrium of the shell under that pattern (exhaustively); one
+    // point per frozen branch, corrected onto the model, not near a traced
+    // branch, starts a new trace (both directions of lambda).
+    struct Candidate { Eigen::VectorXd q; double lambda; };
+    std::vector<Candidate> untrustedSeeds;
+    const double lambdaMax = study.lambdaOf(options.velocityMax);
+    for (const auto& s : samples) {
+        FrozenLoadOptions fo;
+        fo.lambdaMin = 0;
+        fo.lambdaMax = lambdaMax;
+        fo.loadCount = 61;
+        FrozenLoadResult frozen;
+        try {
+            frozen = runFrozenLoadStudy(model, s.forces / s.lambda, fo);
+        } catch (const std::exception& e) {
+            out.notes.push_back(std::string("no frozen-direction seeds from ") + s.id + ": " + e.what());
+            continue;
+        }
+        std::map<int, std::vector<const SweepPoint*>> byBranch;
+        for (const auto& p : frozen.sweep.points) byBranch[p.branch].push_back(&p);
+        for (const auto& [id, points] : byBranch) {
+            const SweepPoint& mid = *points[points.size() / 2];
+            bool known = false;
+            for (const auto& b : out.branches)
+                if (study.distanceToBranch(mid.state.q, b) < options.distinctBranchDistance) known = true;
+            if (known) continue;
+            const auto q = study.equilibriumAt(mid.state.q, mid.load);
+            if (!q || !study.trusted(*q)) {
+                untrustedSeeds.push_back({mid.state.q, mid.load});
+                continue;
+            }
+            for (const auto& b : out.branches)
+                if (study.distanceToBranch(*q, b) < options.distinctBranchDistance) known = true;
+            if (known) continue;
+            const std::string what = "branch seeded from " + s.id + "'s frozen-direction equilibria at U = "
+                                     + fmt(study.velocityOf(mid.load)) + " m/s";
+            const ContinuationResult up = study.trace(*q, mid.load, +1);
+            const ContinuationResult down = study.trace(*q, mid.load, -1);
+            out.branches.push_back(study.branchFrom(up, &down, static_cast<int>(out.branches.size()), what, out.folds));
+            if (auto e = study.extension(up, what)) out.requests.push_back(*e);
+            if (auto e = study.extension(down, what)) out.requests.push_back(*e);
+        }
+    }
+    // Explore where the model cannot say whether a seed is a branch: a few
+    // solves, far from every sample and from each other.
+    int explored = 0;
+    for (const auto& s : samples) explored += s.kind == "explore";
+    std::vector<Eigen::VectorXd> chosen;
+    for (const auto& c : untrustedSeeds) {
+        if (explored + static_cast<int>(chosen.size()) >= options.maxExploreSamples) {
+            out.notes.push_back("exploration budget (maxExploreSamples " + std::to_string(options.maxExploreSamples)
+                                + ") spent: " + std::to_string(untrustedSeeds.size())
+                                + " frozen-direction seeds where the model is not trusted were not explored");
+            break;
+        }
+        if (study.distanceToSamples(c.q) < 4 * options.distinctBranchDistance) continue;
+        bool near = false;
+        for (const auto& q : chosen) near = near || (q - c.q).cwiseQuotient(scale).norm() < 4 * options.distinctBranchDistance;
+        if (near) continue;
+        chosen.push_back(c.q);
+        out.requests.push_back({c.q, std::max(options.solveVelocityMin, study.velocityOf(c.lambda)), "explore",
+                                "an equilibrium of a frozen-direction load at U = " + fmt(study.velocityOf(c.lambda))
+                                    + " m/s where the model is not trusted: another branch?"});
+    }
+
+    // Verification, once the branches are sampled.
+    const bool sampled = out.requests.empty();
+    struct Target { std::string what; AeroBranchPoint p; AeroFold* fold; };
+    std::vector<Target> targets;
+    for (std::size_t k = 0; k < out.folds.size(); ++k)
+        targets.push_back({"fold " + std::to_string(k), out.folds[k].point, &out.folds[k]});
+    for (const auto& b : out.branches) {
+        std::vector<const AeroBranchPoint*> eligible;
+        for (const auto& p : b.points)
+            if (p.velocity >= options.solveVelocityMin && p.modelError <= options.modelTolerance) eligible.push_back(&p);
+        const int n = std::min<int>(options.verifyPointsPerBranch, static_cast<int>(eligible.size()));
+        for (int i = 0; i < n; ++i) {
+            const std::size_t index = (eligible.size() * (2 * i + 1)) / (2 * n);
+            targets.push_back({"branch " + std::to_string(b.id) + " point " + std::to_string(index), *eligible[index], nullptr});
+        }
+    }
+    for (const auto& t : targets) {
+        const AerodynamicSample* best = nullptr;
+        double bestDistance = 1e300;
+        for (const auto& s : samples) {
+            if (s.kind != "verify") continue;
+            if (std::abs(s.velocity - t.p.velocity) > std::max(0.01 * t.p.velocity, 0.02)) continue;
+            const double d = (s.q - t.p.q).cwiseQuotient(scale).norm();
+            if (d < bestDistance) { bestDistance = d; best = &s; }
+        }
+        if (best && bestDistance <= options.verifyMatchDistance) {
+            AeroVerification v;
+            v.target = t.what;
+            v.sample = best->id;
+            v.velocity = best->velocity;
+            v.distance = bestDistance;
+            v.residual = study.coupledResidual(*best);
+            v.passed = v.residual <= options.verifyTolerance;
+            if (t.fold) {
+                t.fold->verified = v.passed;
+                t.fold->residual = v.residual;
+                t.fold->verificationSample = best->id;
+            }
+            out.verifications.push_back(v);
+        } else if (sampled && options.requestVerification) {
+            out.requests.push_back({t.p.q, t.p.velocity, "verify",
+                                    t.what + ": a direct flow solve at the predicted shape and U = "
+                                        + fmt(t.p.velocity) + " m/s"});
+        }
+    }
+
+    // The bistable interval: between the first snap-back and snap-through.
+    std::optional<double> through, back;
+    for (const auto& f : out.folds) {
+        if (f.kind == "snapThrough") through = through ? std::min(*through, f.point.velocity) : f.point.velocity;
+    }
+    for (const auto& f : out.folds)
+        if (f.kind == "snapBack" && (!through || f.point.velocity < *through))
+            back = back ? std::max(*back, f.point.velocity) : f.point.velocity;
+    if (through && back) out.bistableInterval = std::make_pair(*back, *through);
+    out.complete = out.requests.empty();
+    return out;
+}
+
+void writeAeroBranchesCsv(const std::string& path, const ShellEnergyModel& model, const AeroelasticStudyResult& r)
+{
+    std::ofstream os(path);
+    if (!os) throw InputError("cannot write " + path);
+    os << "branch,point,lambda,U";
+    for (const auto& t : model.kinematics().terms()) os << ',' << t.name;
+    os << ",drag,lift,dragSd,liftSd,tipRotation_deg,stable,smallestRealPart,complexPair,modelError\n";
+    os << std::setprecision(10);
+    for (const auto& b : r.branches)
+        for (std::size_t i = 0; i < b.points.size(); ++i) {
+            const auto& p = b.points[i];
+            os << b.id << ',' << i << ',' << p.lambda << ',' << p.velocity;
+            for (Eigen::Index j = 0; j < p.q.size(); ++j) os << ',' << p.q[j];
+            os << ',' << p.drag << ',' << p.lift << ',' << p.dragSd << ',' << p.liftSd << ',' << p.tipRotationDeg << ','
+               << (p.stable ? 1 : 0) << ',' << p.smallestRealPart << ',' << (p.complexPair ? 1 : 0) << ','
+               << p.modelError << '\n';
+        }
+    if (!os) throw InputError("error while writing " + path);
+}
+
+namespace {
+
+json::Json pointJson(const AeroBranchPoint& p)
+{
+    json::Json j;
+    j["U"] = json::number(p.velocity);
+    j["lambda"] = json::number(p.lambda);
+    j["q"] = json::array(p.q);
+    j["drag"] = json::number(p.drag);
+    j["lift"] = json::number(p.lift);
+    j["tipRotation_deg"] = json::number(p.tipRotationDeg);
+    j["stable"] = p.stable;
+    j["smallestRealPart"] = json::number(p.smallestRealPart);
+    j["complexPair"] = p.complexPair;
+    j["modelError"] = json::number(p.modelError);
+    return j;
+}
+
+json::Json requestJson(const AeroRequest& q)
+{
+    json::Json j;
+    j["q"] = json::array(q.q);
+    j["U"] = json::number(q.velocity);
+    j["kind"] = q.kind;
+    j["reason"] = q.reason;
+    return j;
+}
+
+}  // namespace
+
+void writeAeroFoldsJson(const std::string& path, const ShellEnergyModel& model, const AeroelasticStudyOptions& options,
+                        const AeroelasticStudyResult& r)
+{
+    json::Json j;
+    j["complete"] = r.complete;
+    j["coordinates"] = json::Json::array();
+    for (const auto& t : model.kinematics().terms()) j["coordinates"].push_back(t.name);
+    j["stability"] = "stable: every eigenvalue of K = Hess E - lambda dc/dq has a positive real part (no divergence; "
+                     "flutter of a complex pair needs mass and damping, not modelled)";
+    j["folds"] = json::Json::array();
+    for (const auto& f : r.folds) {
+        json::Json k = pointJson(f.point);
+        k["branch"] = f.branch;
+        k["kind"] = f.kind;
+        k["loadMaximum"] = f.loadMaximum;
+        k["errorBar_m_s"] = {{"model", json::number(f.error.model)}, {"noise", json::number(f.error.noise)},
+                             {"mesh", json::number(f.error.mesh)}, {"total", json::number(f.error.total)}};
+        k["U_meshCorrected"] = json::number(f.velocityMeshCorrected);
+        k["verified"] = f.verified;
+        k["residual"] = f.residual ? json::number(*f.residual) : json::Json(nullptr);
+        k["verificationSample"] = f.verificationSample;
+        j["folds"].push_back(k);
+    }
+    auto firstOf = [&](const std::string& kind) -> json::Json {
+        const AeroFold* best = nullptr;
+        for (const auto& f : r.folds)
+            if (f.kind == kind && f.branch == 0 && (!best || f.point.velocity < best->point.velocity)) best = &f;
+        return best ? json::number(best->point.velocity) : json::Json(nullptr);
+    };
+    j["snapThrough_m_s"] = firstOf("snapThrough");
+    j["snapBack_m_s"] = firstOf("snapBack");
+    j["bistableInterval_m_s"] = r.bistableInterval
+                                    ? json::Json::array({r.bistableInterval->first, r.bistableInterval->second})
+                                    : json::Json(nullptr);
+    j["branches"] = json::Json::array();
+    for (const auto& b : r.branches) {
+        double lo = 1e300, hi = -1e300;
+        for (const auto& p : b.points) { lo = std::min(lo, p.velocity); hi = std::max(hi, p.velocity); }
+        j["branches"].push_back({{"id", b.id}, {"origin", b.origin}, {"points", b.points.size()},
+                                 {"U_range", {json::number(lo), json::number(hi)}}, {"stopReason", b.stopReason},
+                                 {"needsSamples", b.needsSamples}});
+    }
+    j["verifications"] = json::Json::array();
+    for (const auto& v : r.verifications)
+        j["verifications"].push_back({{"target", v.target}, {"sample", v.sample}, {"U", v.velocity},
+                                      {"distance", v.distance}, {"residual", v.residual}, {"passed", v.passed}});
+    j["verifyTolerance"] = options.verifyTolerance;
+    j["modelTolerance"] = options.modelTolerance;
+    j["meshForceBias"] = options.meshForceBias;
+    j["meshForceBiasUncertainty"] = options.meshForceBiasUncertainty;
+    j["flowSolves"] = r.samples;
+    j["scalingDifference"] = r.scalingDifference ? json::number(*r.scalingDifference) : json::Json(nullptr);
+    j["model"] = {{"lengthScale", r.hyperparameters.lengthScale},
+                  {"signalVariance", r.hyperparameters.signalVariance},
+                  {"linearVariance", r.hyperparameters.linearVariance},
+                  {"noiseVariance", r.hyperparameters.noiseVariance},
+                  {"forcesNoise", r.forcesNoise.size() ? json::array(r.forcesNoise) : json::Json::array()}};
+    j["pendingRequests"] = r.requests.size();
+    j["notes"] = r.notes;
+    json::writeFile(path, j);
+}
+
+void writeAeroRequestsJson(const std::string& path, const AeroelasticStudyResult& r)
+{
+    json::Json j;
+    j["complete"] = r.complete;
+    j["requests"] = json::Json::array();
+    for (const auto& q : r.requests) j["requests"].push_back(requestJson(q));
+    json::writeFile(path, j);
+}
+
+std::string summariseAeroelasticStudy(const AeroelasticStudyResult& r)
+{
+    std::ostringstream os;
+    os << std::setprecision(4);
+    os << r.samples << " flow solves, " << r.branches.size() << " branches, " << r.folds.size() << " folds\n";
+    for (const auto& b : r.branches)
+        os << "  branch " << b.id << " (" << b.origin << "): " << b.points.size() << " points, " << b.stopReason << "\n";
+    for (const auto& f : r.folds)
+        os << "  " << f.kind << " on branch " << f.branch << " at U = " << f.point.velocity << " +- " << f.error.total
+           << " m/s (mesh-corrected " << f.velocityMeshCorrected << "), "
+           << (f.residual ? (f.verified ? "verified" : "verification FAILED") : "not verified yet") << "\n";
+    if (r.bistableInterval)
+        os << "  bistable between " << r.bistableInterval->first << " and " << r.bistableInterval->second << " m/s\n";
+    for (const auto& n : r.notes) os << "  note: " << n << "\n";
+    os << (r.complete ? "complete" : std::to_string(r.requests.size()) + " flow solves requested") << "\n";
+    return os.str();
+}
+
+}  // namespace snapfoam::shell

@@ -1,0 +1,138 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Every equilibrium branch of the shell under the aerodynamic load,
+//   R(q, lambda) = grad E(q) - lambda c(q) = 0,  lambda = 1/2 rho U^2,
+// with c(q) the AerodynamicModel learned from the stored flow solves, and the
+// flow solves the model still needs (the caller runs them and calls again).
+//
+// One call = one round of an adaptive study:
+//  - branches are traced by pseudo-arclength continuation through folds from
+//    every stable unloaded state, and from seeds of other branches (the
+//    equilibria of the shell under each sample's forces frozen in direction,
+//    corrected onto the model's equilibria); a trace stops where the model's
+//    error exceeds modelTolerance, and that point becomes an "extend" request;
+//    a seed where the model is not trusted becomes an "explore" request;
+//  - once no branch needs more samples, each fold and a few points per branch
+//    are checked by a direct flow solve at that shape and velocity ("verify"):
+//    the coupled residual |grad E(q) - lambda c_CFD(q)| / |lambda c_CFD(q)|
+//    (scaled coordinates) must be below verifyTolerance.
+// Stability under a non-conservative load: the stiffness K = Hess E - lambda
+// dc/dq is not symmetric. A state is called stable when every eigenvalue of K
+// has a positive real part (no divergence: the static criterion). A complex
+// pair is flagged: whether it flutters needs the shell's mass and the flow's
+// damping, which a quasi-static model does not have.
+#pragma once
+
+#include "aero/AerodynamicModel.hpp"
+#include "model/ShellEnergyModel.hpp"
+
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace snapfoam::shell {
+
+struct AeroelasticStudyOptions {
+    double density = 1.225;          ///< kg/m^3, that of the flow solves' forces
+    double velocityMax = 60;         ///< m/s: branches are traced up to this velocity
+    double solveVelocityMin = 10;    ///< m/s: samples wanted below it are solved at it (F scales with U^2)
+    double modelTolerance = 0.05;    ///< relative error of c allowed along a traced branch
+    double verifyTolerance = 0.05;   ///< coupled residual a verification solve must meet
+    int verifyPointsPerBranch = 3;   ///< besides the folds
+    double verifyMatchDistance = 0.03;  ///< scaled |q - q_sample| within which a solve verifies a point
+    int maxExploreSamples = 4;       ///< solves spent looking for branches not connected to the unloaded one
+    double distinctBranchDistance = 0.05;  ///< scaled distance beyond which a seed is a new branch
+    double meshForceBias = 0;        ///< the mesh's generalised forces are low by this fraction (mesh study)
+    double meshForceBiasUncertainty = 0;  ///< its uncertainty (fraction)
+    bool requestVerification = true; ///< false: report verification only from solves already stored
+    GaussianProcessOptions process;
+    void validate() const;           ///< throws InputError naming the entry
+};
+
+struct AeroBranchPoint {
+    Eigen::VectorXd q;
+    double lambda = 0, velocity = 0;      ///< Pa, m/s
+    double drag = 0, lift = 0, dragSd = 0, liftSd = 0;  ///< N (model mean and sd)
+    double tipRotationDeg = 0;            ///< rotation of the centreline at the tip
+    double smallestRealPart = 0;          ///< of the eigenvalues of K (scaled coordinates)
+    double smallestSymmetric = 0;         ///< smallest eigenvalue of (K + K^T)/2
+    bool complexPair = false;             ///< K has a complex eigenvalue pair
+    bool stable = false;                  ///< every eigenvalue of K has a positive real part
+    double modelError = 0;                ///< relative error of c at q (see modelTolerance)
+};
+
+struct AeroBranch {
+    int id = 0;
+    std::string origin;                 ///< where the trace started
+    std::vector<AeroBranchPoint> points;  ///< in arclength order
+    std::string stopReason;
+    bool needsSamples = false;          ///< the trace ended where the model is not trusted
+};
+
+struct FoldErrorBar {
+    double model = 0;  ///< m/s, from the model's posterior sd of c at the fold
+    double noise = 0;  ///< m/s, one flow solve's remeshing noise (the fitted observation noise)
+    double mesh = 0;   ///< m/s, the uncertainty of the mesh-level correction
+    double total = 0;  ///< m/s, the three in quadrature
+};
+
+struct AeroFold {
+    int branch = 0;
+    AeroBranchPoint point;
+    bool loadMaximum = false;        ///< lambda peaks: the branch ends when loading (snap-through)
+    std::string kind;                ///< snapThrough | snapBack
+    FoldErrorBar error;
+    double velocityMeshCorrected = 0;  ///< m/s, with the forces raised by meshForceBias
+    bool verified = false;
+    std::optional<double> residual;  ///< of the matching verification solve
+    std::string verificationSample;
+};
+
+struct AeroRequest {
+    Eigen::VectorXd q;
+    double velocity = 0;
+    std::string kind;    ///< start | scaling | extend | explore | verify
+    std::string reason;
+};
+
+struct AeroVerification {
+    std::string target;   ///< "fold k" or "branch b point p"
+    std::string sample;
+    double velocity = 0;
+    double distance = 0;  ///< scaled |q_target - q_sample|
+    double residual = 0;
+    bool passed = false;
+};
+
+struct AeroelasticStudyResult {
+    std::vector<Eigen::VectorXd> unloaded;     ///< stable equilibria at lambda = 0
+    std::vector<AeroBranch> branches;
+    std::vector<AeroFold> folds;
+    std::vector<AeroRequest> requests;         ///< the solves still needed
+    std::vector<AeroVerification> verifications;
+    bool complete = false;                     ///< no request left
+    std::optional<std::pair<double, double>> bistableInterval;  ///< m/s: [first snap-back, first snap-through]
+    std::optional<double> scalingDifference;   ///< relative |c(U1) - c(U2)| at the same shape, when solved
+    std::vector<std::string> notes;
+    int samples = 0;
+    GaussianProcessHyperparameters hyperparameters;
+    Eigen::VectorXd forcesNoise;               ///< fitted per-solve noise of c
+};
+
+/// Throws InputError for bad options or samples, ConvergenceError when the
+/// unloaded state or a continuation fails.
+AeroelasticStudyResult runAeroelasticStudy(const ShellEnergyModel& model, const std::vector<AerodynamicSample>& samples,
+                                           const AeroelasticStudyOptions& options);
+
+/// branches.csv: branch,point,lambda,U,<coordinates>,drag,lift,dragSd,liftSd,
+/// tipRotation_deg,stable,smallestRealPart,complexPair,modelError.
+void writeAeroBranchesCsv(const std::string& path, const ShellEnergyModel& model, const AeroelasticStudyResult& r);
+/// folds.json (folds, bistable interval, verification, model, notes).
+void writeAeroFoldsJson(const std::string& path, const ShellEnergyModel& model, const AeroelasticStudyOptions& options,
+                        const AeroelasticStudyResult& r);
+/// requests.json: {"complete", "requests": [{q, U, kind, reason}]}.
+void writeAeroRequestsJson(const std::string& path, const AeroelasticStudyResult& r);
+/// A few lines for the terminal.
+std::string summariseAeroelasticStudy(const AeroelasticStudyResult& r);
+
+}  // namespace snapfoam::shell

@@ -1,0 +1,168 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The adaptive aeroelastic study against an oracle "flow" whose load is known
+// exactly: the study asks for solves, the oracle answers them (optionally with
+// noise, like a remeshed flow solve), and the folds the study finds on its
+// model must be those of the exact continuation of the oracle's load, within
+// the error bars the study states.
+#include "aero/AeroelasticStudy.hpp"
+#include "core/Error.hpp"
+#include "equilibria/Continuation.hpp"
+#include "equilibria/Equilibria.hpp"
+#include "loads/LoadModel.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <random>
+
+using namespace snapfoam::shell;
+
+namespace {
+
+// c(q) = area x (follower tip load): not conservative, shape-dependent, with a
+// curled-branch fold; area sets the folds near 30 m/s (lambda of order 500 Pa).
+class OracleFlow final : public LoadModel {
+public:
+    OracleFlow(const ShellEnergyModel& model, double area) : tip_(model.kinematics(), model.parameters().planform), area_(area) {}
+    Eigen::VectorXd forces(const Eigen::Ref<const Eigen::VectorXd>& q) const override { return area_ * tip_.forces(q); }
+    Eigen::MatrixXd forceJacobian(const Eigen::Ref<const Eigen::VectorXd>& q) const override
+    {
+        return area_ * tip_.forceJacobian(q);
+    }
+    std::string name() const override { return "oracle"; }
+    double area() const { return area_; }
+
+private:
+    LargeRotationFollowerTipLoad tip_;
+    double area_;
+};
+
+struct OracleStudy : ::testing::Test {
+    ShellEnergyModel model{ShellParameters::paper(), Kinematics::paperAnsatz()};
+    OracleFlow flow{model, 0.05};
+    AeroelasticStudyOptions options = [] {
+        AeroelasticStudyOptions o;
+        o.velocityMax = 45;
+        o.solveVelocityMin = 5;
+        o.modelTolerance = 0.03;
+        o.maxExploreSamples = 2;
+        return o;
+    }();
+
+    AerodynamicSample solve(const AeroRequest& r, int index, double noise, std::mt19937& random) const
+    {
+        AerodynamicSample s;
+        s.id = "s" + std::to_string(index);
+        s.q = r.q;
+        s.velocity = r.velocity;
+        s.lambda = 0.5 * options.density * r.velocity * r.velocity;
+        std::normal_distribution<double> n(0.0, 1.0);
+        s.forces = s.lambda * flow.forces(r.q);
+        for (Eigen::Index j = 0; j < s.forces.size(); ++j) s.forces[j] *= 1 + noise * n(random);
+        s.drag = s.lambda * 0.02 * (1 + 0.3 * std::cos(r.q[0] / 20));
+        s.lift = -s.lambda * 0.01;
+        s.kind = r.kind;
+        return s;
+    }
+
+    // Runs rounds until the study asks for nothing more (or the budget ends).
+    AeroelasticStudyResult run(double noise, int budget, std::vector<AerodynamicSample>& samples) const
+    {
+        std::mt19937 random(12345);
+        for (int round = 0; round < 60; ++round) {
+            AeroelasticStudyResult r = runAeroelasticStudy(model, samples, options);
+            if (r.complete || static_cast<int>(samples.size()) >= budget) return r;
+            for (const auto& q : r.requests) samples.push_back(solve(q, static_cast<int>(samples.size()), noise, random));
+        }
+        ADD_FAILURE() << "the study did not finish in 60 rounds";
+        return {};
+    }
+
+    // The exact answer: continuation of the oracle's own load from the unloaded state.
+    ContinuationResult exact() const
+    {
+        const Eigen::VectorXd q0 = EquilibriumFinder(model).solve(Eigen::VectorXd::Zero(3)).equilibria[0].q;
+        ContinuationOptions o;
+        o.lambdaMin = -1e-9;
+        o.lambdaMax = 0.5 * options.density * options.velocityMax * options.velocityMax;
+        o.lambdaScale = o.lambdaMax / 4;
+        return continueEquilibria(model, flow, q0, 0.0, o);
+    }
+    double velocity(double lambda) const { return std::sqrt(2 * lambda / options.density); }
+};
+
+TEST_F(OracleStudy, FirstRoundAsksForTheUnloadedShapeAtTwoVelocities)
+{
+    const auto r = runAeroelasticStudy(model, {}, options);
+    ASSERT_EQ(r.requests.size(), 2u);
+    EXPECT_EQ(r.requests[0].kind, "start");
+    EXPECT_EQ(r.requests[1].kind, "scaling");
+    EXPECT_NEAR((r.requests[0].q - r.requests[1].q).norm(), 0.0, 1e-12);
+    EXPECT_GT(r.requests[1].velocity, r.requests[0].velocity);
+    EXPECT_FALSE(r.complete);
+}
+
+TEST_F(OracleStudy, FoldsOfTheModelAreTheExactFoldsWithoutNoise)
+{
+    const ContinuationResult truth = exact();
+    ASSERT_GE(truth.folds.size(), 1u) << "the oracle must have a fold in range for this test to mean anything";
+    std::vector<AerodynamicSample> samples;
+    const auto r = run(0.0, 60, samples);
+    ASSERT_TRUE(r.complete) << summariseAeroelasticStudy(r);
+    ASSERT_GE(r.folds.size(), truth.folds.size()) << summariseAeroelasticStudy(r);
+    // Every exact fold is found, to 0.1 m/s and within the stated error bar.
+    for (std::size_t k = 0; k < truth.folds.size(); ++k) {
+        const double U = velocity(truth.folds[k].lambda);
+        double best = 1e300;
+        const AeroFold* match = nullptr;
+        for (const auto& f : r.folds)
+            if (std::abs(f.point.velocity - U) < best) { best = std::abs(f.point.velocity - U); match = &f; }
+        ASSERT_NE(match, nullptr);
+        EXPECT_LT(best, 0.1) << "exact fold at " << U << " m/s; " << summariseAeroelasticStudy(r);
+        EXPECT_LT(best, 3 * match->error.total + 0.02) << "outside its error bar " << match->error.total;
+        EXPECT_EQ(match->loadMaximum, truth.foldIsMaximum[k] == 1);
+        EXPECT_TRUE(match->verified) << "a noiseless oracle must verify its folds (residual "
+                                     << (match->residual ? *match->residual : -1) << ")";
+    }
+    // The scaling check sees the exact U^2 scaling of the oracle.
+    ASSERT_TRUE(r.scalingDifference.has_value());
+    EXPECT_LT(*r.scalingDifference, 1e-12);
+    // A second study on the same samples asks for nothing: no new solve.
+    const auto again = runAeroelasticStudy(model, samples, options);
+    EXPECT_TRUE(again.complete);
+    EXPECT_EQ(again.folds.size(), r.folds.size());
+    std::cout << "[ oracle   ] " << samples.size() << " solves\n" << summariseAeroelasticStudy(r);
+}
+
+TEST_F(OracleStudy, NoisySolvesGiveFoldsWithinTheirErrorBars)
+{
+    const ContinuationResult truth = exact();
+    ASSERT_GE(truth.folds.size(), 1u);
+    const double U = velocity(truth.folds[0].lambda);
+    std::vector<AerodynamicSample> samples;
+    const auto r = run(0.01, 60, samples);  // 1% noise per solve
+    ASSERT_GE(r.folds.size(), 1u) << summariseAeroelasticStudy(r);
+    const AeroFold& f = r.folds[0];
+    EXPECT_GT(f.error.noise, 0.0);
+    EXPECT_LT(std::abs(f.point.velocity - U), 3 * f.error.total + 0.05)
+        << "fold " << f.point.velocity << " +- " << f.error.total << " against exact " << U;
+    EXPECT_LT(f.error.total, 0.05 * U) << "a 1% noise should not give a 5% error bar";
+    std::cout << "[ noisy    ] " << samples.size() << " solves\n" << summariseAeroelasticStudy(r);
+}
+
+TEST_F(OracleStudy, BadSampleIsAnInputError)
+{
+    AerodynamicSample s;
+    s.id = "bad";
+    s.q = Eigen::VectorXd::Zero(2);  // the model has three coordinates
+    s.forces = Eigen::VectorXd::Zero(2);
+    s.velocity = 10;
+    s.lambda = 61.25;
+    EXPECT_THROW(runAeroelasticStudy(model, {s}, options), InputError);
+    AeroelasticStudyOptions o = options;
+    o.solveVelocityMin = 100;  // above Umax
+    EXPECT_THROW(runAeroelasticStudy(model, {}, o), InputError);
+}
+
+}  // namespace
