@@ -75,7 +75,8 @@ public:
     Eigen::VectorXd noiseStandardDeviation() const;
 
     const GaussianProcessHyperparameters& hyperparameters() const;
-    double logMarginalLikelihood() const;  ///< summed over the outputs, at the chosen hyperparameters
+    /// Summed over the outputs, at the chosen hyperparameters, of the standardised outputs.
+    double logMarginalLikelihood() const;
     /// Smallest distance from x to a sample (scaled input units).
     double distanceToNearestSample(const Eigen::Ref<const Eigen::VectorXd>& x) const;
 
