@@ -250,7 +250,11 @@ class Store:
         if self.find(sample["q"], sample["U"], sample["meshKey"]) is not None:
             raise ValueError(f"sample {sample['id']}: this shape, velocity and mesh key are already stored")
         self.samples.append(sample)
-        self.save()
+        try:
+            self.save()
+        except BaseException:
+            self.samples.pop()   # what is in memory stays what is on disk
+            raise
         return sample
 
 

@@ -22,8 +22,10 @@ import os
 import sys
 
 # The wind tunnel's snap velocities (m/s; Corsi et al.), shown, never fitted
-TUNNEL = (("wind tunnel snap-through ~29 m/s", 28.5, 29.5, "C0"),
-          ("wind tunnel snap-back 15-17 m/s", 15.0, 17.0, "C3"))
+TUNNEL = (("wind tunnel snap-through ~29 m/s", 28.5, 29.5, "tab:purple"),
+          ("wind tunnel snap-back 15-17 m/s", 15.0, 17.0, "tab:gray"))
+BRANCH_COLOURS = ("C0", "C1", "C2", "C3", "C5", "C6", "C8", "C9")   # not the bands' colours
+FOLD_MARKERS = {"snapThrough": "^", "snapBack": "v"}                 # others: a diamond
 FIXED = ("branch", "point", "lambda", "U")    # the columns before the coordinates
 AFTER = "drag"                                # the first column after them
 
@@ -125,7 +127,8 @@ def plot_continuation(out_dir):
     fig, axes = plt.subplots(1, 3, figsize=(17, 5.4))
     panels = (("drag", "drag (N)", "dragSd"), ("lift", "lift (N)", "liftSd"),
               ("tipRotation_deg", "tip rotation (deg)", None))
-    colours = {b: f"C{i % 10}" for i, b in enumerate(sorted(branches, key=lambda b: (len(b), b)))}
+    colours = {b: BRANCH_COLOURS[i % len(BRANCH_COLOURS)]
+               for i, b in enumerate(sorted(branches, key=lambda b: (len(b), b)))}
     marked = {"case": case, "coordinates": names, "branches": sorted(branches), "folds": [], "tunnelBands": []}
     for ax, (key, label, sd_key) in zip(axes, panels):
         have = any(key in r and math.isfinite(r[key]) for rows in branches.values() for r in rows)
@@ -152,9 +155,9 @@ def plot_continuation(out_dir):
             err = error_bar(fold)
             kind = fold.get("kind", "fold")
             what = {"snapThrough": "snap-through", "snapBack": "snap-back"}.get(kind, kind)
-            colour = "C0" if kind == "snapThrough" else "C3" if kind == "snapBack" else "k"
-            ax.errorbar([fold["U"]], [r[key]], xerr=[[err], [err]] if err is not None else None, fmt="D",
-                        color=colour, mfc="white", ms=8, mew=2, capsize=5, zorder=5)
+            colour = "k"
+            ax.errorbar([fold["U"]], [r[key]], xerr=[[err], [err]] if err is not None else None,
+                        fmt=FOLD_MARKERS.get(kind, "D"), color=colour, mfc="white", ms=9, mew=2, capsize=5, zorder=5)
             text = f"{what} {fold['U']:.2f}" + (f" ± {err:.2f}" if err is not None else "") + " m/s"
             if fold.get("verified"):
                 text += " (CFD)"
@@ -175,8 +178,9 @@ def plot_continuation(out_dir):
     # One legend: branches, stability, tunnel bands, the fold marker
     from matplotlib.lines import Line2D
     handles, labels = axes[0].get_legend_handles_labels()
-    handles += [Line2D([], [], marker="D", ls="", mfc="white", mew=2, color="k")]
-    labels += ["fold (± error bar)"]
+    handles += [Line2D([], [], marker=FOLD_MARKERS["snapThrough"], ls="", mfc="white", mew=2, color="k"),
+                Line2D([], [], marker=FOLD_MARKERS["snapBack"], ls="", mfc="white", mew=2, color="k")]
+    labels += ["snap-through fold (± error bar)", "snap-back fold (± error bar)"]
     axes[0].legend(handles, labels, loc="best", fontsize=9)
     bist = summary.get("bistableInterval_m_s")
     extra = f", bistable {bist[0]:.2f}-{bist[1]:.2f} m/s" if isinstance(bist, list) and len(bist) == 2 else ""

@@ -1,0 +1,53 @@
+# The continuation study's driver side (scripts/continuationStudy.py,
+# scripts/snapfoamloop/aerostore.py, plotcontinuation.py) and the study end to end
+# (tests/foamCoupling/continuationTest.py, one subcommand per test, each in its own
+# copies in <build>/tests/foamCoupling/continuation/<check>). Included from
+# tests/foamCoupling/CMakeLists.txt after velocityLoop.cmake (SNAPFOAM_LOOP_PYTHON,
+# SNAPFOAM_FOAM_TEST_ENVIRONMENT; its tools fixture: a missing tool fails velocityLoop.tools).
+# SPDX-License-Identifier: GPL-3.0-or-later
+#
+#   continuation.store     (no tools, < 1 s) the store: round trip, corruption refused naming
+#                          the file, key reuse, the mesh key's inputs, atomic write, rhoInf, lock
+#   continuation.plot      (no tools, ~10 s) continuation.png from synthetic branches.csv and
+#                          folds.json with 2 and 4 coordinates
+#   continuation.inputs    (no tools) bad or missing system/continuation entries: exit 2 naming them
+#   continuation.driver    loopCase, a scripted stand-in for shellContinuation: 4 flow solves of
+#                          ~3 s; budget, lock, kill + resume, second run without CFD, tool failure
+#   continuation.scaling   loopCase, two flow solves at one shape at 1 and 2 m/s: c = F / lambda
+#                          agrees (the U^2 scaling the continuation rests on, measured)
+#   continuation.study     snapCase with build/apps/shellContinuation, to the end: the snap-through
+#                          and snap-back folds against the velocity loop's brackets, a second run
+#                          without CFD, continuation.png (only once the shellContinuation target
+#                          exists; up to 25 flow solves of 14k cells)
+
+# continuation_test(<check> <timeout in s> [fixtures required])
+function(continuation_test check timeout)
+  add_test(NAME foamCoupling.continuation.${check}
+    COMMAND ${SNAPFOAM_LOOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/continuationTest.py ${check}
+            --work ${CMAKE_CURRENT_BINARY_DIR}/continuation
+            --apps $<TARGET_FILE_DIR:shellStep>
+            --lib $<TARGET_FILE_DIR:snapfoamFoamCoupling>)
+  set_tests_properties(foamCoupling.continuation.${check} PROPERTIES
+    ENVIRONMENT "${SNAPFOAM_FOAM_TEST_ENVIRONMENT};PWD=${CMAKE_CURRENT_BINARY_DIR}"
+    TIMEOUT ${timeout})
+  if(ARGN)
+    set_tests_properties(foamCoupling.continuation.${check} PROPERTIES FIXTURES_REQUIRED "${ARGN}")
+  endif()
+endfunction()
+
+continuation_test(store 30)
+continuation_test(plot 60)
+continuation_test(inputs 60)
+continuation_test(driver 600 velocityLoopTools)
+continuation_test(scaling 300 velocityLoopTools)
+
+# The end-to-end study needs the C++ tool: a fixture that checks the built
+# shellContinuation (a missing one fails the study instead of dropping it).
+if(TARGET shellContinuation)
+  add_test(NAME foamCoupling.continuation.shellContinuation
+    COMMAND ${CMAKE_COMMAND} -DREQUIRE_TOOLS=continuation
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/expectOutput.cmake -- shellContinuation=$<TARGET_FILE:shellContinuation>)
+  set_tests_properties(foamCoupling.continuation.shellContinuation PROPERTIES
+    FIXTURES_SETUP continuationTool)
+  continuation_test(study 3600 "velocityLoopTools;continuationTool")
+endif()

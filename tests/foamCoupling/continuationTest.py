@@ -1,0 +1,609 @@
+#!/usr/bin/python3
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Checks of the continuation study's driver side: the store of flow solves
+(scripts/snapfoamloop/aerostore.py), the plot (plotcontinuation.py), the
+driver (scripts/continuationStudy.py), the U^2 scaling of the forces it rests
+on, and the whole study on snapCase with shellContinuation.
+
+Usage: continuationTest.py <check> --work DIR [--apps BUILD/apps --lib BUILD/src/foamCoupling]
+
+  store     (no tools) round trip; a corrupted store (altered value, half-written,
+            not a store, other format) refused naming the file; the same shape
+            (to 1e-9 relative), velocity and mesh key found again, another one
+            not; the mesh key changes with system/fvSchemes, 0.orig/U,
+            constant/transportProperties, the mesh level, and not with
+            system/velocityLoop, system/continuation, constant/shellState or
+            system/decomposeParDict; a write killed before os.replace leaves
+            the previous store whole; rhoInf read from controlDict; the lock
+  plot      (no tools) continuation.png from a synthetic branches.csv/folds.json
+            with 2 and with 4 coordinates: written, non-empty, the folds and
+            tunnel bands it marks (PNG text) those of the inputs
+  inputs    (no tools) the driver refuses a missing or bad system/continuation
+            entry naming it (exit 2), nothing run
+  driver    loopCase with a scripted shellContinuation (a stand-in: requests in
+            rounds, then complete): the requests solved once each, stored with
+            their kind and mesh key; the budget reached is exit 1 with the
+            outputs kept, raised it resumes; a second run runs no flow solve;
+            a second driver in the case is refused (pid named) and a killed
+            one resumes with its stale lock taken over, losing at most the
+            solve in progress; only the newest solves keep their fields;
+            a failing shellContinuation stops the study with its message
+  scaling   two flow solves of loopCase at one shape (the unloaded one) at
+            U = 1 and 2 m/s: c = F / lambda of the generalised forces agree to
+            the tolerance of SCALING (stated there with the measured values);
+            the differences of every c, drag and lift included, are printed
+  scalingSnap  the same on snapCase at 1.5 and 3 m/s (the case of `study`)
+  study     snapCase end to end with build/apps/shellContinuation: the study
+            completes; folds.json has a snap-through within the velocity loop's
+            bracket 2.5-3.0 m/s widened by 0.5 m/s and a snap-back within
+            1.5-2.0 m/s widened by 0.5 m/s; a second run does no new CFD (the
+            store's solves counted before and after); continuation.png exists
+
+Each check works in fresh copies in WORK/<check>; exit 0 on success, 1 with
+the reason on failure.
+"""
+import argparse
+import csv
+import json
+import math
+import os
+import re
+import shutil
+import subprocess
+import sys
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+SCRIPTS = os.path.join(HERE, "..", "..", "scripts")
+sys.path.insert(0, HERE)
+sys.path.insert(0, SCRIPTS)
+from velocityLoopTest import kill_group, tool_environment, wait_for  # noqa: E402  (one definition for the test drivers)
+from snapLoopTest import read_png_text  # noqa: E402
+from snapfoamloop import aerostore, foamrun, plotcontinuation  # noqa: E402
+from snapfoamloop.lock import Lock  # noqa: E402
+
+DRIVER = os.path.join(SCRIPTS, "continuationStudy.py")
+PYTHON = "/usr/bin/python3"
+LOOP_CASE = os.path.join(HERE, "loopCase")
+SNAP_CASE = os.path.join(HERE, "snapCase")
+RUN_TIMEOUT = 300          # s, one driver run on loopCase (a few solves of ~3 s)
+STUDY_TIMEOUT = 3000       # s, the whole study on snapCase (at most 25 solves of ~5-10 s, plus shellContinuation)
+# The U^2 scaling, measured per case at the unloaded shape: (template, velocities in m/s,
+# tolerance on |c(U2) - c(U1)| / |c(U1)| of the generalised forces, the ones the
+# equilibrium grad E = lambda c uses; drag and lift are printed). Measured here
+# (Dec 2026): snapCase 0.37% (drag 1.9%, lift 45%: small and viscous), loopCase
+# 8.2% (drag 7.0%): a streamlined shell in laminar flow at Re = 50-100, where the
+# viscous part makes c fall with Re; its tolerance states that known deviation and
+# catches a change of it, it does not confirm the scaling there.
+SCALING = {"scaling": ("loopCase", (1.0, 2.0), 0.10),
+           "scalingSnap": ("snapCase", (1.5, 3.0), 0.02)}
+# snapCase, the velocity loop (snapLoopTest.py): snap-through between 2.5 and 3.0 m/s, back between 1.5 and 2.0
+SNAP_THROUGH = (2.5 - 0.5, 3.0 + 0.5)
+SNAP_BACK = (1.5 - 0.5, 2.0 + 0.5)
+
+
+class Failure(Exception):
+    pass
+
+
+def check(condition, message, output=None):
+    if not condition:
+        if output is not None:
+            message += "\n--- driver output (tail) ---\n" + "\n".join(output.splitlines()[-40:])
+        raise Failure(message)
+
+
+def fresh_copy(args, template, name):
+    case = os.path.join(os.path.abspath(args.work), name)
+    if os.path.isdir(case):
+        shutil.rmtree(case)
+    os.makedirs(os.path.dirname(case), exist_ok=True)
+    shutil.copytree(template, case)
+    return case
+
+
+def edit(path, pattern, replacement):
+    with open(path) as f:
+        text = f.read()
+    new, n = re.subn(pattern, replacement, text, flags=re.M)
+    check(n == 1, f"could not edit {path}: {pattern!r} matched {n} times")
+    with open(path, "w") as f:
+        f.write(new)
+
+
+def append(path, text):
+    with open(path, "a") as f:
+        f.write(text)
+
+
+def fake_result(q, U, drag=1.0):
+    class R:
+        pass
+    r = R()
+    r.forces, r.drag, r.lift, r.iterations, r.wall = [0.1 * U * U] * len(q), drag, 0.2, 50, 1.5
+    r.converged, r.mapped, r.outside_planform, r.far_from_surface = True, False, 0, 0
+    r.data = {"cells": 6000}
+    return r
+
+
+# -- store ------------------------------------------------------------------------
+def do_store(args):
+    case = fresh_copy(args, LOOP_CASE, "store/case")
+    key = aerostore.mesh_key(case, "coarse")
+    rho = aerostore.read_rho(case)
+    check(rho == 1.225, f"rhoInf read as {rho}, loopCase's controlDict says 1.225")
+    store = aerostore.Store(case).load()
+    check(store.samples == [], "a case without a store has samples")
+    q1, q2 = [10.0, -30.0, 0.5], [10.0, -30.0, 0.6]
+    s1 = store.add(aerostore.sample_from(fake_result(q1, 2.0), store.next_id(), q1, 2.0, rho, key, "start", "first"))
+    check(s1["lambda"] == 0.5 * 1.225 * 4.0, f"lambda {s1['lambda']} != 1/2 rho U^2")
+    store.add(aerostore.sample_from(fake_result(q2, 2.0), store.next_id(), q2, 2.0, rho, key, "extend", "second"))
+    with open(store.path) as f:
+        raw = json.load(f)
+    check(raw["format"] == "snapfoam aeroStore 1" and len(raw["samples"]) == 2, f"store file: {raw.keys()}")
+    for k in aerostore.SAMPLE_KEYS:
+        check(k in raw["samples"][0], f"sample without '{k}'")
+    # Round trip
+    again = aerostore.Store(case).load()
+    check(again.samples == store.samples, "the store read back differs from the one written")
+    check(again.next_id() not in {s["id"] for s in again.samples}, "next_id repeats an id")
+    # Key reuse: the same shape to 1e-9 relative, the same velocity and mesh key
+    near = [v * (1 + 3e-10) for v in q1]
+    check(again.find(near, 2.0, key) is s1 or again.find(near, 2.0, key) == s1, "the same shape not found again")
+    check(again.find(q1, 2.0 * (1 + 1e-12), key) is not None, "the same velocity (to 1e-12) not found")
+    check(again.find([v * (1 + 1e-6) for v in q1], 2.0, key) is None, "a shape 1e-6 away counted as the same")
+    check(again.find(q1, 2.5, key) is None, "another velocity counted as the same solve")
+    check(again.find(q1, 2.0, "other") is None, "another mesh key counted as the same solve")
+    check(again.find([0.0, 0.0, 0.0], 2.0, key) is None and aerostore.same_shape([0.0], [1e-13]),
+          "q = 0 tolerance")
+    try:
+        again.add(dict(s1, id="dup"))
+    except ValueError:
+        pass
+    else:
+        raise Failure("a sample already in the store was added again")
+
+    # Corruption: each refused naming the file
+    good = open(store.path).read()
+
+    def refused(text, what, expect):
+        with open(store.path, "w") as f:
+            f.write(text)
+        try:
+            aerostore.Store(case).load()
+        except aerostore.StoreError as e:
+            check(store.path in str(e) and expect in str(e), f"{what}: the refusal '{e}' does not name the "
+                                                             f"file and '{expect}'")
+        else:
+            raise Failure(f"{what}: the store was accepted")
+    refused(good.replace('"drag": 1.0', '"drag": 1.5', 1), "an altered value", "checksum mismatch")
+    refused(good[:len(good) // 2], "a half-written store", "not valid JSON")
+    refused("[]", "a list", "not a flow-solve store")
+    refused(good.replace("snapfoam aeroStore 1", "snapfoam aeroStore 9"), "another format", "format")
+    with open(store.path, "w") as f:
+        f.write(good)
+    check(len(aerostore.Store(case).load().samples) == 2, "the restored store does not load")
+
+    # Atomic write: a writer killed after writing the temporary file, before
+    # os.replace, leaves the previous store whole.
+    real_replace = os.replace
+
+    def dies(src, dst):
+        raise KeyboardInterrupt("killed before os.replace")
+    os.replace = dies
+    try:
+        store.add(aerostore.sample_from(fake_result(q1, 3.0), store.next_id(), q1, 3.0, rho, key, "scaling", ""))
+    except KeyboardInterrupt:
+        pass
+    finally:
+        os.replace = real_replace
+    after = aerostore.Store(case).load()
+    check(len(after.samples) == 2 and open(store.path).read() == good,
+          "an interrupted write changed the store on disk")
+    check(not any(f.endswith(".json") and f != "solves.json" for f in os.listdir(store.dir)),
+          f"stray files in {store.dir}: {os.listdir(store.dir)}")
+
+    # The mesh key: changes with what changes a flow result, not with the rest
+    def key_after(rel, pattern, replacement, level="coarse"):
+        c = fresh_copy(args, LOOP_CASE, "store/key")
+        if rel:
+            path = os.path.join(c, rel)
+            if pattern is None:
+                append(path, replacement)
+            else:
+                edit(path, pattern, replacement)
+        return aerostore.mesh_key(c, level)
+    check(key_after(None, None, None) == key, "the mesh key of an unchanged copy differs")
+    for rel, pattern, replacement in (("system/fvSchemes", None, "\n// changed\n"),
+                                      ("0.orig/U", None, "\n// changed\n"),
+                                      ("constant/transportProperties", None, "\n// changed\n"),
+                                      ("system/meshLevels/coarse", None, "\n// changed\n"),
+                                      ("system/controlDict", r"rhoInf\s+1\.225;", "rhoInf 1.2;")):
+        check(key_after(rel, pattern, replacement) != key, f"the mesh key does not change with {rel}")
+    for rel, pattern, replacement in (("system/velocityLoop", r"^Umax\s+2;", "Umax 3;"),
+                                      ("system/decomposeParDict", None, "\n// changed\n"),
+                                      ("system/continuation", None, "maxSolves 3;\n"),
+                                      ("constant/shellState", None, "q (1 2 3);\n")):
+        check(key_after(rel, pattern, replacement) == key, f"the mesh key changes with {rel}")
+    c = fresh_copy(args, LOOP_CASE, "store/key")
+    shutil.copy2(os.path.join(c, "system", "meshLevels", "coarse"), os.path.join(c, "system", "meshLevels", "fine"))
+    check(aerostore.mesh_key(c, "fine") != key, "the mesh key does not change with the mesh level's name")
+    check(aerostore.mesh_key(c, "coarse") == key, "another mesh level's file changes the mesh key")
+    # The velocity loop's fingerprint does not see system/continuation
+    from snapfoamloop.config import LoopConfig
+    before = LoopConfig(c).fingerprint()
+    append(os.path.join(c, "system", "continuation"), "maxSolves 3;\n")
+    check(LoopConfig(c).fingerprint() == before, "system/continuation changes the velocity loop's fingerprint")
+
+    # rhoInf: read, not assumed; the aileron's controlDict (with function objects foamdict cannot read whole)
+    edit(os.path.join(c, "system", "controlDict"), r"rhoInf\s+1\.225;", "rhoInf 1.18;")
+    check(aerostore.read_rho(c) == 1.18, "an edited rhoInf not read")
+    check(aerostore.read_rho(os.path.join(HERE, "..", "..", "cases", "aileron")) == 1.225, "cases/aileron rhoInf")
+    edit(os.path.join(c, "system", "controlDict"), r"rhoInf\s+1\.18;", "")
+    try:
+        aerostore.read_rho(c)
+    except aerostore.foamdict.DictError as e:
+        check("rhoInf" in str(e) and "controlDict" in str(e), f"missing rhoInf: {e}")
+    else:
+        raise Failure("a controlDict without rhoInf was accepted")
+
+    # The shared lock: a second holder refused naming the first's pid
+    path = os.path.join(os.path.abspath(args.work), "store", "test.lock")
+    first = Lock(path, "continuation study")
+    first.acquire()
+    holder = subprocess.run([PYTHON, "-c", f"import sys; sys.path.insert(0, {SCRIPTS!r})\n"
+                             "from snapfoamloop.lock import Lock, LockBusy\n"
+                             f"try:\n    Lock({path!r}, 'continuation study').acquire()\n"
+                             "except LockBusy as e:\n    print(e)"], capture_output=True, text=True)
+    first.release()
+    check(f"another continuation study (pid {os.getpid()})" in holder.stdout, f"lock refusal: {holder.stdout!r}")
+    print(f"store: mesh key {key[:12]}, 2 samples round trip, corruption x4 refused, atomic write, keys")
+
+
+# -- plot -------------------------------------------------------------------------
+def synthetic(out_dir, names, Umax, folds):
+    """branches.csv with two branches over 0..Umax (a fold on each) and folds.json."""
+    os.makedirs(out_dir, exist_ok=True)
+    header = ["branch", "point", "lambda", "U"] + names + ["drag", "lift", "dragSd", "liftSd", "tipRotation_deg",
+                                                            "stable", "smallestRealPart", "modelError", "extra"]
+    rows = []
+    for b, (sign, U_fold) in enumerate(((1.0, 0.8 * Umax), (-1.0, 0.4 * Umax))):
+        # an S-shaped curve: U(s) rises to the fold and comes back
+        for p in range(41):
+            s = p / 40.0
+            U = U_fold * (1 - (2 * s - 1) ** 2) ** 0.5 if sign > 0 else U_fold + Umax * 0.5 * s
+            if sign < 0 and p < 20:
+                U = U_fold + 0.4 * Umax * (1 - s / 0.5) ** 2
+            stable = (p < 20) if sign > 0 else (p >= 10)
+            rows.append([b, p, 0.5 * 1.225 * U * U, U] + [sign * (1 + j) * s for j in range(len(names))]
+                        + [0.02 * U * U * (1 + 0.3 * b), 0.01 * U * U - b, 0.01 * U, 0.005 * U, 40 * s - 20 * b,
+                           int(stable), -0.1 if stable else 0.2, 0.01, "x"])
+    with open(os.path.join(out_dir, "branches.csv"), "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(header)
+        w.writerows(rows)
+    with open(os.path.join(out_dir, "folds.json"), "w") as f:
+        json.dump({"folds": folds, "bistableInterval_m_s": [0.4 * Umax, 0.8 * Umax], "flowSolves": 12,
+                   "wall_s": 3.0, "somethingNew": {"a": 1}}, f)
+
+
+def do_plot(args):
+    for names, Umax, bands in ((["q1", "q4"], 4.0, []), (["q1", "q2", "q3", "q4"], 35.0, [[28.5, 29.5], [15.0, 17.0]])):
+        out = os.path.join(os.path.abspath(args.work), f"plot{len(names)}", "myCase", "postProcessing", "continuation")
+        shutil.rmtree(os.path.dirname(os.path.dirname(out)), ignore_errors=True)
+        folds = [{"branch": 0, "U": 0.8 * Umax, "lambda": 0.5 * 1.225 * (0.8 * Umax) ** 2,
+                  "q": [1 + j * 0.5 for j in range(len(names))], "kind": "snapThrough",
+                  "errorBar_m_s": {"model": 0.1, "total": 0.25}, "verified": True, "residual": 0.01},
+                 {"branch": 1, "U": 0.4 * Umax, "lambda": 0.5 * 1.225 * (0.4 * Umax) ** 2, "kind": "snapBack",
+                  "q": [-(1 + j) * 0.25 for j in range(len(names))], "verified": False}]
+        synthetic(out, names, Umax, folds)
+        png = plotcontinuation.plot_continuation(out)
+        check(png == os.path.join(out, "continuation.png") and os.path.getsize(png) > 10000,
+              f"{len(names)} coordinates: no or a tiny {png}")
+        text = read_png_text(png)
+        marked = json.loads(text.get("Description", "{}"))
+        check(marked.get("case") == "myCase" and marked.get("coordinates") == names,
+              f"{len(names)} coordinates: the figure marks {marked}")
+        got = [(f["kind"], round(f["U"], 6), f["errorBar"]) for f in marked.get("folds", [])]
+        want = [("snapThrough", round(0.8 * Umax, 6), 0.25), ("snapBack", round(0.4 * Umax, 6), None)]
+        check(got == want, f"{len(names)} coordinates: folds marked {got}, expected {want}")
+        check(marked.get("tunnelBands") == bands, f"Umax {Umax}: tunnel bands {marked.get('tunnelBands')}, "
+                                                  f"expected {bands}")
+        # runnable by hand on a finished case
+        p = subprocess.run([PYTHON, os.path.join(SCRIPTS, "snapfoamloop", "plotcontinuation.py"),
+                            os.path.dirname(os.path.dirname(out))], capture_output=True, text=True)
+        check(p.returncode == 0 and p.stdout.strip() == png, f"plotcontinuation.py CASE: {p.stdout}{p.stderr}")
+        print(f"plot: {len(names)} coordinates, {os.path.getsize(png)} bytes, folds {got}, bands {bands}")
+
+
+# -- inputs -----------------------------------------------------------------------
+def run_driver(case, env, *extra, timeout=RUN_TIMEOUT, apps=None):
+    cmd = [PYTHON, DRIVER, case] + (["--apps", apps] if apps else []) + list(extra)
+    t0 = time.time()
+    try:
+        p = subprocess.run(cmd, cwd=case, env=dict(env, PWD=case), stdout=subprocess.PIPE,
+                           stderr=subprocess.STDOUT, text=True, timeout=timeout)
+    except subprocess.TimeoutExpired as e:
+        raise Failure(f"the driver did not end within {timeout} s:\n{e.output or ''}")
+    print(f"--- continuationStudy {' '.join(extra) or ''}: exit {p.returncode}, {time.time() - t0:.1f} s\n"
+          f"{p.stdout}", flush=True)
+    check("Traceback" not in p.stdout, "the driver printed a traceback:\n" + p.stdout[-3000:])
+    return p.returncode, p.stdout
+
+
+STUDY_DICT = """FoamFile { version 2.0; format ascii; class dictionary; object continuation; }
+maxSolves   10;
+np          1;
+meshLevel   coarse;
+"""
+
+
+def do_inputs(args):
+    env = dict(os.environ)
+    case = fresh_copy(args, LOOP_CASE, "inputs/case")
+    status, out = run_driver(case, env, apps="/nonexistent")
+    check(status == 2 and "missing" in out and "system/continuation" in out, "no system/continuation", out)
+    path = os.path.join(case, "system", "continuation")
+    for pattern, replacement, expect in ((r"^maxSolves\s+10;", "", "missing entry 'maxSolves'"),
+                                         (r"^maxSolves\s+10;", "maxSolves 2.5;", "'maxSolves' = 2.5"),
+                                         (r"^np\s+1;", "np 0;", "'np' = 0"),
+                                         (r"^meshLevel\s+coarse;", "meshLevel huge;", "'meshLevel' = huge")):
+        with open(path, "w") as f:
+            f.write(STUDY_DICT)
+        edit(path, pattern, replacement)
+        status, out = run_driver(case, env, apps="/nonexistent")
+        check(status == 2 and expect in out and path in out, f"expected exit 2 naming {expect!r}", out)
+    with open(path, "w") as f:
+        f.write(STUDY_DICT)
+    status, out = run_driver(case, env, apps="/nonexistent")
+    check(status == 2 and "shellContinuation" in out, "a missing shellContinuation not refused", out)
+    status, out = run_driver(case, env, "--max-solves", "0", apps="/nonexistent")
+    check(status == 2 and "at least 1" in out, "--max-solves 0 accepted", out)
+    check(not os.path.exists(os.path.join(case, "postProcessing", "aeroStore")), "a refused run wrote a store")
+    print("inputs: every bad entry refused naming it")
+
+
+# -- driver (a scripted shellContinuation on loopCase) ----------------------------------
+FAKE = r'''#!/usr/bin/python3
+"""A stand-in for shellContinuation (continuationTest.py driver): the requests of
+plan.json in rounds, each round written until all its solves are in the store;
+then complete, with a small branches.csv and folds.json."""
+import json, os, sys
+case = sys.argv[sys.argv.index("-case") + 1]
+here = os.path.dirname(os.path.abspath(__file__))
+plan = json.load(open(os.path.join(here, "plan.json")))
+if os.path.exists(os.path.join(here, "fail")):
+    print("--> FOAM FATAL ERROR: scripted failure of the stand-in", flush=True)
+    sys.exit(1)
+store = os.path.join(case, "postProcessing", "aeroStore", "solves.json")
+samples = json.load(open(store))["samples"] if os.path.exists(store) else []
+with open(os.path.join(here, "runs"), "a") as f:
+    f.write(f"{len(samples)}\n")
+out = os.path.join(case, "postProcessing", "continuation")
+os.makedirs(out, exist_ok=True)
+def stored(r):
+    return any(abs(s["U"] - r["U"]) < 1e-9 and all(abs(a - b) < 1e-9 * max(1, abs(a)) for a, b in zip(s["q"], r["q"]))
+               for s in samples)
+for rnd in plan["rounds"]:
+    if not all(stored(r) for r in rnd):
+        json.dump({"complete": False, "requests": rnd}, open(os.path.join(out, "requests.json"), "w"))
+        sys.exit(0)
+with open(os.path.join(out, "branches.csv"), "w") as f:
+    f.write("branch,point,lambda,U,q1,q3,q4,drag,lift,dragSd,liftSd,tipRotation_deg,stable,smallestRealPart,modelError\n")
+    for p in range(5):
+        U = 0.5 * p
+        f.write(f"0,{p},{0.6125 * U * U},{U},1,2,3,{0.1 * U * U},{0.01 * U},0,0,{p},{int(p < 4)},-1,0.01\n")
+json.dump({"folds": [{"branch": 0, "U": 1.9, "lambda": 2.2, "q": [1, 2, 3], "kind": "snapThrough",
+                      "errorBar_m_s": {"total": 0.1}, "verified": False}],
+           "bistableInterval_m_s": None, "flowSolves": len(samples)}, open(os.path.join(out, "folds.json"), "w"))
+json.dump({"complete": True, "requests": []}, open(os.path.join(out, "requests.json"), "w"))
+'''
+
+
+def unloaded_shape(case, apps, env):
+    """The unloaded equilibrium of the case's shell (shellStep from q = 0 without load)."""
+    work = os.path.join(case, "unloaded")
+    os.makedirs(os.path.join(work, "constant"), exist_ok=True)
+    shutil.copytree(os.path.join(case, "system"), os.path.join(work, "system"), dirs_exist_ok=True)
+    shutil.copy2(os.path.join(case, "constant", "shellProperties"), os.path.join(work, "constant"))
+    probe = os.path.join(case, "constant", "shellProperties")
+    n = len(aerostore.foamdict.read(probe)["kinematics"])
+    foamrun.write_state(work, [0.0] * n)
+    out = os.path.join(work, "step.json")
+    p = subprocess.run([os.path.join(apps, "shellStep"), "-case", work, "-noUpdate", "-output", out,
+                        "-forces", "(" + " ".join(["0"] * n) + ")"], cwd=work, env=dict(env, PWD=work),
+                       capture_output=True, text=True)
+    check(p.returncode == 0, "shellStep failed:\n" + p.stdout[-2000:] + p.stderr[-2000:])
+    with open(out) as f:
+        return json.load(f)["q"]
+
+
+def do_driver(args):
+    env = tool_environment(args.lib)
+    case = fresh_copy(args, LOOP_CASE, "driver/case")
+    with open(os.path.join(case, "system", "continuation"), "w") as f:
+        f.write(STUDY_DICT)
+    apps = os.path.join(os.path.abspath(args.work), "driver", "apps")
+    shutil.rmtree(apps, ignore_errors=True)
+    os.makedirs(apps)
+    for tool in ("shellSurface", "shellStep"):
+        os.symlink(os.path.join(os.path.abspath(args.apps), tool), os.path.join(apps, tool))
+    with open(os.path.join(apps, "shellContinuation"), "w") as f:
+        f.write(FAKE)
+    os.chmod(os.path.join(apps, "shellContinuation"), 0o755)
+    q0 = unloaded_shape(case, args.apps, env)
+    q1 = [v * 0.98 for v in q0]
+    A, B, C, D = ({"q": q0, "U": 1.0, "kind": "start", "reason": "the unloaded shape"},
+                  {"q": q1, "U": 2.0, "kind": "extend", "reason": "along the branch"},
+                  {"q": q1, "U": 1.5, "kind": "verify", "reason": "at the fold"},
+                  {"q": q0, "U": 2.0, "kind": "scaling", "reason": "U^2 check"})
+    with open(os.path.join(apps, "plan.json"), "w") as f:
+        json.dump({"rounds": [[A, B], [A, dict(A, q=[v * (1 + 1e-11) for v in q0]), C], [D]]}, f)
+    store_path = os.path.join(case, "postProcessing", "aeroStore", "solves.json")
+
+    def samples():
+        return json.load(open(store_path))["samples"] if os.path.exists(store_path) else []
+
+    # The budget: 2 solves, then round 2 wants C: exit 1, the outputs and the store kept
+    status, out = run_driver(case, env, "--max-solves", "2", apps=apps)
+    check(status == 1 and "maxSolves = 2" in out and "NOT complete" in out, "the budget was not an error", out)
+    s = samples()
+    check([(x["kind"], x["U"]) for x in s] == [("start", 1.0), ("extend", 2.0)], f"stored {s}", out)
+    check(all(x["meshKey"] == aerostore.mesh_key(case, "coarse") and x["rho"] == 1.225 for x in s), "keys", out)
+    check(os.path.isfile(os.path.join(case, "postProcessing", "continuation", "requests.json")),
+          "the last requests.json was not kept", out)
+    check("[solve 2/2] extend U 2 m/s" in out and "ETA" in out, "no progress line", out)
+
+    # A second driver is refused while one runs; the first, killed during a
+    # solve, loses that solve only and its stale lock is taken over
+    log_path = os.path.join(os.path.abspath(args.work), "driver", "first.log")
+    with open(log_path, "w") as log:
+        p = subprocess.Popen([PYTHON, DRIVER, case, "--apps", apps], cwd=case, env=dict(env, PWD=case), stdout=log,
+                             stderr=subprocess.STDOUT, start_new_session=True)
+        try:
+            lock = os.path.join(case, "postProcessing", "continuation.lock")
+            wait_for(p, lambda: os.path.isfile(lock) and open(lock).read().strip(), "the lock", log_path)
+            status, out = run_driver(case, env, apps=apps)
+            check(status == 2 and f"another continuation study (pid {p.pid})" in out, "no refusal", out)
+            sim = os.path.join(case, "continuationWork", "s0003", "log.simpleFoam")
+            wait_for(p, lambda: os.path.isfile(sim), "the third solve", log_path)
+        finally:
+            kill_group(p)
+    check(len(samples()) == 2, f"the killed run stored {len(samples())} samples, not 2")
+    status, out = run_driver(case, env, apps=apps)
+    check(status == 0 and f"stale lock of pid {p.pid}" in out, "the resumed study did not finish", out)
+    s = samples()
+    check([(x["kind"], x["U"]) for x in s] == [("start", 1.0), ("extend", 2.0), ("verify", 1.5), ("scaling", 2.0)],
+          f"after the resume the store has {[(x['kind'], x['U']) for x in s]}", out)
+    check("2 already stored" in out and "1 to run" in out, "the stored solves (and the 1e-11 copy) were not "
+                                                          "recognised", out)
+    check(s[2]["mapped"] is True, "the third solve was not mapped from a stored one", out)
+    check("snapThrough at 1.9 m/s +- 0.1" in out, "no fold summary", out)
+    png = os.path.join(case, "postProcessing", "continuation", "continuation.png")
+    check(os.path.isfile(png) and os.path.getsize(png) > 0, "no continuation.png", out)
+    with_fields = [x["id"] for x in s if os.path.isdir(os.path.join(case, "continuationWork", x["id"], "constant",
+                                                                    "polyMesh"))]
+    check(len(with_fields) <= 3, f"solves with their fields kept: {with_fields}")
+    check(all(os.path.isfile(os.path.join(case, "continuationWork", x["id"], "log.simpleFoam")) for x in s),
+          "a solve's log was deleted")
+    for x in s:
+        check(all(isinstance(x[k], (int, float)) and math.isfinite(x[k]) for k in ("drag", "lift", "lambda")),
+              f"sample {x['id']}: {x}")
+
+    # A second run of the finished study: no flow solve
+    status, out = run_driver(case, env, apps=apps)
+    check(status == 0 and "0 new flow solves" in out and len(samples()) == 4, "the second run solved again", out)
+
+    # A failing shellContinuation stops the study with its message
+    open(os.path.join(apps, "fail"), "w").close()
+    status, out = run_driver(case, env, apps=apps)
+    check(status == 1 and "scripted failure of the stand-in" in out and "shellContinuation failed" in out,
+          "a failing shellContinuation did not stop the study", out)
+    print(f"driver: {len(s)} solves, budget, lock, kill + resume, second run without CFD, tool failure")
+
+
+# -- scaling ----------------------------------------------------------------------
+def do_scaling(args):
+    """The U^2 scaling at a fixed shape, measured (issue 8: confirm, do not assume)."""
+    name, velocities, tolerance = SCALING[args.check]
+    env = tool_environment(args.lib)
+    os.environ.update(env)
+    case = fresh_copy(args, os.path.join(HERE, name), f"{args.check}/{name}")
+    q = unloaded_shape(case, args.apps, env)
+    rho = aerostore.read_rho(case)
+    solver = foamrun.FlowSolver(case, os.path.abspath(args.apps), 1, "coarse", print)
+    results = []
+    for i, U in enumerate(velocities):
+        folder = os.path.join(case, f"solve{i}")
+        r = solver.solve(folder, q, U, None)
+        lam = aerostore.dynamic_pressure(rho, U)
+        results.append((U, lam, r))
+        print(f"U {U} m/s: lambda {lam:.6g} Pa, F ({', '.join(f'{f:.6g}' for f in r.forces)}), drag {r.drag:.6g} N, "
+              f"lift {r.lift:.6g} N, {r.iterations} iterations")
+    (U1, l1, r1), (U2, l2, r2) = results
+    c1 = r1.forces + [r1.drag, r1.lift]
+    c2 = r2.forces + [r2.drag, r2.lift]
+    c1 = [v / l1 for v in c1]
+    c2 = [v / l2 for v in c2]
+    names = [f"F{j + 1}" for j in range(len(r1.forces))] + ["drag", "lift"]
+    # Relative to the size of the vector of generalised forces (components
+    # near zero would make a per-component ratio meaningless), and per
+    # component for drag.
+    nf = len(r1.forces)
+    size = math.sqrt(sum(v * v for v in c1[:nf]))
+    diff_forces = math.sqrt(sum((a - b) ** 2 for a, b in zip(c1[:nf], c2[:nf]))) / size
+    diff_drag = abs(c2[nf] - c1[nf]) / abs(c1[nf])
+    for n, a, b in zip(names, c1, c2):
+        print(f"  c_{n}: {a:.6g} at {U1} m/s, {b:.6g} at {U2} m/s, relative difference "
+              f"{abs(b - a) / max(abs(a), 1e-300):.3%}")
+    print(f"scaling ({name}, {U1} and {U2} m/s): |c(U2) - c(U1)| / |c(U1)| = {diff_forces:.3%} (generalised "
+          f"forces), drag {diff_drag:.3%}; tolerance {tolerance:.0%} on the generalised forces")
+    check(diff_forces <= tolerance, f"{name}: c = F / lambda differs by {diff_forces:.3%} between {U1} and {U2} m/s, "
+                                    f"more than {tolerance:.0%}")
+
+
+# -- study (snapCase with shellContinuation) -------------------------------------------
+def do_study(args):
+    env = tool_environment(args.lib)
+    case = fresh_copy(args, SNAP_CASE, "study/snapCase")
+    apps = os.path.abspath(args.apps)
+    check(os.access(os.path.join(apps, "shellContinuation"), os.X_OK), f"no {apps}/shellContinuation")
+    store_path = os.path.join(case, "postProcessing", "aeroStore", "solves.json")
+    out_dir = os.path.join(case, "postProcessing", "continuation")
+    t0 = time.time()
+    status, out = run_driver(case, env, apps=apps, timeout=STUDY_TIMEOUT)
+    with open(os.path.join(os.path.dirname(case), "study.log"), "w") as f:
+        f.write(out)
+    check(status == 0, f"the study failed (exit {status})", out)
+    first = time.time() - t0
+    with open(store_path) as f:
+        solves = len(json.load(f)["samples"])
+    with open(os.path.join(out_dir, "folds.json")) as f:
+        folds = json.load(f)
+    kinds = {}
+    for fold in folds.get("folds") or []:
+        kinds.setdefault(fold.get("kind"), []).append(fold)
+    check("snapThrough" in kinds and "snapBack" in kinds, f"folds.json has folds of kinds {sorted(kinds)}, "
+                                                          "expected a snapThrough and a snapBack")
+    through = [f["U"] for f in kinds["snapThrough"]]
+    back = [f["U"] for f in kinds["snapBack"]]
+    check(any(SNAP_THROUGH[0] <= U <= SNAP_THROUGH[1] for U in through),
+          f"snap-through at {through} m/s, not within the loop's 2.5-3.0 m/s widened by 0.5 ({SNAP_THROUGH})")
+    check(any(SNAP_BACK[0] <= U <= SNAP_BACK[1] for U in back),
+          f"snap-back at {back} m/s, not within the loop's 1.5-2.0 m/s widened by 0.5 ({SNAP_BACK})")
+    check(os.path.isfile(os.path.join(out_dir, "continuation.png")), "no continuation.png")
+    # A second run: the same diagram from the store, no new CFD
+    status, out2 = run_driver(case, env, apps=apps, timeout=STUDY_TIMEOUT)
+    check(status == 0, f"the second run failed (exit {status})", out2)
+    with open(store_path) as f:
+        again = len(json.load(f)["samples"])
+    check(again == solves, f"the second run added {again - solves} flow solves to the store")
+    check("0 new flow solves" in out2, "the second run reports flow solves", out2)
+    print(f"study: {solves} flow solves, {first:.0f} s; snap-through {through} m/s, snap-back {back} m/s, "
+          f"bistable {folds.get('bistableInterval_m_s')}; second run without CFD")
+
+
+CHECKS = {"store": do_store, "plot": do_plot, "inputs": do_inputs, "driver": do_driver, "scaling": do_scaling,
+          "scalingSnap": do_scaling, "study": do_study}
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("check", choices=sorted(CHECKS))
+    ap.add_argument("--work", required=True, help="folder for the case copies")
+    ap.add_argument("--apps", default="", help="folder of shellStep, shellSurface, shellContinuation")
+    ap.add_argument("--lib", default="", help="folder of libsnapfoamFoamCoupling.so")
+    args = ap.parse_args()
+    args.apps, args.lib = os.path.abspath(args.apps), os.path.abspath(args.lib)
+    t0 = time.time()
+    try:
+        CHECKS[args.check](args)
+    except Failure as e:
+        print(f"continuationTest {args.check}: FAILED: {e}", flush=True)
+        return 1
+    print(f"continuationTest {args.check}: passed ({time.time() - t0:.1f} s)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
