@@ -13,7 +13,8 @@ pseudo-arclength continuation and writes CASE/postProcessing/continuation/
 solves it still needs ({"complete": false, "requests": [{"q", "U", "kind",
 "reason"}]}). This driver closes the loop:
 
-    run shellContinuation -case CASE (nonzero exit: stop with its message)
+    run shellContinuation -case CASE -meshKey KEY (the stored solves of this
+    mesh key only; nonzero exit: stop with its message)
     read requests.json; complete: done
     solve each request not already in the store (CASE/continuationWork/<id>/,
     the previous solution mapped from the nearest stored solve whose fields
@@ -152,7 +153,8 @@ class Study:
         self.recent = self.recent[-KEEP_FIELDS:]
 
     def continuation(self, round_):
-        """Run shellContinuation once; its log in the work folder."""
+        """Run shellContinuation once on the solves of this mesh key; its log
+        in the work folder (log.shellContinuation, and .N per round)."""
         tool = os.path.join(self.apps, "shellContinuation")
         if os.path.exists(self.requests_path):
             os.remove(self.requests_path)  # never read a previous run's requests as this one's
@@ -160,7 +162,8 @@ class Study:
         log_path = os.path.join(self.work, "log.shellContinuation")
         t0 = time.time()
         try:
-            p = subprocess.run([tool, "-case", foam_case], capture_output=True, text=True, cwd=foam_case,
+            p = subprocess.run([tool, "-case", foam_case, "-meshKey", self.key], capture_output=True, text=True,
+                               cwd=foam_case,
                                env=dict(os.environ, PWD=foam_case))
         except OSError as e:
             raise StudyFailed(f"cannot run {tool}: {e.strerror}") from None

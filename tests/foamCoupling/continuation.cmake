@@ -14,7 +14,9 @@
 #   continuation.driver    loopCase, a scripted stand-in for shellContinuation: 4 flow solves of
 #                          ~3 s; budget, lock, kill + resume, second run without CFD, tool failure
 #   continuation.scaling   loopCase, two flow solves at one shape at 1 and 2 m/s: c = F / lambda
-#                          agrees (the U^2 scaling the continuation rests on, measured)
+#                          compared (the U^2 scaling the continuation rests on, measured: 8.2%
+#                          on this laminar Re 50-100 case, bounded at 10%; continuationTest.py SCALING)
+#   continuation.scalingSnap  the same on snapCase at 1.5 and 3 m/s (0.37%, bounded at 2%)
 #   continuation.study     snapCase with build/apps/shellContinuation, to the end: the snap-through
 #                          and snap-back folds against the velocity loop's brackets, a second run
 #                          without CFD, continuation.png (only once the shellContinuation target
@@ -40,6 +42,7 @@ continuation_test(plot 60)
 continuation_test(inputs 60)
 continuation_test(driver 600 velocityLoopTools)
 continuation_test(scaling 300 velocityLoopTools)
+continuation_test(scalingSnap 300 velocityLoopTools)
 
 # The end-to-end study needs the C++ tool: a fixture that checks the built
 # shellContinuation (a missing one fails the study instead of dropping it).
