@@ -1,0 +1,158 @@
+#!/usr/bin/env python3
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Every figure of the paper from a case's own results, and the page that
+ties them together.
+
+Usage: paperFigures.py [CASE] [--resolve-flow] [--np N] [--apps DIR]
+
+Reads CASE/postProcessing/{shellEquilibria,loop,continuation} (whatever
+exists) and CASE/loopWork/<solve>/postProcessing/yPlane (the y = 0 plane
+samples the case's controlDict writes at every flow solve), and writes into
+CASE/postProcessing/report/:
+
+  tipload.png   tip deflection against a tip force, stable solid, unstable
+                dashed, F1 and F2 marked; the 3-D stable shapes at F1 and F2
+  shapes.png    side view of the centreline and outline at every loop step,
+                coloured by velocity, one panel per stretch between snaps
+  shapes3d.png  the unloaded, the most loaded and the snapped shell in 3-D
+  flow.png      pressure and streamlines in y = 0 at the lowest and highest
+                velocity and before/after each snap
+  forces.png    drag and lift against U, up and down, scheme, snaps, the wind
+                tunnel's snap bands, the continuation's branches if any
+  index.html    the page (static, offline); report.json the same numbers
+
+--resolve-flow solves the flow of the states of flow.png that have no plane
+sample again (the loop's FlowSolver, same mesh and settings, --np processes,
+in postProcessing/report/flowWork/): for records made before the yPlane
+function object existed. Exit status 0, 1 when a figure failed (the page
+still names it), 2 on bad inputs. docs/report.md says how and why.
+"""
+import argparse
+import os
+import shlex
+import sys
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+
+from snapfoamloop import foamdict, report  # noqa: E402
+from snapfoamloop.figures import data, flow, forces, shapes, tipload  # noqa: E402
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+FLOW_NOTE = (
+    "OpenFOAM's own <code>surfaces</code> function object (<code>yPlane</code> in the case's "
+    "<code>system/controlDict</code>) samples p and U on the <code>symmetryPlane</code> patch, which is the plane "
+    "y = 0 of the half domain, as plain-text face values (<code>raw</code>), once per flow solve with its final "
+    "fields. The velocity loop deletes the fields of old solves but keeps each solve's <code>postProcessing/</code>, "
+    "so every solve leaves its plane (a few hundred kB) in <code>loopWork/&lt;solve&gt;/postProcessing/yPlane/</code>, "
+    "and the figure is drawn later by matplotlib with no extra solve, no display and no GPU: a Delaunay "
+    "triangulation of the face centres with the triangles that cut the shell masked (the shell is a baffle, the "
+    "pressure jumps across it), pressure filled, streamlines of (U<sub>x</sub>, U<sub>z</sub>) interpolated onto a "
+    "regular grid. Why not ParaView's pvbatch: it needs an offscreen OpenGL (OSMesa or Xvfb) build on a headless "
+    "machine and a large extra package, and rendering after the loop would need the fields the loop deletes; the "
+    "sample costs nothing at solve time and the drawing needs only matplotlib, already used for every other "
+    "figure. The shell drawn in each panel is the shape of that solve (solves.csv), the flow is that of the last "
+    "solve of the step. For a record made before the function object was added, "
+    "<code>paperFigures.py --resolve-flow</code> solves the few states needed again with the loop's own solver.")
+
+
+def caption(kind, d):
+    cs = f"Case <code>{report.esc(d.name)}</code>, scheme {report.esc(d.scheme or 'n/a')}, " \
+         f"{report.esc(d.shell.model)} surface."
+    th = d.thresholds or {}
+    return {
+        "tipload": "Left: tip deflection w(L<sub>x</sub>, 0) of the clamped shell against a tip dead load "
+                   "(shallow description, the paper's figure 2), every equilibrium branch of "
+                   "<code>shellEquilibria</code>, stable solid, unstable dashed; F1 = "
+                   f"{report.fmt(th.get('F1'))} N, F2 = {report.fmt(th.get('F2'))} N marked at the folds. "
+                   "Middle and right: the stable shapes at the sweep load nearest F1 (just above) and F2 "
+                   "(just below), the two states between which the shell can jump. " + cs,
+        "shapes": "Side view (x, z) of the shell at every step of the velocity loop: centreline y = 0 (thick) and "
+                  "outline (free edge and tip, thin), coloured by velocity; one panel per stretch of the loop "
+                  "between snaps, the state before a snap dashed black, after it red (compare the paper's "
+                  "figure 3 right, wind-tunnel snapshots). " + cs,
+        "shapes3d": "The unloaded shell, the shell at the highest velocity of the loop and, where the loop snapped, "
+                    "the first state after the snap-through, on equal axes. " + cs,
+        "flow": "Pressure (colour, p &minus; p<sub>outlet</sub> with &rho; from the shellForces function object) and "
+                "streamlines of the in-plane velocity in the symmetry plane y = 0, around the shape solved, at the "
+                "lowest and highest velocity of the loop and before and after each snap (the paper's figure 5 "
+                "right). " + cs,
+        "forces": "Drag and lift of the whole shell against the freestream velocity, up (solid) and down (dashed) "
+                  "paths labelled with the coupling scheme, snaps starred, non-converged fixed points with the "
+                  "spread of their last solves; the wind tunnel's snap velocities as labelled bands (not fitted), "
+                  "the continuation's branches (postProcessing/continuation/branches.csv) when present, stable "
+                  "solid, unstable dashed (the paper's figures 4 and 5 left). " + cs,
+    }[kind]
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("case", nargs="?", default=".")
+    ap.add_argument("--resolve-flow", action="store_true",
+                    help="solve again the flow states of flow.png that have no plane sample")
+    ap.add_argument("--np", type=int, default=1, help="processes for --resolve-flow solves (default 1)")
+    ap.add_argument("--apps", default=os.path.join(os.environ.get("SNAPFOAM_BUILD_DIR", os.path.join(ROOT, "build")),
+                                                   "apps"))
+    a = ap.parse_args(argv)
+    t0 = time.time()
+    case = os.path.abspath(a.case)
+    if not os.path.isfile(os.path.join(case, "constant", "shellProperties")):
+        print(f"paperFigures: {case} is not a snapfoam case (no constant/shellProperties)", file=sys.stderr)
+        return 2
+    try:
+        d = data.CaseData(case)
+    except (ValueError, foamdict.DictError, OSError) as e:
+        print(f"paperFigures: {e}", file=sys.stderr)
+        return 2
+    out = os.path.join(case, "postProcessing", "report")
+    os.makedirs(out, exist_ok=True)
+    if a.resolve_flow and d.rows:
+        lib = os.path.join(os.path.dirname(os.path.abspath(a.apps)), "src", "foamCoupling")
+        os.environ["LD_LIBRARY_PATH"] = lib + (":" + os.environ["LD_LIBRARY_PATH"]
+                                               if os.environ.get("LD_LIBRARY_PATH") else "")
+        try:
+            flow.resolve(d, os.path.abspath(a.apps), a.np, os.path.join(out, "flowWork"))
+        except Exception as e:  # noqa: BLE001 - reported, the rest of the page is still made
+            print(f"paperFigures: --resolve-flow failed: {e}", file=sys.stderr)
+
+    figures, failed = [], []
+    jobs = [("tipload", "Tip load: equilibria, thresholds and shapes", lambda p: tipload.draw(d, p)),
+            ("shapes", "Shell shapes along the loop (side view)", lambda p: shapes.draw_side(d, p)),
+            ("shapes3d", "Shell shapes in 3-D", lambda p: shapes.draw_3d(d, p)),
+            ("flow", "Flow in the plane y = 0", lambda p: flow.draw(d, p)),
+            ("forces", "Drag and lift against velocity", lambda p: forces.draw(d, p))]
+    for fid, title, job in jobs:
+        path = os.path.join(out, f"{fid}.png")
+        entry = {"id": fid, "title": title, "file": None, "caption": caption(fid, d)}
+        try:
+            result = job(path)
+            made, reason = result[0], result[1]
+            if len(result) > 2 and result[2]:
+                entry["missing"] = result[2]
+        except Exception as e:  # noqa: BLE001 - one failed figure must not lose the others
+            import traceback
+            traceback.print_exc()
+            made, reason = None, f"FAILED: {type(e).__name__}: {e}"
+            failed.append(fid)
+        if made:
+            entry["file"] = os.path.basename(made)
+        else:
+            entry["reason"] = reason
+            if os.path.exists(path):
+                os.remove(path)  # no stale figure from an earlier run
+        figures.append(entry)
+        print(f"paperFigures: {fid}: {'wrote ' + made if made else 'not drawn: ' + reason}")
+    versions = data.versions(ROOT)
+    mesh = data.mesh_error_statement(ROOT, d.name)
+    command = "scripts/paperFigures.py " + " ".join(shlex.quote(x) for x in (argv if argv is not None else sys.argv[1:]))
+    page = report.write(d, out, figures, versions, mesh, command.strip(), time.time() - t0, FLOW_NOTE)
+    print(f"paperFigures: wrote {page} ({sum(1 for f in figures if f['file'])} figures) in {time.time() - t0:.1f} s")
+    if failed:
+        print(f"paperFigures: FAILED figures: {', '.join(failed)}", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,92 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Drag and lift against velocity (the paper's figures 4 and 5 left): the up
+and down paths of the loop, each labelled with its coupling scheme, snaps
+marked, non-converged fixed points with the spread of their last solves as
+error bars, the wind tunnel's snap velocities (about 29 m/s up, 15-17 m/s
+down; not fitted) as labelled bands, and, when
+postProcessing/continuation/branches.csv exists, its branches on the same
+axes (stable solid, unstable dashed)."""
+from .common import plt, save, segments
+from .data import num
+
+TUNNEL = ((28.5, 29.5, "C0", "wind tunnel snap-through ~29 m/s"),
+          (15.0, 17.0, "C3", "wind tunnel snap-back 15-17 m/s"))
+
+
+def draw(d, path):
+    if not d.rows:
+        return None, "no postProcessing/loop/loop.csv (run scripts/velocityLoop.py)"
+    rows, scheme = d.rows, d.scheme
+    Umax = max(float(r["U_m_s"]) for r in rows)
+    cont = d.continuation or []
+    if cont:
+        Umax = max([Umax] + [float(r["U"]) for r in cont if r.get("U") not in (None, "")])
+    fig, axes = plt.subplots(1, 2, figsize=(13, 6.2))
+    shades = ("C2", "C4", "C5", "C8", "C9")
+    for ax, key, label in ((axes[0], "drag", "drag (N)"), (axes[1], "lift", "lift (N)")):
+        for direction, style, colour in (("up", "-o", "C0"), ("down", "--s", "C3")):
+            sel = [r for r in rows if r["direction"] == direction]
+            pts = [(float(r["U_m_s"]), float(r[f"{key}_N"])) for r in sel]
+            ups = [r for r in rows if r["direction"] == "up"]
+            if direction == "down" and sel and ups:
+                pts = [(float(ups[-1]["U_m_s"]), float(ups[-1][f"{key}_N"]))] + pts
+            if pts:
+                xs, ys = zip(*pts)
+                ax.plot(xs, ys, style, color=colour, ms=4, label=f"loop, velocity {direction} ({scheme})")
+            bad = [r for r in sel if r.get("converged") == "0" and num(r.get(f"{key}_min_N")) is not None]
+            if bad:
+                x = [float(r["U_m_s"]) for r in bad]
+                y = [float(r[f"{key}_N"]) for r in bad]
+                lo = [yy - float(r[f"{key}_min_N"]) for yy, r in zip(y, bad)]
+                hi = [float(r[f"{key}_max_N"]) - yy for yy, r in zip(y, bad)]
+                ax.errorbar(x, y, yerr=[lo, hi], fmt="o", mfc="white", color=colour, capsize=4,
+                            label=f"not converged ({direction}): spread of the last solves")
+        for s in d.snaps():
+            r = d.row_of_step(s["step"])
+            if r is None:
+                continue
+            what = "snap-through" if s["direction"] == "up" else "snap-back"
+            U, F = float(r["U_m_s"]), float(r[f"{key}_N"])
+            ax.plot([U], [F], "*", color="k", ms=14, zorder=6)
+            ax.annotate(f"{what} at {U:g} m/s", (U, F), xytext=(0, 24 if s["direction"] == "up" else -30),
+                        textcoords="offset points", ha="center", fontsize=9, arrowprops={"arrowstyle": "->"})
+        if d.snaps():
+            ax.plot([], [], "*", color="k", ms=12, label="snap (first velocity on the other branch)")
+        for b in sorted({r["branch"] for r in cont}):
+            br = [r for r in cont if r["branch"] == b and r.get("U") not in (None, "")]
+            br.sort(key=lambda r: int(float(r["point"])))
+            pts = [(float(r["U"]), float(r[key])) for r in br]
+            first = True
+            for stable, seg in segments(pts, [str(r["stable"]).strip() in ("1", "true", "True") for r in br]):
+                xs, ys = zip(*seg)
+                ax.plot(xs, ys, "-" if stable else "--", color=shades[int(float(b)) % len(shades)],
+                        lw=1.6 if stable else 1.1,
+                        label=f"continuation branch {b} (stable solid, unstable dashed)" if first else None)
+                first = False
+        outside = []
+        for lo, hi, colour, text in TUNNEL:
+            if Umax >= lo:
+                ax.axvspan(lo, hi, color=colour, alpha=0.13, label=text)
+                ax.text((lo + hi) / 2, 0.98, text.split(" ", 3)[-1], transform=ax.get_xaxis_transform(),
+                        ha="center", va="top", fontsize=8, rotation=90, color=colour)
+            else:
+                outside.append(text.replace("wind tunnel ", ""))
+        if outside:
+            ax.plot([], [], " ", label=f"wind tunnel snaps ({'; '.join(outside)}): beyond this loop's "
+                                      f"{Umax:.3g} m/s")
+        ax.set_xlabel("freestream velocity U (m/s)")
+        ax.set_ylabel(label)
+        ax.grid(True, alpha=0.3)
+    axes[0].set_title(f"Drag against velocity, case {d.name}, scheme {scheme}")
+    axes[1].set_title(f"Lift against velocity, case {d.name}, scheme {scheme}")
+    # one legend for both panels (the same series), below them
+    handles, labels = [], []
+    for ax in axes:
+        for h, lab in zip(*ax.get_legend_handles_labels()):
+            if lab not in labels:
+                handles.append(h)
+                labels.append(lab)
+    fig.legend(handles, labels, loc="lower center", ncol=2, fontsize=9, frameon=False)
+    rows_of_legend = (len(labels) + 1) // 2
+    fig.tight_layout(rect=(0, 0.045 * rows_of_legend + 0.02, 1, 1))
+    return save(fig, path), None
