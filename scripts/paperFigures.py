@@ -19,6 +19,7 @@ CASE/postProcessing/report/:
                 velocity and before/after each snap
   forces.png    drag and lift against U, up and down, scheme, snaps, the wind
                 tunnel's snap bands, the continuation's branches if any
+  continuation.png  the continuation's own figure, copied, when it exists
   index.html    the page (static, offline); report.json the same numbers
 
 --resolve-flow solves the flow of the states of flow.png that have no plane
@@ -30,6 +31,7 @@ still names it), 2 on bad inputs. docs/report.md says how and why.
 import argparse
 import os
 import shlex
+import shutil
 import sys
 import time
 
@@ -83,6 +85,9 @@ def caption(kind, d):
                   "spread of their last solves; the wind tunnel's snap velocities as labelled bands (not fitted), "
                   "the continuation's branches (postProcessing/continuation/branches.csv) when present, stable "
                   "solid, unstable dashed (the paper's figures 4 and 5 left). " + cs,
+        "continuation": "The continuation's own figure (postProcessing/continuation/continuation.png, drawn by "
+                        "scripts/snapfoamloop/plotcontinuation.py, copied as it is): the shell's equilibrium "
+                        "branches under the flow against U, stable solid, unstable dashed, folds marked. " + cs,
     }[kind]
 
 
@@ -116,12 +121,20 @@ def main(argv=None):
         except Exception as e:  # noqa: BLE001 - reported, the rest of the page is still made
             print(f"paperFigures: --resolve-flow failed: {e}", file=sys.stderr)
 
+    def copy_continuation(p):
+        """The continuation's own figure (scripts/snapfoamloop/plotcontinuation.py), as it drew it."""
+        shutil.copy2(d.continuation_png, p + ".tmp")
+        os.replace(p + ".tmp", p)
+        return p, None
+
     figures, failed = [], []
     jobs = [("tipload", "Tip load: equilibria, thresholds and shapes", lambda p: tipload.draw(d, p)),
             ("shapes", "Shell shapes along the loop (side view)", lambda p: shapes.draw_side(d, p)),
             ("shapes3d", "Shell shapes in 3-D", lambda p: shapes.draw_3d(d, p)),
             ("flow", "Flow in the plane y = 0", lambda p: flow.draw(d, p)),
             ("forces", "Drag and lift against velocity", lambda p: forces.draw(d, p))]
+    if os.path.isfile(d.continuation_png):
+        jobs.append(("continuation", "Equilibrium branches under the flow (continuation)", copy_continuation))
     for fid, title, job in jobs:
         path = os.path.join(out, f"{fid}.png")
         entry = {"id": fid, "title": title, "file": None, "caption": caption(fid, d)}

@@ -184,6 +184,18 @@ def key_numbers(d, mesh, versions, extra):
                       "loop/loop.json wall_s"))
     else:
         K.append(("velocity loop", "not run (no postProcessing/loop/loop.csv)", ""))
+    cf = d.continuation_folds or {}
+    for fold in cf.get("folds") or []:
+        if isinstance(fold, dict) and isinstance(fold.get("U"), (int, float)):
+            e = fold.get("errorBar_m_s")
+            e = e.get("total") if isinstance(e, dict) else e
+            bar = f" &plusmn; {e:.2g}" if isinstance(e, (int, float)) and not isinstance(e, bool) else ""
+            K.append((f"continuation fold ({esc(fold.get('kind', 'fold'))}, branch {esc(fold.get('branch', '?'))})",
+                      f"{fold['U']:.4g}{bar} m/s", "continuation/folds.json"))
+    bist = cf.get("bistableInterval_m_s")
+    if isinstance(bist, list) and len(bist) == 2 and all(isinstance(x, (int, float)) for x in bist):
+        K.append(("bistable velocity interval (continuation)", f"{bist[0]:.4g}-{bist[1]:.4g} m/s",
+                  "continuation/folds.json"))
     cells = d.cells()
     level = (d.velocity_loop or {}).get("meshLevel", "?")
     if cells:

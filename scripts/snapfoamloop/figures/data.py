@@ -71,6 +71,8 @@ class CaseData:
         self.thresholds = read_json(os.path.join(ed, "thresholds.json"))
         # -- the continuation (another tool's output, optional)
         self.continuation = read_csv(os.path.join(pp, "continuation", "branches.csv"))
+        self.continuation_folds = read_json(os.path.join(pp, "continuation", "folds.json"))
+        self.continuation_png = os.path.join(pp, "continuation", "continuation.png")
         # -- dictionaries
         self.velocity_loop = self._dict(os.path.join(self.case, "system", "velocityLoop"))
         self.flow_conditions = self._dict(os.path.join(self.case, "system", "flowConditions"))

@@ -54,10 +54,10 @@ def draw(d, path):
             ax.plot([], [], "*", color="k", ms=12, label="snap (first velocity on the other branch)")
         for b in sorted({r["branch"] for r in cont}):
             br = [r for r in cont if r["branch"] == b and r.get("U") not in (None, "")]
-            br.sort(key=lambda r: int(float(r["point"])))
+            br.sort(key=lambda r: float(r["point"]))
             pts = [(float(r["U"]), float(r[key])) for r in br]
             first = True
-            for stable, seg in segments(pts, [str(r["stable"]).strip() in ("1", "true", "True") for r in br]):
+            for stable, seg in segments(pts, [str(r["stable"]).strip().lower() in ("1", "true", "yes", "1.0") for r in br]):
                 xs, ys = zip(*seg)
                 ax.plot(xs, ys, "-" if stable else "--", color=shades[int(float(b)) % len(shades)],
                         lw=1.6 if stable else 1.1,
