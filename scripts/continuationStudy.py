@@ -56,11 +56,17 @@ fmt = velocityLoop.fmt
 
 MAX_SOLVES = 10000     # a typo must not start a study that never ends
 KEEP_FIELDS = 3        # solve folders whose mesh and fields are kept (to map from); the others keep logs only
-KINDS = ("extend", "verify", "scaling", "start")   # request kinds shellContinuation writes (others are accepted)
+KINDS = ("start", "scaling", "extend", "explore", "verify")   # request kinds shellContinuation writes (any word is accepted)
 
 
 class StudyFailed(Exception):
-    """A failed flow solve, a failed shellContinuation or the budget reached: exit 1."""
+    """A failed flow solve, a failed shellContinuation or the budget reached: exit 1.
+    outputs_current: shellContinuation's last outputs are whole (the budget
+    reached), so the partial diagram is plotted."""
+
+    def __init__(self, message, outputs_current=False):
+        super().__init__(message)
+        self.outputs_current = outputs_current
 
 
 class ContinuationConfig:
@@ -197,14 +203,18 @@ class Study:
             drop_fields(old)
         self.recent = self.recent[-KEEP_FIELDS:]
         self.walls.append(r.wall)
+        # The time left: this round's open requests, and at most the budget
+        # (how many rounds shellContinuation still needs is not known ahead)
         budget_left = self.cfg.maxSolves - n_before - 1
         left = min(total_open - index - 1, budget_left)
-        eta = left * sum(self.walls) / len(self.walls)
+        mean = sum(self.walls) / len(self.walls)
+        eta = left * mean
         mapped = f"mapped from {os.path.basename(previous)}" if r.mapped else f"NOT mapped ({r.map_reason})"
         self.log(f"[solve {n_before + 1}/{self.cfg.maxSolves}] {req['kind']} U {fmt(req['U'])} m/s "
                  f"q ({', '.join(fmt(v) for v in req['q'])}) drag {fmt(r.drag)} N lift {fmt(r.lift)} N, "
                  f"{r.iterations} its, {r.data.get('cells', '?')} cells, {mapped}, {r.wall:.0f} s, "
-                 f"ETA {eta / 60:.1f} min ({left} more solves of this round)")
+                 f"ETA {eta / 60:.1f} min ({left} more solves this round), at most {budget_left * mean / 60:.1f} min "
+                 f"({budget_left} to the budget)")
         return sample
 
     def run(self):
@@ -240,7 +250,7 @@ class Study:
                                       f"{len(open_) - i} requests still open: the diagram is NOT complete (the "
                                       f"outputs of the last shellContinuation run stay in {self.out_dir}); raise "
                                       f"maxSolves in system/continuation (or --max-solves) and run again: the "
-                                      f"{done} stored solves are reused")
+                                      f"{done} stored solves are reused", outputs_current=True)
                 self.solve(req, i, len(open_))
                 new += 1
         return new
@@ -340,6 +350,14 @@ def main(argv=None):
             new = study.run()
         except StudyFailed as e:
             log(f"continuationStudy: FAILED: {e}")
+            if e.outputs_current:
+                try:
+                    png = plotcontinuation.plot_continuation(study.out_dir)
+                    if png:
+                        log(f"continuationStudy: the diagram of the last shellContinuation run (NOT complete): {png}; "
+                            f"{summary_line(study.out_dir)}")
+                except Exception as plot_error:
+                    log(f"continuationStudy: warning: plot failed: {plot_error}")
             log(f"continuationStudy: {store.count(key)} solves on this mesh are kept in {store.path}; "
                 "fix and run again to resume")
             return 1

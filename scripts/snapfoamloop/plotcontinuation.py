@@ -178,9 +178,10 @@ def plot_continuation(out_dir):
     # One legend: branches, stability, tunnel bands, the fold marker
     from matplotlib.lines import Line2D
     handles, labels = axes[0].get_legend_handles_labels()
-    handles += [Line2D([], [], marker=FOLD_MARKERS["snapThrough"], ls="", mfc="white", mew=2, color="k"),
-                Line2D([], [], marker=FOLD_MARKERS["snapBack"], ls="", mfc="white", mew=2, color="k")]
-    labels += ["snap-through fold (± error bar)", "snap-back fold (± error bar)"]
+    for kind in sorted({f.get("kind", "fold") for f in folds}, key=lambda k: (k not in FOLD_MARKERS, k)):
+        what = {"snapThrough": "snap-through", "snapBack": "snap-back"}.get(kind, kind)
+        handles.append(Line2D([], [], marker=FOLD_MARKERS.get(kind, "D"), ls="", mfc="white", mew=2, color="k"))
+        labels.append(f"{what} fold (± error bar)")
     axes[0].legend(handles, labels, loc="best", fontsize=9)
     bist = summary.get("bistableInterval_m_s")
     extra = f", bistable {bist[0]:.2f}-{bist[1]:.2f} m/s" if isinstance(bist, list) and len(bist) == 2 else ""
