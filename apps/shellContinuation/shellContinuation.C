@@ -23,6 +23,7 @@ Description
     Umax                     60;     // m/s, trace branches up to here
     solveVelocityMin         10;     // m/s, slower samples are solved at this U
     modelTolerance           0.05;   // relative error of c(q) along a branch
+    trustRadius              0.5;    // scaled distance from a solve beyond which c(q) is not trusted
     verifyTolerance          0.05;   // coupled residual of a verification solve
     verifyPointsPerBranch    3;
     maxExploreSamples        4;      // solves spent looking for other branches
@@ -72,6 +73,7 @@ sh::AeroelasticStudyOptions readOptions(const dictionary& dict)
     o.velocityMax = shellCoupling::readPositiveScalar(dict, "Umax");
     o.solveVelocityMin = shellCoupling::readPositiveScalar(dict, "solveVelocityMin");
     o.modelTolerance = shellCoupling::readPositiveScalar(dict, "modelTolerance");
+    o.trustRadius = shellCoupling::readPositiveScalar(dict, "trustRadius");
     o.verifyTolerance = shellCoupling::readPositiveScalar(dict, "verifyTolerance");
     o.verifyPointsPerBranch = int(shellCoupling::readNonNegativeLabel(dict, "verifyPointsPerBranch"));
     o.maxExploreSamples = int(shellCoupling::readNonNegativeLabel(dict, "maxExploreSamples"));

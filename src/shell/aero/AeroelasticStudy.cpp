@@ -31,6 +31,7 @@ void AeroelasticStudyOptions::validate() const
     requirePositive(verifyTolerance, "continuation verifyTolerance");
     requirePositive(verifyMatchDistance, "continuation verifyMatchDistance");
     requirePositive(distinctBranchDistance, "continuation distinctBranchDistance");
+    requirePositive(trustRadius, "continuation trustRadius");
     if (verifyPointsPerBranch < 0 || verifyPointsPerBranch > 100)
         throw InputError("continuation: verifyPointsPerBranch must be in [0, 100]");
     if (maxExploreSamples < 0) throw InputError("continuation: maxExploreSamples must be >= 0");
@@ -64,10 +65,14 @@ public:
     double velocityOf(double lambda) const { return lambda > 0 ? std::sqrt(2 * lambda / options_.density) : 0.0; }
     const Eigen::VectorXd& scale() const { return scale_; }
 
+    // The model's relative error at q, or, beyond trustRadius from every
+    // solve, at least the tolerance scaled by how far beyond.
     double modelError(const Eigen::VectorXd& q) const
     {
         const double size = aero_.forces(q).cwiseProduct(scale_).norm();
-        return aero_.forcesStandardDeviation(q).cwiseProduct(scale_).norm() / std::max(size, errorFloor_);
+        const double sd = aero_.forcesStandardDeviation(q).cwiseProduct(scale_).norm() / std::max(size, errorFloor_);
+        const double reach = distanceToSamples(q) / options_.trustRadius;
+        return reach > 1 ? std::max(sd, options_.modelTolerance * reach) : sd;
     }
     bool trusted(const Eigen::VectorXd& q) const { return modelError(q) <= options_.modelTolerance; }
 
@@ -361,7 +366,10 @@ AeroelasticStudyResult runAeroelasticStudy(const ShellEnergyModel& model, const 
         }
     }
     // Explore where the model cannot say whether a seed is a branch: a few
-    // solves, far from every sample and from each other.
+    // solves, far from every sample and from each other, and only once the
+    // branches already found are sampled (a seed is often a part of them that
+    // their traces have not reached yet).
+    if (!out.requests.empty()) untrustedSeeds.clear();
     int explored = 0;
     for (const auto& s : samples) explored += s.kind == "explore";
     std::vector<Eigen::VectorXd> chosen;

@@ -37,6 +37,11 @@ struct AeroelasticStudyOptions {
     double velocityMax = 60;         ///< m/s: branches are traced up to this velocity
     double solveVelocityMin = 10;    ///< m/s: samples wanted below it are solved at it (F scales with U^2)
     double modelTolerance = 0.05;    ///< relative error of c allowed along a traced branch
+    /// Scaled distance (q / coordinateScale) from the nearest flow solve beyond
+    /// which the model is never trusted, whatever its own sd says: a Gaussian
+    /// process fitted to a handful of solves is overconfident (the first aileron
+    /// round trusted two solves at one shape 1.9 scaled units away).
+    double trustRadius = 0.5;
     double verifyTolerance = 0.05;   ///< coupled residual a verification solve must meet
     int verifyPointsPerBranch = 3;   ///< besides the folds
     double verifyMatchDistance = 0.03;  ///< scaled |q - q_sample| within which a solve verifies a point
