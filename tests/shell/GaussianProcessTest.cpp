@@ -223,6 +223,14 @@ TEST(GaussianProcess, HonoursAFixedNoiseFraction)
     const Eigen::Vector3d x(0.2, -0.4, 0.1);
     EXPECT_LT((reused.mean(x) - gp.mean(x)).norm(), 1e-12);
     EXPECT_NEAR(reused.logMarginalLikelihood(), gp.logMarginalLikelihood(), 1e-9);
+    // The posterior sd is the model's error without the noise: below the
+    // noise at a sample (one observation there already averages it), above it far away.
+    const Eigen::VectorXd atSample = gp.standardDeviation(X.row(3).transpose());
+    const Eigen::VectorXd far = gp.standardDeviation(Eigen::Vector3d(4.0, 4.0, -4.0));
+    for (int j = 0; j < 3; ++j) {
+        EXPECT_LT(atSample[j], gp.noiseStandardDeviation()[j]) << j;
+        EXPECT_GT(far[j], gp.noiseStandardDeviation()[j]) << j;
+    }
 }
 
 TEST(GaussianProcess, OneTwoAndDuplicateSamplesGiveFiniteResults)
