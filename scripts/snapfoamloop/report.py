@@ -92,20 +92,19 @@ def dict_rows(d, prefix=""):
 
 
 def force_with_bar(r, key, mesh):
-    """'23.46 N' plus the spread of a non-converged fixed point, and the mesh
-    study's error bar where the case has one (quoted, docs/results.md)."""
+    """'23.46 N' plus the spread of a non-converged fixed point and, for drag,
+    the mesh study's error bars where the case has one (docs/results.md,
+    section 3: coarse drag low by a stated percentage, remeshing noise)."""
     v = float(r[f"{key}_N"])
-    s = f"{v:.4g}"
+    s = f"{v:.4g} N"
     lo, hi = num(r.get(f"{key}_min_N")), num(r.get(f"{key}_max_N"))
     if lo is not None and hi is not None:
-        s += f" (spread of the last solves {lo:.4g}..{hi:.4g})"
+        s += f" (spread of the last solves {lo:.4g}..{hi:.4g} N)"
     if mesh and key == "drag" and mesh.get("dragLowPercent") is not None and v != 0.0:
         low = mesh["dragLowPercent"] / 100.0
-        noise = (mesh.get("remeshingNoisePercent") or 0.0) / 100.0
-        s += (f"; mesh: coarse ~{mesh['dragLowPercent']:g}% low (mesh-converged ~{v / (1 - low):.3g}), "
-              f"remeshing noise &plusmn;{noise * abs(v):.2g}")
-    elif mesh and key == "lift" and mesh.get("remeshingNoisePercent") is not None and v != 0.0:
-        s += f"; remeshing noise &plusmn;{mesh['remeshingNoisePercent'] / 100.0 * abs(v):.2g}"
+        s += f"; mesh study: coarse ~{mesh['dragLowPercent']:g}% low (~{v / (1 - low):.3g} N mesh-converged)"
+        if mesh.get("remeshingNoisePercent") is not None:
+            s += f", remeshing noise &plusmn;{mesh['remeshingNoisePercent'] / 100.0 * abs(v):.2g} N"
     return s
 
 
@@ -173,9 +172,9 @@ def key_numbers(d, mesh, versions, extra):
                       f"{min(folds):.3g}-{max(folds):.3g} m/s", "loop/loop.csv frozenFoldAbove_m_s"))
         for why, r in chosen_rows(d):
             K.append((f"drag at {float(r['U_m_s']):g} m/s ({r['direction']}, {why})",
-                      force_with_bar(r, "drag", mesh) + " N", "loop/loop.csv"))
+                      force_with_bar(r, "drag", mesh), "loop/loop.csv"))
             K.append((f"lift at {float(r['U_m_s']):g} m/s ({r['direction']}, {why})",
-                      force_with_bar(r, "lift", mesh) + " N", "loop/loop.csv"))
+                      force_with_bar(r, "lift", mesh), "loop/loop.csv"))
         conv = "all converged" if s.get("converged") else f"{len(s.get('notConverged', []))} not converged"
         K.append(("velocities / flow solves", f"{s.get('steps', len(d.rows))} steps, {s.get('flowSolves', '?')} flow "
                   f"solves ({conv})", "loop/loop.json"))

@@ -169,7 +169,7 @@ def versions(root):
     out = {}
     v = run_text(["dpkg-query", "-W", "-f", "${Version}", "openfoam"])
     if v:
-        out["OpenFOAM"] = f"Debian openfoam {v}"
+        out["OpenFOAM"] = f"OpenFOAM v{v.split('.')[0]} (Debian package openfoam {v})"
     else:
         text = run_text(["simpleFoam", "-help"]) or ""
         m = re.search(r"OpenFOAM-(\S+)", text)

@@ -185,8 +185,8 @@ def draw(d, path):
         ax.set_aspect("equal")
         ax.set_xlabel("x (m, flow direction)")
         ax.set_ylabel("z (m)")
-        again = ", solved again (--resolve-flow)" if "flowWork" in folder else ""
-        ax.set_title(f"{label}\ncase {d.name}, scheme {d.scheme}, solve {tag}{again}", fontsize=10)
+        again = " (solved again by --resolve-flow)" if "flowWork" in folder else ""
+        ax.set_title(f"{label}\ncase {d.name}, scheme {d.scheme}\nsolve {tag}{again}", fontsize=10)
         ax.legend(loc="lower right", fontsize=8, framealpha=0.85)
     for k in range(n, nrow * ncol):
         axes[k // ncol][k % ncol].set_visible(False)
