@@ -161,9 +161,13 @@ def plot_continuation(out_dir):
             text = f"{what} {fold['U']:.2f}" + (f" ± {err:.2f}" if err is not None else "") + " m/s"
             if fold.get("verified"):
                 text += " (CFD)"
-            ax.annotate(text, (fold["U"], r[key]), xytext=(0, 22 if kind != "snapBack" else -30),
-                        textcoords="offset points", ha="center", fontsize=9, color=colour,
-                        arrowprops={"arrowstyle": "->", "color": colour})
+            # Labelled along a dotted vertical line at its velocity, at the top
+            # of the panel: labels never cover the branches or each other
+            # (unless two folds lie within a label's width in U).
+            ax.axvline(fold["U"], ls=":", lw=1, color="0.3", zorder=1)
+            ax.text(fold["U"], 0.98, text + " ", rotation=90, ha="right", va="top", fontsize=9,
+                    transform=ax.get_xaxis_transform(), color="0.15",
+                    bbox={"facecolor": "white", "edgecolor": "none", "alpha": 0.75, "pad": 1})
             if key == "drag":
                 marked["folds"].append({"branch": fold.get("branch"), "kind": kind, "U": fold["U"], "errorBar": err})
         for text, lo, hi, colour in TUNNEL:
@@ -175,21 +179,22 @@ def plot_continuation(out_dir):
         ax.set_ylabel(label)
         ax.set_xlim(left=0.0)
         ax.grid(True, alpha=0.3)
-    # One legend: branches, stability, tunnel bands, the fold marker
+    # One legend under the panels: branches, stability, tunnel bands, the fold markers
     from matplotlib.lines import Line2D
     handles, labels = axes[0].get_legend_handles_labels()
     for kind in sorted({f.get("kind", "fold") for f in folds}, key=lambda k: (k not in FOLD_MARKERS, k)):
         what = {"snapThrough": "snap-through", "snapBack": "snap-back"}.get(kind, kind)
         handles.append(Line2D([], [], marker=FOLD_MARKERS.get(kind, "D"), ls="", mfc="white", mew=2, color="k"))
         labels.append(f"{what} fold (± error bar)")
-    axes[0].legend(handles, labels, loc="best", fontsize=9)
+    fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 4), fontsize=10, frameon=False)
     bist = summary.get("bistableInterval_m_s")
     extra = f", bistable {bist[0]:.2f}-{bist[1]:.2f} m/s" if isinstance(bist, list) and len(bist) == 2 else ""
     solves = summary.get("flowSolves")
     extra += f", {solves} flow solves" if isinstance(solves, int) else ""
     fig.suptitle(f"Equilibrium branches under the flow, case {case} (continuation in lambda = 1/2 rho U^2; "
                  f"stable solid, unstable dashed{extra})", fontsize=12)
-    fig.tight_layout()
+    rows = (len(labels) + 3) // 4
+    fig.tight_layout(rect=(0, 0.05 * rows + 0.02, 1, 1))
     out = os.path.join(out_dir, "continuation.png")
     fig.savefig(out + ".tmp.png", dpi=120, metadata={"Description": json.dumps(marked)})
     os.replace(out + ".tmp.png", out)
