@@ -256,6 +256,19 @@ TEST(GaussianProcess, OneTwoAndDuplicateSamplesGiveFiniteResults)
     }
     // One sample: the mean there is the sample.
     EXPECT_LT((gps[0].mean(one.row(0).transpose()) - fieldAt(one).row(0).transpose()).norm(), 1e-3);
+    // One shape, solved once or twice: the model does not claim to know the
+    // outputs one scaled unit away (sd at least a fifth of their size), nor a
+    // tiny error at the shape itself beyond the noise of repeated solves.
+    const Eigen::Vector3d away = one.row(0).transpose() + Eigen::Vector3d(1.0, 0.0, 0.0);
+    const Eigen::VectorXd size = fieldAt(one).row(0).cwiseAbs().transpose();
+    EXPECT_GT(gps[0].standardDeviation(away).cwiseQuotient(size).minCoeff(), 0.2);
+    Eigen::MatrixXd same(2, 3), sameOutputs(2, 3);
+    same << one, one;
+    sameOutputs << fieldAt(one), fieldAt(one).array() + 1e-3;
+    const GaussianProcess repeated(same, sameOutputs);
+    EXPECT_GT(repeated.standardDeviation(away).cwiseQuotient(size).minCoeff(), 0.2);
+    EXPECT_GT(repeated.noiseStandardDeviation().minCoeff(), 2e-4);  // the two solves differ by 1e-3
+    EXPECT_LT(repeated.noiseStandardDeviation().maxCoeff(), 2e-3);
 }
 
 TEST(GaussianProcess, RejectsBadInput)

@@ -247,6 +247,33 @@ std::vector<double> logSpaced(double lower, double upper, int count)
     return values;
 }
 
+// The noise fraction alone, the other hyperparameters fixed: a grid, then a
+// one-dimensional Nelder-Mead.
+GaussianProcessHyperparameters fitNoiseOnly(const Likelihood& likelihood, GaussianProcessHyperparameters h,
+                                            const GaussianProcessOptions& options)
+{
+    auto cost = [&](const Eigen::VectorXd& p) {
+        GaussianProcessHyperparameters u = h;
+        u.noiseFraction = std::exp(p[0]);
+        return -likelihood(u);
+    };
+    Eigen::VectorXd best(1), p(1);
+    double bestCost = infinity;
+    best[0] = std::log(options.noiseFractionMin);
+    for (double f : logSpaced(options.noiseFractionMin, options.noiseFractionMax, 8)) {
+        p[0] = std::log(f);
+        const double c = cost(p);
+        if (c < bestCost) {
+            bestCost = c;
+            best = p;
+        }
+    }
+    const Eigen::VectorXd lower = Eigen::VectorXd::Constant(1, std::log(options.noiseFractionMin));
+    const Eigen::VectorXd upper = Eigen::VectorXd::Constant(1, std::log(options.noiseFractionMax));
+    h.noiseFraction = std::exp(nelderMead(cost, best, lower, upper, 0.5, 60)[0]);
+    return h;
+}
+
 }  // namespace
 
 void GaussianProcessOptions::validate() const
@@ -330,7 +357,18 @@ void GaussianProcess::fit(const GaussianProcessOptions& options)
     for (int j = 0; j < outputs(); ++j)
         if (standardised_.col(j).norm() > 1e-9 * std::sqrt(static_cast<double>(samples())))
             informative.push_back(j);
-    if (informative.empty()) {
+    // All samples at one shape (one sample, or repeated solves of one shape):
+    // the data say nothing about how the outputs vary, so the prior says they
+    // may vary by their own size per scaled unit (the standardised unit is then
+    // the noise, or 1e-3 of the size, and O(1) variances in it would claim a
+    // precision nobody measured). Only the noise is left to fit.
+    const bool coincident = (inputs_.rowwise() - centre_).cwiseAbs().maxCoeff()
+                            <= 1e-12 * (1.0 + centre_.cwiseAbs().maxCoeff());
+    if (coincident) {
+        const double size2 = std::max(1.0, outputRms_.cwiseQuotient(outputSpread_).array().square().maxCoeff());
+        h.signalVariance = h.biasVariance = h.linearVariance = size2;
+    }
+    if (informative.empty() || (coincident && !fittedNoise)) {
         hyperparameters_ = h;
         return;
     }
@@ -367,6 +405,10 @@ void GaussianProcess::fit(const GaussianProcessOptions& options)
         return u;
     };
     auto cost = [&](const Eigen::VectorXd& p) { return -likelihood(unpack(p)); };
+    if (coincident) {
+        hyperparameters_ = fitNoiseOnly(likelihood, h, options);
+        return;
+    }
 
     // Coarse grid: the likelihood is multimodal in l (noise against short
     // length scales), the grid picks the basin, the local search refines it.

@@ -15,6 +15,8 @@
 // and shares the hyperparameters (l, s_f, s_b, s_l, s_n), chosen by maximising
 // the summed log marginal likelihood (a coarse grid, then a local refinement).
 // The noise can instead be fixed as a fraction of each output's RMS size.
+// With every sample at one point nothing but the noise can be fitted: the
+// other variances then say the outputs may vary by their own size per scaled unit.
 //
 // Mean and Jacobian of the posterior mean are exact (analytic), the posterior
 // standard deviation excludes the observation noise: it is the error of the
