@@ -22,7 +22,8 @@ Description
     \verbatim
     Umax                     60;     // m/s, trace branches up to here
     solveVelocityMin         10;     // m/s, slower samples are solved at this U
-    modelTolerance           0.05;   // relative error of c(q) along a branch
+    modelTolerance           0.2;    // relative error of c(q) allowed along a branch
+    velocityTolerance        0.5;    // m/s: its effect 1/2 U |dc|/|c| allowed
     trustRadius              0.5;    // scaled distance from a solve beyond which c(q) is not trusted
     verifyTolerance          0.05;   // coupled residual of a verification solve
     verifyPointsPerBranch    3;
@@ -30,6 +31,8 @@ Description
     meshForceBias            0.07;   // generalised forces low by (mesh study)
     meshForceBiasUncertainty 0.03;
     noiseFraction            -1;     // < 0: fitted; else fixed fraction of RMS
+    lengthScaleMin           0.25;   // bounds of the model's length scale (scaled q)
+    lengthScaleMax           5;
     \endverbatim
 
     and the store postProcessing/aeroStore/solves.json (samples with q, U,
@@ -73,6 +76,7 @@ sh::AeroelasticStudyOptions readOptions(const dictionary& dict)
     o.velocityMax = shellCoupling::readPositiveScalar(dict, "Umax");
     o.solveVelocityMin = shellCoupling::readPositiveScalar(dict, "solveVelocityMin");
     o.modelTolerance = shellCoupling::readPositiveScalar(dict, "modelTolerance");
+    o.velocityTolerance = shellCoupling::readPositiveScalar(dict, "velocityTolerance");
     o.trustRadius = shellCoupling::readPositiveScalar(dict, "trustRadius");
     o.verifyTolerance = shellCoupling::readPositiveScalar(dict, "verifyTolerance");
     o.verifyPointsPerBranch = int(shellCoupling::readNonNegativeLabel(dict, "verifyPointsPerBranch"));
@@ -80,6 +84,8 @@ sh::AeroelasticStudyOptions readOptions(const dictionary& dict)
     o.meshForceBias = shellCoupling::readFiniteScalar(dict, "meshForceBias");
     o.meshForceBiasUncertainty = shellCoupling::readFiniteScalar(dict, "meshForceBiasUncertainty");
     o.process.noiseFraction = shellCoupling::readFiniteScalar(dict, "noiseFraction");
+    o.process.lengthScaleMin = shellCoupling::readPositiveScalar(dict, "lengthScaleMin");
+    o.process.lengthScaleMax = shellCoupling::readPositiveScalar(dict, "lengthScaleMax");
     return o;
 }
 

@@ -14,6 +14,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <map>
 #include <random>
 
 using namespace snapfoam::shell;
@@ -45,8 +46,10 @@ struct OracleStudy : ::testing::Test {
         AeroelasticStudyOptions o;
         o.velocityMax = 45;
         o.solveVelocityMin = 5;
-        o.modelTolerance = 0.03;
+        o.velocityTolerance = 0.05;
         o.maxExploreSamples = 2;
+        o.process.lengthScaleMin = 0.25;  // as in the cases' system/continuation
+        o.process.lengthScaleMax = 5;
         return o;
     }();
 
@@ -132,7 +135,11 @@ TEST_F(OracleStudy, FoldsOfTheModelAreTheExactFoldsWithoutNoise)
     const auto again = runAeroelasticStudy(model, samples, options);
     EXPECT_TRUE(again.complete);
     EXPECT_EQ(again.folds.size(), r.folds.size());
-    std::cout << "[ oracle   ] " << samples.size() << " solves\n" << summariseAeroelasticStudy(r);
+    std::map<std::string, int> kinds;
+    for (const auto& s : samples) ++kinds[s.kind];
+    std::cout << "[ oracle   ] " << samples.size() << " solves:";
+    for (const auto& [k, n] : kinds) std::cout << ' ' << n << ' ' << k;
+    std::cout << "\n" << summariseAeroelasticStudy(r);
 }
 
 TEST_F(OracleStudy, NoisySolvesGiveFoldsWithinTheirErrorBars)
@@ -141,6 +148,7 @@ TEST_F(OracleStudy, NoisySolvesGiveFoldsWithinTheirErrorBars)
     ASSERT_GE(truth.folds.size(), 1u);
     const double U = velocity(truth.folds[0].lambda);
     std::vector<AerodynamicSample> samples;
+    options.velocityTolerance = 0.2;  // above what 1% noise allows at 30 m/s (0.15 m/s)
     const auto r = run(0.01, 60, samples);  // 1% noise per solve
     ASSERT_GE(r.folds.size(), 1u) << summariseAeroelasticStudy(r);
     const AeroFold& f = r.folds[0];

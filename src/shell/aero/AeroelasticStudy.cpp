@@ -28,6 +28,7 @@ void AeroelasticStudyOptions::validate() const
         throw InputError("continuation: solveVelocityMin (" + std::to_string(solveVelocityMin)
                          + " m/s) must be below Umax (" + std::to_string(velocityMax) + " m/s)");
     requirePositive(modelTolerance, "continuation modelTolerance");
+    requirePositive(velocityTolerance, "continuation velocityTolerance");
     requirePositive(verifyTolerance, "continuation verifyTolerance");
     requirePositive(verifyMatchDistance, "continuation verifyMatchDistance");
     requirePositive(distinctBranchDistance, "continuation distinctBranchDistance");
@@ -74,7 +75,14 @@ public:
         const double reach = distanceToSamples(q) / options_.trustRadius;
         return reach > 1 ? std::max(sd, options_.modelTolerance * reach) : sd;
     }
-    bool trusted(const Eigen::VectorXd& q) const { return modelError(q) <= options_.modelTolerance; }
+    // Trusted where the error is below tolerance, or so close to a solve that
+    // another solve would only sample the remeshing noise again.
+    bool trusted(const Eigen::VectorXd& q, double lambda) const
+    {
+        if (distanceToSamples(q) < 0.2 * options_.trustRadius) return true;
+        const double e = modelError(q);
+        return e <= options_.modelTolerance && 0.5 * velocityOf(lambda) * e <= options_.velocityTolerance;
+    }
 
     // K = Hess E - lambda dc/dq in scaled coordinates.
     Eigen::MatrixXd stiffness(const Eigen::VectorXd& q, double lambda) const
@@ -137,7 +145,8 @@ public:
         o.maxStep = 0.08;
         o.maxSteps = 20000;
         o.initialDirection = direction;
-        o.stopAt = [this](const ContinuationPoint& p) { return !trusted(p.q); };
+        o.stopOnFailure = true;  // a model wiggle must not end the study: the branch ends there, and is sampled
+        o.stopAt = [this](const ContinuationPoint& p) { return !trusted(p.q, p.lambda); };
         return continueEquilibria(model_, aero_, q, lambda, o);
     }
 
@@ -225,21 +234,27 @@ public:
         addFolds(forward);
         b.stopReason = reasons + (backward ? "increasing lambda: " : "") + forward.stopReason;
         b.needsSamples = b.needsSamples || forward.stopReason == "stopAt" || forward.stopReason == "stopAt: the start point";
+        if (forward.stopReason.rfind("failed: ", 0) == 0 || (backward && backward->stopReason.rfind("failed: ", 0) == 0))
+            b.needsSamples = true;
         return b;
     }
 
     // The first untrusted point of a trace: where the next sample goes.
     std::optional<AeroRequest> extension(const ContinuationResult& r, const std::string& what) const
     {
-        if (r.stopReason != "stopAt" && r.stopReason != "stopAt: the start point") return std::nullopt;
+        const bool failed = r.stopReason.rfind("failed: ", 0) == 0;
+        if (r.stopReason != "stopAt" && r.stopReason != "stopAt: the start point" && !failed) return std::nullopt;
+        if (failed && distanceToSamples(r.points.back().q) < 0.2 * options_.trustRadius)
+            return std::nullopt;  // sampled there already: reported as a failed trace, not asked again
         const auto& p = r.points.back();
         AeroRequest q;
         q.q = p.q;
         q.velocity = std::max(options_.solveVelocityMin, velocityOf(p.lambda));
         q.kind = "extend";
         std::ostringstream os;
-        os << what << ": the model's error reaches " << std::setprecision(3) << modelError(p.q)
-           << " at U = " << velocityOf(p.lambda) << " m/s";
+        os << what << ": the model's error reaches " << std::setprecision(3) << modelError(p.q) << " (U error "
+           << 0.5 * velocityOf(p.lambda) * modelError(p.q) << " m/s) at U = " << velocityOf(p.lambda) << " m/s, "
+           << distanceToSamples(p.q) << " from the nearest solve";
         q.reason = os.str();
         return q;
     }
@@ -349,7 +364,7 @@ AeroelasticStudyResult runAeroelasticStudy(const ShellEnergyModel& model, const 
                 if (study.distanceToBranch(mid.state.q, b) < options.distinctBranchDistance) known = true;
             if (known) continue;
             const auto q = study.equilibriumAt(mid.state.q, mid.load);
-            if (!q || !study.trusted(*q)) {
+            if (!q || !study.trusted(*q, mid.load)) {
                 untrustedSeeds.push_back({mid.state.q, mid.load});
                 continue;
             }
@@ -399,7 +414,7 @@ AeroelasticStudyResult runAeroelasticStudy(const ShellEnergyModel& model, const 
     for (const auto& b : out.branches) {
         std::vector<const AeroBranchPoint*> eligible;
         for (const auto& p : b.points)
-            if (p.velocity >= options.solveVelocityMin && p.modelError <= options.modelTolerance) eligible.push_back(&p);
+            if (p.velocity >= options.solveVelocityMin && study.trusted(p.q, p.lambda)) eligible.push_back(&p);
         const int n = std::min<int>(options.verifyPointsPerBranch, static_cast<int>(eligible.size()));
         for (int i = 0; i < n; ++i) {
             const std::size_t index = (eligible.size() * (2 * i + 1)) / (2 * n);
@@ -547,6 +562,8 @@ void writeAeroFoldsJson(const std::string& path, const ShellEnergyModel& model, 
                                       {"distance", v.distance}, {"residual", v.residual}, {"passed", v.passed}});
     j["verifyTolerance"] = options.verifyTolerance;
     j["modelTolerance"] = options.modelTolerance;
+    j["velocityTolerance_m_s"] = options.velocityTolerance;
+    j["trustRadius"] = options.trustRadius;
     j["meshForceBias"] = options.meshForceBias;
     j["meshForceBiasUncertainty"] = options.meshForceBiasUncertainty;
     j["flowSolves"] = r.samples;

@@ -36,7 +36,11 @@ struct AeroelasticStudyOptions {
     double density = 1.225;          ///< kg/m^3, that of the flow solves' forces
     double velocityMax = 60;         ///< m/s: branches are traced up to this velocity
     double solveVelocityMin = 10;    ///< m/s: samples wanted below it are solved at it (F scales with U^2)
-    double modelTolerance = 0.05;    ///< relative error of c allowed along a traced branch
+    double modelTolerance = 0.2;     ///< relative error of c allowed anywhere along a traced branch
+    /// Velocity error allowed at a branch point: at a fixed shape lambda ~ |c|,
+    /// so U (c + dc) differs by 1/2 U |dc|/|c|; the model must be accurate where
+    /// the load matters (fast flow, folds), not where it hardly moves the shell.
+    double velocityTolerance = 0.5;  ///< m/s
     /// Scaled distance (q / coordinateScale) from the nearest flow solve beyond
     /// which the model is never trusted, whatever its own sd says: a Gaussian
     /// process fitted to a handful of solves is overconfident (the first aileron

@@ -197,16 +197,28 @@ ContinuationResult continueEquilibria(const ShellEnergyModel& model, const LoadM
         if (!next) {
             ++out.rejectedSteps;
             ds *= 0.5;
+            if (ds < options.minStep && options.stopOnFailure) {
+                out.stopReason = "failed: corrector failed at the minimum step near lambda = "
+                                 + std::to_string(z[n] * options.lambdaScale);
+                return out;
+            }
             if (ds < options.minStep)
                 throw ConvergenceError("continuation: corrector failed at the minimum step near lambda = "
                                        + std::to_string(z[n] * options.lambdaScale));
             continue;
         }
-        const Eigen::VectorXd tNext = sys.tangent(*next, t);
-        if ((t[n] > 0) != (tNext[n] > 0) && out.folds.size() < static_cast<std::size_t>(options.maxFolds)) {
-            const Eigen::VectorXd zf = locateFold(sys, z, t, *next, options.lambdaScale);
-            out.folds.push_back(sys.point(zf));
-            out.foldIsMaximum.push_back(t[n] > 0 ? 1 : 0);
+        Eigen::VectorXd tNext;
+        try {
+            tNext = sys.tangent(*next, t);
+            if ((t[n] > 0) != (tNext[n] > 0) && out.folds.size() < static_cast<std::size_t>(options.maxFolds)) {
+                const Eigen::VectorXd zf = locateFold(sys, z, t, *next, options.lambdaScale);
+                out.folds.push_back(sys.point(zf));
+                out.foldIsMaximum.push_back(t[n] > 0 ? 1 : 0);
+            }
+        } catch (const ConvergenceError& e) {
+            if (!options.stopOnFailure) throw;
+            out.stopReason = std::string("failed: ") + e.what();
+            return out;
         }
         z = *next;
         t = tNext;

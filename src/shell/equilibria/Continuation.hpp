@@ -30,6 +30,10 @@ struct ContinuationOptions {
     /// Optional: true stops the trace after this point (e.g. it left the region
     /// where the load model is trusted); the point is kept, stopReason says so.
     std::function<bool(const ContinuationPoint&)> stopAt;
+    /// true: a failure after the start (corrector at the minimum step, a fold
+    /// not located) ends the trace with the points so far and stopReason
+    /// "failed: <why>" instead of throwing; no fold is ever reported unlocated.
+    bool stopOnFailure = false;
 };
 
 struct ContinuationPoint {
