@@ -239,6 +239,9 @@ class Study:
             self.log(f"continuationStudy: round {round_}: shellContinuation ({wall:.0f} s) requests "
                      f"{len(requests)} solves, {len(requests) - len(open_)} already stored, {len(open_)} to run"
                      f"{' (' + kinds + ')' if kinds else ''}")
+            if not requests:
+                raise StudyFailed(f"{self.requests_path}: not complete, yet no flow solve requested (see "
+                                  f"{os.path.join(self.work, 'log.shellContinuation')})")
             if not open_:
                 raise StudyFailed(f"{self.requests_path}: shellContinuation requests only solves that are in the "
                                   f"store ({self.store.path}) and is not complete: it would ask again forever "
