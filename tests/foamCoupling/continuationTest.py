@@ -27,7 +27,8 @@ Usage: continuationTest.py <check> --work DIR [--apps BUILD/apps --lib BUILD/src
             a second driver in the case is refused (pid named) and a killed
             one resumes with its stale lock taken over, losing at most the
             solve in progress; only the newest solves keep their fields;
-            a failing shellContinuation stops the study with its message
+            a failing shellContinuation stops the study with its message;
+            --fresh starts over
   scaling   two flow solves of loopCase at one shape (the unloaded one) at
             U = 1 and 2 m/s: c = F / lambda of the generalised forces agree to
             the tolerance of SCALING (stated there with the measured values);
@@ -499,7 +500,12 @@ def do_driver(args):
     status, out = run_driver(case, env, apps=apps)
     check(status == 1 and "scripted failure of the stand-in" in out and "shellContinuation failed" in out,
           "a failing shellContinuation did not stop the study", out)
-    print(f"driver: {len(s)} solves, budget, lock, kill + resume, second run without CFD, tool failure")
+    # --fresh: the store, the outputs and the work folder discarded (one solve allowed)
+    os.remove(os.path.join(apps, "fail"))
+    status, out = run_driver(case, env, "--fresh", "--max-solves", "1", apps=apps)
+    check(status == 1 and "0 solves on this mesh (0 in all)" in out and len(samples()) == 1
+          and not os.path.isdir(os.path.join(case, "continuationWork", "s0002")), "--fresh did not start over", out)
+    print(f"driver: {len(s)} solves, budget, lock, kill + resume, second run without CFD, tool failure, --fresh")
 
 
 # -- scaling ----------------------------------------------------------------------
