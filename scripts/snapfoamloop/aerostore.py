@@ -33,9 +33,10 @@ result: the files of system/ but the study dictionaries (velocityLoop,
 continuation) and the files the flow solve writes itself (decomposeParDict,
 meshLevel, from np and the mesh level), of system/meshLevels/ only the level
 chosen, every file of 0.orig/, the files of constant/ the flow solve copies
-(foamrun.TEMPLATE_FILES: shellProperties, transportProperties, turbulence
-settings; never shellState, the shape, which is the key's q), and the mesh
-level's name. The file hashes are those
+(foamrun.TEMPLATE_FILES: transportProperties, turbulence settings, and of
+shellProperties only its geometry entries, SHELL_GEOMETRY_ENTRIES: a change of
+stiffness or natural shape keeps the stored solves; never shellState, the
+shape, which is the key's q), and the mesh level's name. The file hashes are those
 of config.sha256_file, the velocity loop's fingerprint."""
 import datetime
 import glob
@@ -133,8 +134,30 @@ def mesh_key_inputs(case, mesh_level):
     for rel in foamrun.TEMPLATE_FILES:
         full = os.path.join(case, rel)
         if rel.startswith("constant/") and os.path.basename(rel) not in CONSTANT_EXCLUDED:
-            out[rel] = sha256_file(full) if os.path.isfile(full) else "absent"
+            if os.path.basename(rel) == "shellProperties" and os.path.isfile(full):
+                out[rel] = shell_geometry_key(full)
+            else:
+                out[rel] = sha256_file(full) if os.path.isfile(full) else "absent"
     return out
+
+
+# The parts of constant/shellProperties that decide the surface the flow sees
+# for a given q (and the generalised forces' meaning). The others (stiffness,
+# naturalShape, membrane, equilibria) change the shell, not the flow around a
+# shape: a stored solve stays valid for a stiffer or thicker shell, which is
+# what lets a study be recomputed for changed shell parameters without CFD.
+SHELL_GEOMETRY_ENTRIES = ("planform", "kinematics", "surface", "support", "clamp")
+
+
+def shell_geometry_key(path):
+    """SHA-256 of the geometry entries of a shellProperties; of the whole
+    file when it cannot be parsed (never a key that is too lenient)."""
+    try:
+        d = foamdict.read(path)
+    except (foamdict.DictError, OSError, ValueError):
+        return sha256_file(path)
+    part = {k: d.get(k) for k in SHELL_GEOMETRY_ENTRIES}
+    return "geometry:" + hashlib.sha256(json.dumps(part, sort_keys=True, default=str).encode()).hexdigest()
 
 
 def mesh_key(case, mesh_level):

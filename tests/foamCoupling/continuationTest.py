@@ -219,8 +219,16 @@ def do_store(args):
                                       ("0.orig/U", None, "\n// changed\n"),
                                       ("constant/transportProperties", None, "\n// changed\n"),
                                       ("system/meshLevels/coarse", None, "\n// changed\n"),
-                                      ("system/controlDict", r"rhoInf\s+1\.225;", "rhoInf 1.2;")):
-        check(key_after(rel, pattern, replacement) != key, f"the mesh key does not change with {rel}")
+                                      ("system/controlDict", r"rhoInf\s+1\.225;", "rhoInf 1.2;"),
+                                      # the shell's geometry: the surface the flow sees for a q
+                                      ("constant/shellProperties", r"\bnx\s+(\d+);", "nx 17;"),
+                                      ("constant/shellProperties", r"xPower\s+3;", "xPower 4;"),
+                                      ("constant/shellProperties", r"\bLx\s+", "Lx 0.0123; LxOld ")):
+        check(key_after(rel, pattern, replacement) != key, f"the mesh key does not change with {rel} ({replacement})")
+    # ... but not the shell's stiffness or natural shape: stored solves serve a changed shell
+    for pattern, replacement in ((r"\bA11\s+", "A11 1234; A11old "), (r"\bh2\s+0;", "h2 3.5;")):
+        check(key_after("constant/shellProperties", pattern, replacement) == key,
+              f"the mesh key changes with the shell's {replacement.split()[0]}")
     for rel, pattern, replacement in (("system/velocityLoop", r"^Umax\s+2;", "Umax 3;"),
                                       ("system/decomposeParDict", None, "\n// changed\n"),
                                       ("system/continuation", None, "maxSolves 3;\n"),
