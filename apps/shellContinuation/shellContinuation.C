@@ -45,6 +45,7 @@ Description
 Usage
     shellContinuation [-case DIR] [-store FILE] [-meshKey KEY]
                       [-thicknessFactors '(0.9 1 1.1)']
+    shellContinuation -probe '(q1 q3 q4)' -probeU U   (the model at one state)
 
 \*---------------------------------------------------------------------------*/
 
@@ -223,6 +224,8 @@ int main(int argc, char* argv[])
     argList::addOption("store", "file", "the flow-solve store (default postProcessing/aeroStore/solves.json)");
     argList::addOption("meshKey", "key", "use the stored solves of these flow settings only");
     argList::addOption("thicknessFactors", "(f1 f2 ..)", "also the study for laminates f times as thick");
+    argList::addOption("probe", "(q1 q3 ..)", "print the model's forces at this shape (with -probeU) and the residual");
+    argList::addOption("probeU", "U", "with -probe: the velocity (m/s)");
 
     #include "setRootCase.H"
     #include "createTime.H"
@@ -250,6 +253,34 @@ int main(int argc, char* argv[])
         const sh::ShellEnergyModel model(inputs.parameters, inputs.kinematics, inputs.airyOrder);
         Info<< "Continuation on " << label(samples.size()) << " stored flow solves (" << store << ")"
             << ", Umax " << options.velocityMax << " m/s" << endl;
+        if (args.found("probe"))
+        {
+            const scalarList qp(args.lookup("probe")());
+            if (qp.size() != inputs.kinematics.size() || !args.found("probeU") || samples.empty())
+            {
+                FatalErrorInFunction << "-probe needs one value per coordinate, -probeU and stored solves"
+                    << exit(FatalError);
+            }
+            Eigen::VectorXd q(qp.size());
+            forAll(qp, j) { q[j] = qp[j]; }
+            const double U = args.get<scalar>("probeU");
+            const double lambda = 0.5 * options.density * U * U;
+            const sh::AerodynamicModel aero(samples, model.coordinateScale(), options.process);
+            const Eigen::VectorXd F = lambda * aero.forces(q);
+            const Eigen::VectorXd sd = lambda * aero.forcesStandardDeviation(q);
+            const Eigen::VectorXd g = model.total().gradient(q);
+            const Eigen::VectorXd s = model.coordinateScale();
+            Info<< "probe at U = " << U << " m/s (lambda " << lambda << " Pa):" << nl;
+            for (int j = 0; j < q.size(); ++j)
+            {
+                Info<< "  " << model.kinematics().term(j).name.c_str() << ": model F " << F[j] << " +- " << sd[j]
+                    << ", grad E " << g[j] << nl;
+            }
+            Info<< "  drag " << lambda * aero.dragPerLambda(q) << " N, lift " << lambda * aero.liftPerLambda(q)
+                << " N; relative residual |grad E - F| / |F| (scaled) "
+                << (g - F).cwiseProduct(s).norm() / F.cwiseProduct(s).norm() << nl << "End" << endl;
+            return 0;
+        }
         const sh::AeroelasticStudyResult r = sh::runAeroelasticStudy(model, samples, options);
         sh::writeAeroBranchesCsv(outDir/"branches.csv", model, r);
         sh::writeAeroFoldsJson(outDir/"folds.json", model, options, r);
