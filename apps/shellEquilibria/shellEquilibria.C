@@ -30,6 +30,14 @@ Description
     Writes postProcessing/shellEquilibria/{branches.csv, thresholds.json,
     largeRotationBranch.csv, largeRotationFollowerBranch.csv, branches.png}.
 
+    With the root switches support {} / clamp {} (shellModelDictionary.H,
+    docs/model.md) the extra coordinates (phi, qc, qs) are named in every
+    output. A compliant support keeps the energy quadratic in all but one
+    coordinate (the exhaustive search applies); an imperfect clamp does not,
+    and the shallow tip-load path is then traced by continuation from the
+    unloaded state (thresholds.json says so; other equilibria are not
+    searched for).
+
     With -loadDirection '(c1 c3 c4)' (one value per coordinate, generalised
     forces per unit lambda, SI) it instead studies the dead load lambda c
     frozen in that direction over [lambdaMin, lambdaMax] (-lambdaMax is then
@@ -56,13 +64,247 @@ Usage
 
 #include "equilibria/EquilibriumStudy.hpp"
 #include "equilibria/FrozenLoadStudy.hpp"
+#include "equilibria/LocalMinimiser.hpp"
 #include "core/Error.hpp"
+#include "core/Json.hpp"
 
+#include <chrono>
 #include <cstdlib>
 #include <iostream>
+#include <sstream>
 
 using namespace Foam;
 namespace sh = ::snapfoam::shell;
+
+namespace
+{
+
+// Whether the exhaustive search applies (the energy quadratic in all
+// coordinates but one): false for an imperfect clamp (docs/model.md).
+bool exhaustiveApplies(const sh::ShellEnergyModel& model)
+{
+    try
+    {
+        const sh::EquilibriumFinder finder(model);
+        return true;
+    }
+    catch (const sh::InputError&)
+    {
+        return false;
+    }
+}
+
+sh::json::Json stateJson(const sh::Kinematics& k, const Eigen::VectorXd& q)
+{
+    sh::json::Json o = sh::json::Json::object();
+    for (int j = 0; j < k.size(); ++j) o[k.term(j).name] = sh::json::number(q[j]);
+    return o;
+}
+
+// The tip-load study where the exhaustive search does not apply: the unloaded
+// equilibrium by Newton from q = 0, the shallow tip dead load traced from it
+// by pseudo-arclength continuation through its folds (F2 the first load
+// maximum, F1 the next minimum), each fold polished by the Moore-Spence
+// system (FoldLocator); then the same large-rotation continuations as the
+// exhaustive study. Writes the same files (branches.csv holds the traced
+// path, its branch id the segment between folds); thresholds.json says which
+// method gave it and that other equilibria were not searched for.
+void continuationStudy
+(
+    const sh::ShellEnergyModel& model,
+    const sh::EquilibriumStudyOptions& options,
+    const fileName& outDir
+)
+{
+    using sh::json::Json;
+    using sh::json::number;
+    const auto t0 = std::chrono::steady_clock::now();
+    const sh::Kinematics& k = model.kinematics();
+    const Eigen::VectorXd scale = model.coordinateScale();
+    const sh::EnergyPolynomial scaled = model.total().scaled(scale);
+    const int n = model.size();
+    // Starts: q = 0 and the stable unloaded states of the perfectly clamped
+    // shell (the terms with a power of x >= 2), the root coordinates at 0.
+    std::vector<Eigen::VectorXd> starts{Eigen::VectorXd::Zero(n)};
+    {
+        std::vector<sh::PolynomialTerm> clamped;
+        std::vector<int> index;
+        for (int j = 0; j < n; ++j)
+        {
+            if (k.term(j).xPower >= 2) { clamped.push_back(k.term(j)); index.push_back(j); }
+        }
+        try
+        {
+            const sh::ShellEnergyModel perfect(model.parameters(), sh::Kinematics(clamped), model.airyOrder());
+            const sh::EquilibriumFinder finder(perfect);
+            for (const sh::Equilibrium& e : finder.solve(Eigen::VectorXd::Zero(perfect.size())).equilibria)
+            {
+                if (!e.stable) continue;
+                Eigen::VectorXd q = Eigen::VectorXd::Zero(n);
+                for (std::size_t i = 0; i < index.size(); ++i) q[index[i]] = e.q[Eigen::Index(i)];
+                starts.push_back(q);
+            }
+        }
+        catch (const sh::InputError&)
+        {
+        }
+    }
+    // The distinct stable unloaded states found; the path is traced from the
+    // most curled (largest tip rotation w_x(Lx, 0)), the one the paper loads.
+    const double Lx = model.parameters().planform.Lx;
+    std::vector<Eigen::VectorXd> minima;
+    for (const Eigen::VectorXd& start : starts)
+    {
+        const sh::MinimiserResult m = sh::minimiseLoadedEnergy
+        (
+            scaled, Eigen::VectorXd::Zero(n), start.cwiseQuotient(scale), sh::MinimiserOptions{}
+        );
+        if (!m.converged) continue;
+        const Eigen::VectorXd q = scale.asDiagonal()*m.x;
+        bool known = false;
+        for (const Eigen::VectorXd& o : minima)
+        {
+            known = known || (o - q).cwiseQuotient(scale).norm() < 1e-4*(1 + q.cwiseQuotient(scale).norm());
+        }
+        if (!known) minima.push_back(q);
+    }
+    if (minima.empty())
+    {
+        throw sh::ConvergenceError("no unloaded equilibrium found (Newton from q = 0 and from the perfect clamp's)");
+    }
+    const auto tipRotation = [&](const Eigen::VectorXd& q)
+    {
+        double t = 0;
+        for (int j = 0; j < n; ++j) t += q[j]*k.termAt(j, Lx, 0.0).wx;
+        return t;
+    };
+    Eigen::VectorXd q0 = minima.front();
+    for (const Eigen::VectorXd& q : minima)
+    {
+        if (tipRotation(q) > tipRotation(q0)) q0 = q;
+    }
+
+    const sh::Planform& planform = model.parameters().planform;
+    const sh::ShallowTipLoad tip(k, planform);
+    sh::ContinuationOptions c;
+    // Below zero too: an opened branch that survives unloading ends at F1 < 0.
+    c.lambdaMin = -options.thresholdMaxLoad;
+    c.lambdaMax = options.thresholdMaxLoad;
+    c.lambdaScale = 10.0;
+    c.maxFolds = 2;
+    const sh::ContinuationResult shallow = sh::continueEquilibria(model, tip, q0, 0.0, c);
+    const sh::FoldLocator locator(model, tip.forces(q0));
+    std::optional<sh::FoldPoint> F2, F1;
+    for (std::size_t i = 0; i < shallow.folds.size(); ++i)
+    {
+        const sh::ContinuationPoint& f = shallow.folds[i];
+        if (shallow.foldIsMaximum[i] && !F2) F2 = locator.locate(f.q, f.lambda);
+        else if (!shallow.foldIsMaximum[i] && F2 && !F1) F1 = locator.locate(f.q, f.lambda);
+    }
+
+    sh::EquilibriumStudyResult r;
+    {
+        int branch = 0;
+        std::size_t nextFold = 0;
+        for (const sh::ContinuationPoint& p : shallow.points)
+        {
+            sh::SweepPoint s;
+            s.load = p.lambda;
+            s.state.q = p.q;
+            s.state.stable = p.stable;
+            s.state.smallestEigenvalue = p.smallestEigenvalue;
+            if (nextFold < shallow.folds.size() && p.lambda == shallow.folds[nextFold].lambda
+             && p.q == shallow.folds[nextFold].q)
+            {
+                ++nextFold;
+                ++branch;
+            }
+            s.branch = branch;
+            r.sweep.points.push_back(s);
+        }
+        r.sweep.branchCount = branch + 1;
+    }
+    const sh::LargeRotationTipLoad load(k, planform);
+    c.lambdaMin = -1e-9;
+    c.lambdaMax = options.largeRotationMaxLoad;
+    c.maxFolds = 10;
+    r.largeRotation = sh::continueEquilibria(model, load, q0, 0.0, c);
+    const sh::LargeRotationFollowerTipLoad follower(k, planform);
+    r.largeRotationFollower = sh::continueEquilibria(model, follower, q0, 0.0, c);
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+    sh::writeBranchesCsv(outDir/"branches.csv", model, r);
+    sh::writeContinuationCsv(outDir/"largeRotationBranch.csv", model, r.largeRotation);
+    sh::writeContinuationCsv(outDir/"largeRotationFollowerBranch.csv", model, r.largeRotationFollower);
+
+    const auto fold = [&](const std::optional<sh::FoldPoint>& f) -> Json
+    {
+        if (!f) return nullptr;
+        return Json{{"load", number(f->load)}, {"q", stateJson(k, f->q)},
+                    {"newtonIterations", f->iterations}, {"residual", number(f->residual)}};
+    };
+    const auto folds = [&](const sh::ContinuationResult& lr, const std::string& method) -> Json
+    {
+        Json FF2 = nullptr, FF1 = nullptr, list = Json::array();
+        for (std::size_t i = 0; i < lr.folds.size(); ++i)
+        {
+            if (lr.foldIsMaximum[i] && FF2.is_null()) FF2 = number(lr.folds[i].lambda);
+            else if (!lr.foldIsMaximum[i] && !FF2.is_null() && FF1.is_null()) FF1 = number(lr.folds[i].lambda);
+            list.push_back({{"load", number(lr.folds[i].lambda)}, {"q", stateJson(k, lr.folds[i].q)},
+                            {"loadMaximum", lr.foldIsMaximum[i] != 0}});
+        }
+        return Json{{"method", method}, {"F1", FF1}, {"F2", FF2}, {"folds", list},
+                    {"maxLoadTraced", number(lr.points.empty() ? 0.0 : lr.points.back().lambda)},
+                    {"stopReason", lr.stopReason}};
+    };
+    const std::string note =
+        "the energy is not quadratic in all coordinates but one (an imperfect clamp), so the exhaustive "
+        "search does not apply: the path of the unloaded state was traced by continuation, and "
+        "equilibria off that path were not searched for";
+    Json t;
+    t["description"] = "tip dead load at (Lx, 0), F > 0 opens the shell; loads in N, q in SI units";
+    t["F1"] = F1 ? number(F1->load) : Json(nullptr);
+    t["F2"] = F2 ? number(F2->load) : Json(nullptr);
+    t["unloaded"] = stateJson(k, q0);
+    // Found from the starts, not searched exhaustively: a lower bound.
+    t["unloadedStableEquilibria"] = int(minima.size());
+    t["monostableUnloaded"] = minima.size() > 1 ? Json(false) : Json(nullptr);
+    {
+        Json all = Json::array();
+        for (const Eigen::VectorXd& q : minima) all.push_back(stateJson(k, q));
+        t["unloadedStableStatesFound"] = all;
+    }
+    t["shallowDeadLoad"] = Json{{"method", "pseudo-arclength continuation from the unloaded state, folds by Newton "
+                                           "on the extended system"},
+                                {"F1", t["F1"]}, {"F2", t["F2"]},
+                                {"snapBackFold", fold(F1)}, {"snapThroughFold", fold(F2)},
+                                {"note", note}};
+    t["largeRotationDeadLoad"] = folds(r.largeRotation,
+        "force fixed along -z at S(Lx, 0) of the large-rotation surface, pseudo-arclength continuation");
+    t["largeRotationFollowerLoad"] = folds(r.largeRotationFollower,
+        "force along -n(Lx, 0), turning with the tip of the large-rotation surface (non-conservative; "
+        "folds exact, stability from the symmetric part only)");
+    t["model"] = Json{{"airyOrder", model.airyOrder()}, {"coordinates", k.size()}};
+    t["timing_s"] = Json{{"total", number(seconds)}};
+    sh::json::writeFile(outDir/"thresholds.json", t);
+
+    std::ostringstream os;
+    os << minima.size() << " stable unloaded state(s) found (Newton from q = 0 and from the perfect clamp's;"
+       << " not an exhaustive search); traced from q = (";
+    for (int j = 0; j < k.size(); ++j) os << (j ? ", " : "") << k.term(j).name << " " << q0[j];
+    os << ")\nShallow tip dead load (continuation, " << shallow.points.size() << " points):\n"
+       << "  F2 (snap-through, curled branch ends) = " << (F2 ? std::to_string(F2->load) + " N" : "none") << '\n'
+       << "  F1 (snap-back, opened branch ends)    = " << (F1 ? std::to_string(F1->load) + " N" : "none") << '\n'
+       << "Large-rotation tip dead load: " << r.largeRotation.folds.size() << " fold(s)";
+    for (const auto& f : r.largeRotation.folds) os << ' ' << f.lambda << " N";
+    os << "\nLarge-rotation tip follower load (along -n): " << r.largeRotationFollower.folds.size() << " fold(s)";
+    for (const auto& f : r.largeRotationFollower.folds) os << ' ' << f.lambda << " N";
+    os << "\n  (" << seconds << " s)\n";
+    Info<< nl << os.str().c_str() << endl;
+}
+
+} // End anonymous namespace
 
 int main(int argc, char* argv[])
 {
@@ -174,6 +416,27 @@ int main(int argc, char* argv[])
             << ", " << options.lastLoad << "] N, Airy order " << inputs.airyOrder
             << ", " << model.size() << " coordinates" << endl;
 
+        if (!exhaustiveApplies(model))
+        {
+            Info<< "The energy is not quadratic in all coordinates but one (an"
+                << " imperfect clamp): tracing the load path by continuation" << endl;
+            continuationStudy(model, options, outDir);
+            if (!args.found("noPlot"))
+            {
+                const char* python = std::getenv("SNAPFOAM_PYTHON");
+                const std::string command =
+                    std::string("\"") + (python ? python : "/usr/bin/python3") + "\" \""
+                  + SNAPFOAM_SCRIPTS_DIR + "/plotBranches.py\" \""
+                  + std::string(outDir) + "\"";
+                if (std::system(command.c_str()) != 0)
+                {
+                    WarningInFunction << "The plot script failed: " << command.c_str() << endl;
+                }
+            }
+            Info<< "Wrote " << outDir/"branches.csv" << ", thresholds.json, "
+                << "largeRotationBranch.csv, largeRotationFollowerBranch.csv" << nl << "End" << endl;
+            return 0;
+        }
         const sh::EquilibriumStudyResult result = sh::runEquilibriumStudy(model, options);
         sh::writeBranchesCsv(outDir/"branches.csv", model, result);
         sh::writeContinuationCsv(outDir/"largeRotationBranch.csv", model, result.largeRotation);

@@ -185,7 +185,77 @@ sh::Stiffness readStiffness(const Foam::dictionary& dict)
     std::abort();
 }
 
-sh::Kinematics readKinematics(const Foam::dictionary& dict)
+// The optional root switches support {} and clamp {} of a shellProperties
+// (absent: the perfect clamp). Every entry given is a finite stiffness > 0,
+// at most 1e15 in its unit (a rigid root is the switch left out).
+sh::RootRestraints readRootRestraints(const Foam::dictionary& dict)
+{
+    using namespace Foam::shellCoupling;
+    sh::RootRestraints r;
+    if (const Foam::dictionary* support = dict.findDict("support"))
+    {
+        r.supportRotationalStiffness = bounded
+        (
+            *support, "rotationalStiffness",
+            readPositiveScalar(*support, "rotationalStiffness"), 1e15, "N m/rad"
+        );
+    }
+    else if (dict.found("support", Foam::keyType::LITERAL))
+    {
+        FatalIOErrorInFunction(dict)
+            << "Entry 'support' in " << dict.name()
+            << " must be a sub-dictionary { rotationalStiffness <N m/rad>; }"
+            << Foam::nl << Foam::exit(Foam::FatalIOError);
+    }
+    if (const Foam::dictionary* clamp = dict.findDict("clamp"))
+    {
+        if (clamp->found("rootDisplacementStiffness", Foam::keyType::LITERAL))
+        {
+            r.rootDisplacementStiffness = bounded
+            (
+                *clamp, "rootDisplacementStiffness",
+                readPositiveScalar(*clamp, "rootDisplacementStiffness"), 1e15, "Pa"
+            );
+        }
+        if (clamp->found("rootSlopeStiffness", Foam::keyType::LITERAL))
+        {
+            r.rootSlopeStiffness = bounded
+            (
+                *clamp, "rootSlopeStiffness",
+                readPositiveScalar(*clamp, "rootSlopeStiffness"), 1e15, "N/rad"
+            );
+        }
+        for (const Foam::entry& e : *clamp)
+        {
+            const Foam::word& key = e.keyword();
+            if (key != "rootDisplacementStiffness" && key != "rootSlopeStiffness")
+            {
+                FatalIOErrorInFunction(*clamp)
+                    << "Unknown entry '" << key << "' in " << clamp->name()
+                    << " (valid: rootDisplacementStiffness <Pa>, rootSlopeStiffness <N/rad>)"
+                    << Foam::nl << Foam::exit(Foam::FatalIOError);
+            }
+        }
+        if (!r.rootDisplacementStiffness && !r.rootSlopeStiffness)
+        {
+            FatalIOErrorInFunction(*clamp)
+                << "Sub-dictionary " << clamp->name() << " is empty: give"
+                << " rootDisplacementStiffness <Pa> and/or rootSlopeStiffness"
+                << " <N/rad>, or leave clamp out for the perfect clamp"
+                << Foam::nl << Foam::exit(Foam::FatalIOError);
+        }
+    }
+    else if (dict.found("clamp", Foam::keyType::LITERAL))
+    {
+        FatalIOErrorInFunction(dict)
+            << "Entry 'clamp' in " << dict.name() << " must be a sub-dictionary"
+            << " { rootDisplacementStiffness <Pa>; rootSlopeStiffness <N/rad>; }"
+            << Foam::nl << Foam::exit(Foam::FatalIOError);
+    }
+    return r;
+}
+
+sh::Kinematics readKinematics(const Foam::dictionary& dict, const sh::RootRestraints& restraints)
 {
     using namespace Foam::shellCoupling;
     std::vector<sh::PolynomialTerm> terms;
@@ -221,7 +291,7 @@ sh::Kinematics readKinematics(const Foam::dictionary& dict)
     }
     try
     {
-        return sh::Kinematics(terms);
+        return sh::Kinematics::withRoot(terms, restraints);
     }
     catch (const sh::InputError& e)
     {
@@ -249,7 +319,8 @@ Foam::shellCoupling::shellModelInputs Foam::shellCoupling::readShellModel
     in.parameters.natural.h2 =
         bounded(natural, "h2", readFiniteScalar(natural, "h2"), 1e6, "1/m");
     in.parameters.stiffness = readStiffness(requireSubDict(dict, "stiffness"));
-    in.kinematics = readKinematics(requireSubDict(dict, "kinematics"));
+    in.kinematics =
+        readKinematics(requireSubDict(dict, "kinematics"), readRootRestraints(dict));
     const dictionary& membrane = requireSubDict(dict, "membrane");
     const label airyOrder = readNonNegativeLabel(membrane, "airyOrder");
     if (airyOrder > maxAiryOrder)

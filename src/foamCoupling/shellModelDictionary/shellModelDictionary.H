@@ -36,6 +36,19 @@ Usage
         q3 { xPower 3; yPower 0; coefficient 0.16666666666666667; }
         q4 { xPower 2; yPower 2; coefficient 0.5; }
     }
+    // Optional root switches (src/shell/model/Kinematics.hpp, docs/model.md);
+    // absent: the perfect clamp, exactly the paper's model.
+    support                       // the clamp's plates turn about the y axis:
+    {                             // adds the coordinate phi (w += phi x, rad)
+        rotationalStiffness 30;   // N m/rad, > 0
+    }
+    clamp                         // the root line on an elastic foundation
+    {                             // (either entry or both):
+        rootDisplacementStiffness 1e5;  // Pa (N/m per m of root): adds qc,
+                                  // w += qc y^2/2 (root curvature, 1/m)
+        rootSlopeStiffness 100;   // N/rad (N m/rad per m of root): adds qs,
+                                  // w += qs x y^2/2 (1/m^2)
+    }
     membrane     { airyOrder 8; }  // Legendre order of the Airy Ritz basis,
                                    // 0..30 (src/shell/model/ShellEnergyModel.hpp)
     surface                        // readSurfaceSettings: shellSurface and
@@ -52,13 +65,16 @@ Usage
     \endverbatim
 
     Ranges: besides the model's own checks (positive sizes and stiffness,
-    a positive definite A, powers of x >= 2, ...), magnitudes beyond those
+    a positive definite A, powers of x >= 2 unless a root switch restrains
+    the term, ...), magnitudes beyond those
     a shell can have are refused with an error naming the key, because the
     quartic energy and the surface overflow (a floating point exception)
     long before 1e300: |Lx|, |Ly| <= 1e3 m; |h1|, |h2| <= 1e6 1/m;
     A11, D11 <= 1e20; |nu|, |nu12| <= 1e3; beta, gamma <= 1e6;
     E1, E2, G12 <= 1e15 Pa; plyThickness <= 1 m; |stacking| <= 360 degrees;
-    |coefficient| <= 1e6; a state (readState) |q_j| <= maxStateMagnitude.
+    |coefficient| <= 1e6; a state (readState) |q_j| <= maxStateMagnitude;
+    rotationalStiffness, rootDisplacementStiffness, rootSlopeStiffness
+    finite, > 0 and <= 1e15 (their units).
 
     The powers of the kinematics terms are at most maxPolynomialPower (30):
     x^a on [0, Lx] beyond that is not representable usefully in double

@@ -22,9 +22,20 @@ double ipow(double x, int n)
 
 }  // namespace
 
-Kinematics::Kinematics(std::vector<PolynomialTerm> terms) : terms_(std::move(terms))
+void RootRestraints::validate() const
+{
+    if (supportRotationalStiffness)
+        requirePositive(*supportRotationalStiffness, "support rotationalStiffness (N m/rad)");
+    if (rootDisplacementStiffness)
+        requirePositive(*rootDisplacementStiffness, "clamp rootDisplacementStiffness (Pa)");
+    if (rootSlopeStiffness) requirePositive(*rootSlopeStiffness, "clamp rootSlopeStiffness (N/rad)");
+}
+
+Kinematics::Kinematics(std::vector<PolynomialTerm> terms, RootRestraints restraints)
+    : terms_(std::move(terms)), restraints_(restraints)
 {
     if (terms_.empty()) throw InputError("kinematics: the list of polynomial terms is empty");
+    restraints_.validate();
     std::set<std::pair<int, int>> seen;
     std::set<std::string> names;
     for (const auto& t : terms_) {
@@ -32,15 +43,45 @@ Kinematics::Kinematics(std::vector<PolynomialTerm> terms) : terms_(std::move(ter
         if (t.name.empty()) throw InputError("kinematics: every term needs a name");
         if (!names.insert(t.name).second) throw InputError(label + " is named twice");
         if (t.yPower < 0) throw InputError(label + ": negative power of y");
-        if (t.xPower < 2)
-            throw InputError(label + ": power of x must be at least 2 so that the clamp at x = 0 "
-                                     "holds (w = w_x = 0), got " + std::to_string(t.xPower));
+        if (t.xPower < 0) throw InputError(label + ": negative power of x");
+        const bool supportTerm = t.xPower == 1 && t.yPower == 0 && restraints_.supportRotationalStiffness;
+        if (t.xPower == 0 && !restraints_.rootDisplacementStiffness)
+            throw InputError(label + ": power of x 0 moves the root (w(0, y) != 0), which the perfect clamp "
+                                     "forbids; it needs clamp { rootDisplacementStiffness } to restrain it "
+                                     "(or a power of x of at least 2)");
+        if (t.xPower == 1 && !supportTerm && !restraints_.rootSlopeStiffness)
+            throw InputError(label + ": power of x 1 turns the root (w_x(0, y) != 0), which the perfect clamp "
+                                     "forbids; it needs clamp { rootSlopeStiffness }"
+                             + std::string(t.yPower == 0 ? " or support { rotationalStiffness }" : "")
+                             + " to restrain it (or a power of x of at least 2)");
         requireFinite(t.coefficient, label + " coefficient");
         if (t.coefficient == 0.0) throw InputError(label + ": coefficient is zero");
         if (!seen.insert({t.xPower, t.yPower}).second)
             throw InputError(label + ": monomial x^" + std::to_string(t.xPower) + " y^"
                              + std::to_string(t.yPower) + " appears twice");
     }
+    if (restraints_.supportRotationalStiffness) {
+        for (int j = 0; j < size(); ++j)
+            if (terms_[static_cast<std::size_t>(j)].xPower == 1 && terms_[static_cast<std::size_t>(j)].yPower == 0)
+                supportIndex_ = j;
+        if (supportIndex_ < 0)
+            throw InputError("support rotationalStiffness is given but the kinematics has no term x^1 y^0 "
+                             "(the rigid rotation of the support)");
+    }
+}
+
+Kinematics Kinematics::withRoot(std::vector<PolynomialTerm> terms, const RootRestraints& restraints)
+{
+    if (restraints.supportRotationalStiffness) terms.push_back({"phi", 1, 0, 1.0});
+    if (restraints.rootDisplacementStiffness) terms.push_back({"qc", 0, 2, 0.5});
+    if (restraints.rootSlopeStiffness) terms.push_back({"qs", 1, 2, 0.5});
+    return Kinematics(std::move(terms), restraints);
+}
+
+double Kinematics::supportRotationPerUnit() const
+{
+    SNAPFOAM_ASSERT(supportIndex_ >= 0, "the support is rigid: no support coordinate");
+    return term(supportIndex_).coefficient;
 }
 
 Kinematics Kinematics::paperAnsatz()

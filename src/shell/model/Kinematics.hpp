@@ -2,11 +2,29 @@
 // Polynomial kinematics of the clamped shell: w(x, y) = sum_j q_j c_j x^a_j y^b_j.
 //
 // The number of coordinates is a run-time parameter: the paper's three-term
-// ansatz is the default, richer ansaetze are lists of more terms. Every term
-// must respect the clamp at x = 0 (w = w_x = 0 there), i.e. a_j >= 2.
+// ansatz is the default, richer ansaetze are lists of more terms. With the
+// perfect (rigid) clamp every term respects w = w_x = 0 at x = 0, i.e.
+// a_j >= 2. Two switches relax the root (RootRestraints, docs/model.md):
+//
+//  * compliant support: the clamp's plates turn rigidly by phi about the y
+//    axis against a rotational spring k_phi (N m/rad): the term phi x
+//    (monomial x^1 y^0), a rigid rotation of the whole shell, whose spring
+//    energy is 1/2 k_phi phi^2 (the shell's own energy does not see it:
+//    w_xx = w_yy = w_xy = 0 for phi x);
+//  * imperfect clamp: the root line x = 0 rests on an elastic foundation
+//    (the Styrofoam between shell and plates) instead of being held rigidly:
+//    1/2 k_w int w(0, y)^2 dy (rootDisplacementStiffness k_w, N/m per m of
+//    root, i.e. Pa) and 1/2 k_s int (w_x(0, y) - phi)^2 dy (rootSlopeStiffness
+//    k_s, N m/rad per m of root, i.e. N/rad), the slope measured from the
+//    plates (which turn by phi with a compliant support).
+//
+// A term with a < 2 is accepted only when the switch that restrains it is on
+// (a = 0: k_w; a = 1: k_s, or the support coordinate x^1 y^0 with k_phi), so
+// that the energy is never singular.
 #pragma once
 
 #include <Eigen/Core>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -25,14 +43,52 @@ struct TermDerivatives {
     double w, wx, wy, wxx, wyy, wxy;
 };
 
+/// The compliance of the root (all absent: the perfect clamp of the paper).
+struct RootRestraints {
+    /// k_phi (N m/rad): the support turns rigidly about the y axis, the
+    /// coordinate of the term x^1 y^0 (named "phi" when added by withRoot).
+    std::optional<double> supportRotationalStiffness;
+    /// k_w (N/m per m of root = Pa): elastic foundation under w(0, y).
+    std::optional<double> rootDisplacementStiffness;
+    /// k_s (N m/rad per m of root = N/rad): elastic foundation under the root
+    /// slope w_x(0, y) measured from the (possibly turned) plates.
+    std::optional<double> rootSlopeStiffness;
+
+    bool perfect() const
+    {
+        return !supportRotationalStiffness && !rootDisplacementStiffness && !rootSlopeStiffness;
+    }
+    /// Throws InputError naming the entry for a given value that is not
+    /// finite and strictly positive.
+    void validate() const;
+};
+
 class Kinematics {
 public:
-    /// Throws InputError for an empty list, a term violating the clamp, a
-    /// repeated monomial or a non-finite/zero coefficient.
-    explicit Kinematics(std::vector<PolynomialTerm> terms);
+    /// Throws InputError for an empty list, a term violating the clamp (a < 2
+    /// without the restraint that holds it), a repeated monomial or name, a
+    /// non-finite/zero coefficient, invalid restraints, or a support
+    /// stiffness without its term x^1 y^0.
+    explicit Kinematics(std::vector<PolynomialTerm> terms, RootRestraints restraints = {});
 
     /// The paper's clamped ansatz: q1 x^2/2 + q3 x^3/6 + q4 x^2 y^2/2.
     static Kinematics paperAnsatz();
+
+    /// The terms with those the switches of `restraints` add, in this order:
+    /// phi x (support rotation, rad) with a support stiffness; qc y^2/2 (root
+    /// transverse curvature, 1/m, uniform in x) with a root displacement
+    /// stiffness; qs x y^2/2 (root slope varying across the span, 1/m^2) with
+    /// a root slope stiffness. The uniform part of the root slope is not added
+    /// by the clamp: it is the support's rotation.
+    static Kinematics withRoot(std::vector<PolynomialTerm> terms, const RootRestraints& restraints);
+
+    const RootRestraints& restraints() const { return restraints_; }
+    /// Index of the support rotation phi (the term x^1 y^0 with a support
+    /// stiffness), -1 for a rigid support.
+    int supportIndex() const { return supportIndex_; }
+    /// Rotation of the support, in rad, per unit q of the support coordinate
+    /// (its coefficient c: w = q c x).
+    double supportRotationPerUnit() const;
 
     int size() const { return static_cast<int>(terms_.size()); }
     const PolynomialTerm& term(int j) const;
@@ -48,6 +104,8 @@ public:
 
 private:
     std::vector<PolynomialTerm> terms_;
+    RootRestraints restraints_;
+    int supportIndex_ = -1;
 };
 
 }  // namespace snapfoam::shell

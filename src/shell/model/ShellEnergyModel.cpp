@@ -51,7 +51,8 @@ Eigen::Vector3d bendingStrain(const TermDerivatives& d) { return {d.wxx, d.wyy, 
 ShellEnergyModel::ShellEnergyModel(const ShellParameters& parameters, const Kinematics& kinematics,
                                    int airyOrder)
     : parameters_(parameters), kinematics_(kinematics), airyOrder_(airyOrder),
-      bending_(kinematics.size()), membrane_(kinematics.size()), total_(kinematics.size())
+      bending_(kinematics.size()), membrane_(kinematics.size()), restraint_(kinematics.size()),
+      total_(kinematics.size())
 {
     parameters_.validate();
     if (airyOrder < 0 || airyOrder > 30)
@@ -60,6 +61,48 @@ ShellEnergyModel::ShellEnergyModel(const ShellParameters& parameters, const Kine
     buildMembrane();
     total_ = bending_;
     total_ += membrane_;
+    if (!kinematics_.restraints().perfect()) {
+        buildRestraint();
+        total_ += restraint_;
+    }
+}
+
+namespace {
+
+// int_{-h}^{h} y^n dy, exact.
+double spanMoment(int n, double h)
+{
+    if (n % 2 != 0) return 0.0;
+    return 2.0 * std::pow(h, n + 1) / (n + 1);
+}
+
+}  // namespace
+
+void ShellEnergyModel::buildRestraint()
+{
+    const int N = size();
+    const RootRestraints& r = kinematics_.restraints();
+    const double h = 0.5 * parameters_.planform.Ly;
+    const int support = kinematics_.supportIndex();
+    Eigen::MatrixXd K = Eigen::MatrixXd::Zero(N, N);
+    // Support: 1/2 k_phi (c q)^2 for the term q c x.
+    if (support >= 0) {
+        const double c = kinematics_.supportRotationPerUnit();
+        K(support, support) += *r.supportRotationalStiffness * c * c;
+    }
+    // Root line: w(0, y) = sum over a = 0 terms of q c y^b; the slope from
+    // the plates w_x(0, y) - phi = sum over a = 1 terms (the support's
+    // excluded) of q c y^b. Each foundation energy is 1/2 k int (.)^2 dy.
+    for (int j = 0; j < N; ++j)
+        for (int k = 0; k < N; ++k) {
+            const auto& tj = kinematics_.term(j);
+            const auto& tk = kinematics_.term(k);
+            if (tj.xPower != tk.xPower || tj.xPower > 1 || j == support || k == support) continue;
+            const double stiffness = tj.xPower == 0 ? r.rootDisplacementStiffness.value_or(0.0)
+                                                    : r.rootSlopeStiffness.value_or(0.0);
+            K(j, k) += stiffness * tj.coefficient * tk.coefficient * spanMoment(tj.yPower + tk.yPower, h);
+        }
+    restraint_.addQuadraticForm(K);
 }
 
 Eigen::VectorXd ShellEnergyModel::coordinateScale() const
@@ -68,9 +111,13 @@ Eigen::VectorXd ShellEnergyModel::coordinateScale() const
     Eigen::VectorXd s(size());
     for (int j = 0; j < size(); ++j) {
         const auto& t = kinematics_.term(j);
-        // Largest slope w_x (at the corner x = Lx, y = Ly/2) per unit q_j.
-        const double slope = std::abs(t.coefficient) * t.xPower * std::pow(Lx, t.xPower - 1)
-                             * std::pow(halfLy, t.yPower);
+        // Largest slope w_x (at the corner x = Lx, y = Ly/2) per unit q_j;
+        // for a term constant in x (an imperfect clamp's root curvature) the
+        // slope w_y there, and w / Lx for a translation.
+        const double slope =
+            t.xPower > 0 ? std::abs(t.coefficient) * t.xPower * std::pow(Lx, t.xPower - 1) * std::pow(halfLy, t.yPower)
+            : t.yPower > 0 ? std::abs(t.coefficient) * t.yPower * std::pow(halfLy, t.yPower - 1)
+                           : std::abs(t.coefficient) / Lx;
         s[j] = 1.0 / slope;
     }
     return s;

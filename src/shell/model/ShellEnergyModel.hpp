@@ -15,6 +15,11 @@
 //   K - K0 is quadratic in q, so with M the Ritz matrix and b(q) the load,
 //   U_m = 1/2 b^T M^-1 b = 1/2 |L^-1 b(q)|^2 is a sum of squares of quadratics:
 //   an exact quartic, whatever the order.
+// Root restraints (Kinematics.hpp, RootRestraints; docs/model.md): the
+//   springs of a compliant support and of an imperfect clamp, a quadratic
+//   form (exact closed-form integrals over the root line), in restraint().
+//   The perfect clamp adds nothing: total() is then bending + membrane, bit
+//   for bit what it was before the switches existed.
 // Every integral is a polynomial one, done by Gauss-Legendre rules exact for it.
 #pragma once
 
@@ -45,6 +50,9 @@ public:
     const EnergyPolynomial& total() const { return total_; }
     const EnergyPolynomial& bending() const { return bending_; }
     const EnergyPolynomial& membrane() const { return membrane_; }
+    /// The springs of the root restraints (zero for the perfect clamp):
+    /// 1/2 k_phi phi^2 + 1/2 k_w int w(0,y)^2 dy + 1/2 k_s int (w_x(0,y) - phi)^2 dy.
+    const EnergyPolynomial& restraint() const { return restraint_; }
 
     /// A natural size of each coordinate: q_j times it is the tip rotation
     /// the term alone would give (a dimensionless O(1) number). Solvers work
@@ -65,6 +73,7 @@ public:
 private:
     void buildBending();
     void buildMembrane();
+    void buildRestraint();
     // Stress resultants (Phi_yy, Phi_xx, -Phi_xy) of every Airy basis function at (x, y).
     Eigen::Matrix3Xd airyStresses(double x, double y) const;
     Eigen::VectorXd airyLoad(const Eigen::Ref<const Eigen::VectorXd>& q) const;
@@ -72,7 +81,7 @@ private:
     ShellParameters parameters_;
     Kinematics kinematics_;
     int airyOrder_;
-    EnergyPolynomial bending_, membrane_, total_;
+    EnergyPolynomial bending_, membrane_, restraint_, total_;
     Eigen::MatrixXd ritzMatrix_;
     Eigen::LLT<Eigen::MatrixXd> ritzFactor_;
     std::vector<Eigen::MatrixXd> loadQuadratic_;  // B_i: b_i = q.B_i.q - beta_i

@@ -80,8 +80,10 @@ double SurfaceState::wDerivative(int m, int n, double x, double y) const
     return r;
 }
 
-// theta = int_0^x w_xx(s, 0) ds = w_x(x, 0) - w_x(0, 0), and the clamp makes
-// w_x(0, 0) = 0: the angle is exact, no quadrature needed.
+// theta = w_x(0, 0) + int_0^x w_xx(s, 0) ds = w_x(x, 0): the angle is exact,
+// no quadrature needed. The perfect clamp makes w_x(0, 0) = 0; a compliant
+// support's phi x adds phi to theta everywhere, so the large-rotation
+// surface turns rigidly by phi about the y axis (the root line x = 0).
 double SurfaceState::theta(double x) const { return wDerivative(1, 0, x, 0.0); }
 
 double SurfaceState::centrelineCurvature(double x) const { return wDerivative(2, 0, x, 0.0); }
@@ -148,7 +150,9 @@ Eigen::Vector3d SurfaceState::centreline(double x) const
     if (model_ == SurfaceModel::Shallow) return {x, 0.0, wDerivative(0, 0, x, 0.0)};
     Eigen::Vector2d p;
     centrelineIntegrals(x, p, nullptr);
-    return inPlane(p);
+    // A root that moves (an imperfect clamp's x^0 y^0 term) lifts the whole
+    // centreline by w(0, 0); zero with the perfect clamp.
+    return inPlane(p) + Eigen::Vector3d(0.0, 0.0, wDerivative(0, 0, 0.0, 0.0));
 }
 
 Eigen::Vector3d SurfaceState::position(double x, double y) const
@@ -207,6 +211,7 @@ Eigen::Matrix3Xd SurfaceState::virtualDisplacements(double x, double y) const
     for (int j = 0; j < n; ++j) {
         const double kj = monomialDerivative(kinematics_.term(j), 0, 2, x, y);  // d w_yy / dq_j
         d.col(j) = inPlane(dp.col(j)) + kj * half * m - k * half * dTheta[j] * t;
+        d(2, j) += monomialDerivative(kinematics_.term(j), 0, 0, 0.0, 0.0);  // w_j(0, 0): root lift
     }
     return d;
 }

@@ -14,6 +14,13 @@
 // A term odd in y (twist) has w_yy y^2/2 != its own shape, and a y^4 term
 // is counted 6 times; the formula is kept as the paper states it.
 //
+// Root restraints (Kinematics.hpp): theta(x) = w_x(x, 0) includes the slope
+// at the root, so a compliant support's phi x turns the large-rotation
+// surface rigidly by phi about the y axis, and the shallow one gains phi x.
+// An imperfect clamp's root curvature qc y^2/2 and slope qs x y^2/2 (y-power
+// 2) enter through w_yy like the paper's q4; a root translation (x^0 y^0)
+// lifts the centreline by w(0, 0).
+//
 // Positions, tangents and the virtual displacements dS/dq_j are analytic
 // except for the centreline integrals, which use composite Gauss-Legendre
 // quadrature with panels bounded in turning angle (error ~1e-15 of the
