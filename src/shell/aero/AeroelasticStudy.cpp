@@ -395,10 +395,12 @@ AeroelasticStudyResult runAeroelasticStudy(const ShellEnergyModel& model, const 
                                 + " frozen-direction seeds where the model is not trusted were not explored");
             break;
         }
-        if (study.distanceToSamples(c.q) < 4 * options.distinctBranchDistance) continue;
+        // One solve informs the model within about trustRadius: closer seeds share it.
+        if (study.distanceToSamples(c.q) < options.trustRadius) continue;
         bool near = false;
-        for (const auto& q : chosen) near = near || (q - c.q).cwiseQuotient(scale).norm() < 4 * options.distinctBranchDistance;
+        for (const auto& q : chosen) near = near || (q - c.q).cwiseQuotient(scale).norm() < options.trustRadius;
         if (near) continue;
+        if (!chosen.empty()) break;  // one a round: the next seeds are judged with its answer
         chosen.push_back(c.q);
         out.requests.push_back({c.q, std::max(options.solveVelocityMin, study.velocityOf(c.lambda)), "explore",
                                 "an equilibrium of a frozen-direction load at U = " + fmt(study.velocityOf(c.lambda))
