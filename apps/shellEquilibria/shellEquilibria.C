@@ -192,7 +192,24 @@ void continuationStudy
     c.lambdaMax = options.thresholdMaxLoad;
     c.lambdaScale = 10.0;
     c.maxFolds = 2;
-    const sh::ContinuationResult shallow = sh::continueEquilibria(model, tip, q0, 0.0, c);
+    // A fold the bracketed search does not locate is retried with shorter steps.
+    const auto trace = [&](const sh::LoadModel& load, sh::ContinuationOptions o)
+    {
+        for (int attempt = 0;; ++attempt)
+        {
+            try
+            {
+                return sh::continueEquilibria(model, load, q0, 0.0, o);
+            }
+            catch (const sh::ConvergenceError&)
+            {
+                if (attempt == 3) throw;
+                o.initialStep *= 0.25;
+                o.maxStep *= 0.25;
+            }
+        }
+    };
+    const sh::ContinuationResult shallow = trace(tip, c);
     const sh::FoldLocator locator(model, tip.forces(q0));
     std::optional<sh::FoldPoint> F2, F1;
     for (std::size_t i = 0; i < shallow.folds.size(); ++i)
@@ -228,9 +245,9 @@ void continuationStudy
     c.lambdaMin = -1e-9;
     c.lambdaMax = options.largeRotationMaxLoad;
     c.maxFolds = 10;
-    r.largeRotation = sh::continueEquilibria(model, load, q0, 0.0, c);
+    r.largeRotation = trace(load, c);
     const sh::LargeRotationFollowerTipLoad follower(k, planform);
-    r.largeRotationFollower = sh::continueEquilibria(model, follower, q0, 0.0, c);
+    r.largeRotationFollower = trace(follower, c);
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
