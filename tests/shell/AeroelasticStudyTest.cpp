@@ -128,6 +128,27 @@ TEST_F(OracleStudy, FoldsOfTheModelAreTheExactFoldsWithoutNoise)
         EXPECT_TRUE(match->verified) << "a noiseless oracle must verify its folds (residual "
                                      << (match->residual ? *match->residual : -1) << ")";
     }
+    // The frozen-load barrier: positive wherever defined, and on the curled
+    // branch (before its fold) it shrinks towards the snap-through: a gust
+    // needs less and less energy to throw the shell over.
+    int withBarrier = 0;
+    std::vector<double> curledBarriers;
+    bool beforeFold = true;
+    double previousU = -1;
+    for (const auto& p : r.branches[0].points) {
+        if (p.velocity < previousU) beforeFold = false;
+        previousU = p.velocity;
+        if (!std::isfinite(p.frozenLoadBarrier)) continue;
+        ++withBarrier;
+        EXPECT_GT(p.frozenLoadBarrier, 0.0) << "at U = " << p.velocity;
+        EXPECT_GE(p.frozenLoadStableStates, 2) << "a barrier needs a second stable state, at U = " << p.velocity;
+        if (beforeFold && p.stable) curledBarriers.push_back(p.frozenLoadBarrier);
+    }
+    ASSERT_GT(curledBarriers.size(), 3u);
+    for (std::size_t i = 1; i < curledBarriers.size(); ++i) EXPECT_LT(curledBarriers[i], curledBarriers[i - 1]);
+    EXPECT_LT(curledBarriers.back(), 0.02 * curledBarriers.front()) << "the barrier must nearly vanish at the fold";
+    std::cout << "[ barrier  ] " << withBarrier << " points; curled branch from " << curledBarriers.front()
+              << " J down to " << curledBarriers.back() << " J at the fold\n";
     // The scaling check sees the exact U^2 scaling of the oracle.
     ASSERT_TRUE(r.scalingDifference.has_value());
     EXPECT_LT(*r.scalingDifference, 1e-12);

@@ -60,6 +60,11 @@ public:
         for (const auto& s : aero.samples()) sizes.push_back((s.forces / s.lambda).cwiseProduct(scale_).norm());
         std::nth_element(sizes.begin(), sizes.begin() + sizes.size() / 2, sizes.end());
         errorFloor_ = 0.1 * sizes[sizes.size() / 2];
+        try {
+            finder_.emplace(model);
+        } catch (const InputError&) {
+            // not the paper-structured ansatz: no exhaustive frozen-load barrier
+        }
     }
 
     double lambdaOf(double U) const { return 0.5 * options_.density * U * U; }
@@ -113,7 +118,25 @@ public:
         p.stable = p.smallestRealPart > 0;
         p.smallestSymmetric = smallestEigenvalue(0.5 * (K + K.transpose()), "aeroelastic study: symmetric stiffness");
         p.modelError = modelError(q);
+        frozenLoadBarrier(p);
         return p;
+    }
+
+    // Every equilibrium of the shell under lambda c(q) frozen (exhaustive): the
+    // state itself is one of them; the barrier is to the lowest unstable one.
+    void frozenLoadBarrier(AeroBranchPoint& p) const
+    {
+        if (!finder_ || !p.stable) return;
+        const Eigen::VectorXd Q = p.lambda * aero_.forces(p.q);
+        const EquilibriumSet set = finder_->solve(Q);
+        auto energy = [&](const Eigen::VectorXd& q) { return model_.total().value(q) - Q.dot(q); };
+        const double here = energy(p.q);
+        double lowest = std::numeric_limits<double>::infinity();
+        for (const auto& e : set.equilibria) {
+            if (e.stable) ++p.frozenLoadStableStates;
+            else lowest = std::min(lowest, energy(e.q));
+        }
+        if (std::isfinite(lowest)) p.frozenLoadBarrier = lowest - here;
     }
 
     // Newton on grad E(q) = lambda c(q) at fixed lambda (scaled coordinates).
@@ -267,6 +290,7 @@ private:
     EnergyPolynomial energy_;
     CentrelineQuadrature quad_;
     double errorFloor_ = 0;
+    std::optional<EquilibriumFinder> finder_;
 };
 
 std::vector<Eigen::VectorXd> stableUnloadedStates(const ShellEnergyModel& model)
@@ -472,7 +496,8 @@ void writeAeroBranchesCsv(const std::string& path, const ShellEnergyModel& model
     if (!os) throw InputError("cannot write " + path);
     os << "branch,point,lambda,U";
     for (const auto& t : model.kinematics().terms()) os << ',' << t.name;
-    os << ",drag,lift,dragSd,liftSd,tipRotation_deg,stable,smallestRealPart,complexPair,modelError\n";
+    os << ",drag,lift,dragSd,liftSd,tipRotation_deg,stable,smallestRealPart,complexPair,modelError,"
+          "frozenLoadBarrier_J,frozenLoadStableStates\n";
     os << std::setprecision(10);
     for (const auto& b : r.branches)
         for (std::size_t i = 0; i < b.points.size(); ++i) {
@@ -481,7 +506,9 @@ void writeAeroBranchesCsv(const std::string& path, const ShellEnergyModel& model
             for (Eigen::Index j = 0; j < p.q.size(); ++j) os << ',' << p.q[j];
             os << ',' << p.drag << ',' << p.lift << ',' << p.dragSd << ',' << p.liftSd << ',' << p.tipRotationDeg << ','
                << (p.stable ? 1 : 0) << ',' << p.smallestRealPart << ',' << (p.complexPair ? 1 : 0) << ','
-               << p.modelError << '\n';
+               << p.modelError << ',';
+            if (std::isfinite(p.frozenLoadBarrier)) os << p.frozenLoadBarrier;
+            os << ',' << p.frozenLoadStableStates << '\n';
         }
     if (!os) throw InputError("error while writing " + path);
 }
@@ -501,6 +528,8 @@ json::Json pointJson(const AeroBranchPoint& p)
     j["smallestRealPart"] = json::number(p.smallestRealPart);
     j["complexPair"] = p.complexPair;
     j["modelError"] = json::number(p.modelError);
+    j["frozenLoadBarrier_J"] = json::number(p.frozenLoadBarrier);
+    j["frozenLoadStableStates"] = p.frozenLoadStableStates;
     return j;
 }
 

@@ -25,6 +25,7 @@
 #include "aero/AerodynamicModel.hpp"
 #include "model/ShellEnergyModel.hpp"
 
+#include <limits>
 #include <optional>
 #include <string>
 #include <utility>
@@ -68,6 +69,13 @@ struct AeroBranchPoint {
     bool complexPair = false;             ///< K has a complex eigenvalue pair
     bool stable = false;                  ///< every eigenvalue of K has a positive real part
     double modelError = 0;                ///< relative error of c at q (see modelTolerance)
+    /// How close a snap is without a fold: the energy barrier (J) from this state
+    /// to the lowest unstable equilibrium of the shell under the load frozen at
+    /// this state (lambda c(q) held fixed: "the barrier of the frozen load", a
+    /// turbulent gust must supply it); NaN when that load has no other
+    /// equilibrium or the state is unstable.
+    double frozenLoadBarrier = std::numeric_limits<double>::quiet_NaN();
+    int frozenLoadStableStates = 0;       ///< stable equilibria of that frozen load (1: monostable)
 };
 
 struct AeroBranch {
@@ -134,7 +142,8 @@ AeroelasticStudyResult runAeroelasticStudy(const ShellEnergyModel& model, const 
                                            const AeroelasticStudyOptions& options);
 
 /// branches.csv: branch,point,lambda,U,<coordinates>,drag,lift,dragSd,liftSd,
-/// tipRotation_deg,stable,smallestRealPart,complexPair,modelError.
+/// tipRotation_deg,stable,smallestRealPart,complexPair,modelError,
+/// frozenLoadBarrier_J (empty where none), frozenLoadStableStates.
 void writeAeroBranchesCsv(const std::string& path, const ShellEnergyModel& model, const AeroelasticStudyResult& r);
 /// folds.json (folds, bistable interval, verification, model, notes).
 void writeAeroFoldsJson(const std::string& path, const ShellEnergyModel& model, const AeroelasticStudyOptions& options,
