@@ -314,7 +314,7 @@ def main():
         b = a.twinx()
         b.semilogx(v, [r["theta"] for r in rows], "k^--", lw=0.8, label="unloaded tip rotation")
         b.set_ylabel("unloaded tip rotation (deg)")
-        a.set_title("Imperfect clamp (dotted: perfect clamp)", fontsize=9)
+        a.set_title("Imperfect clamp (dotted: perfect clamp;\nF1 missing: none down to -60 N)", fontsize=9)
         a.legend(loc="lower right", fontsize=8)
         b.legend(loc="center right", fontsize=8)
     fig.tight_layout()

@@ -104,7 +104,8 @@ sh::json::Json stateJson(const sh::Kinematics& k, const Eigen::VectorXd& q)
 // The tip-load study where the exhaustive search does not apply: the unloaded
 // equilibrium by Newton from q = 0, the shallow tip dead load traced from it
 // by pseudo-arclength continuation through its folds (F2 the first load
-// maximum, F1 the next minimum), each fold polished by the Moore-Spence
+// maximum, F1 the next minimum at which a stable branch ends), each fold
+// polished by the Moore-Spence
 // system (FoldLocator); then the same large-rotation continuations as the
 // exhaustive study. Writes the same files (branches.csv holds the traced
 // path, its branch id the segment between folds); thresholds.json says which
@@ -191,7 +192,6 @@ void continuationStudy
     c.lambdaMin = -options.thresholdMaxLoad;
     c.lambdaMax = options.thresholdMaxLoad;
     c.lambdaScale = 10.0;
-    c.maxFolds = 2;
     // A fold the bracketed search does not locate is retried with shorter steps.
     const auto trace = [&](const sh::LoadModel& load, sh::ContinuationOptions o)
     {
@@ -211,36 +211,63 @@ void continuationStudy
     };
     const sh::ContinuationResult shallow = trace(tip, c);
     const sh::FoldLocator locator(model, tip.forces(q0));
-    std::optional<sh::FoldPoint> F2, F1;
-    for (std::size_t i = 0; i < shallow.folds.size(); ++i)
-    {
-        const sh::ContinuationPoint& f = shallow.folds[i];
-        if (shallow.foldIsMaximum[i] && !F2) F2 = locator.locate(f.q, f.lambda);
-        else if (!shallow.foldIsMaximum[i] && F2 && !F1) F1 = locator.locate(f.q, f.lambda);
-    }
-
     sh::EquilibriumStudyResult r;
     {
+        // A new branch wherever the load turns back (at each fold).
         int branch = 0;
-        std::size_t nextFold = 0;
-        for (const sh::ContinuationPoint& p : shallow.points)
+        double previousStep = 0;
+        for (std::size_t i = 0; i < shallow.points.size(); ++i)
         {
+            const sh::ContinuationPoint& p = shallow.points[i];
+            if (i > 0)
+            {
+                const double step = p.lambda - shallow.points[i - 1].lambda;
+                if (step*previousStep < 0) ++branch;
+                if (step != 0) previousStep = step;
+            }
             sh::SweepPoint s;
             s.load = p.lambda;
             s.state.q = p.q;
             s.state.stable = p.stable;
             s.state.smallestEigenvalue = p.smallestEigenvalue;
-            if (nextFold < shallow.folds.size() && p.lambda == shallow.folds[nextFold].lambda
-             && p.q == shallow.folds[nextFold].q)
-            {
-                ++nextFold;
-                ++branch;
-            }
             s.branch = branch;
             r.sweep.points.push_back(s);
         }
         r.sweep.branchCount = branch + 1;
     }
+    // F2: the first load maximum (the curled branch ends); F1: the first load
+    // minimum after it at which a stable branch ends (the path between may
+    // hold folds of unstable branches only). Fold i joins branches i and
+    // i + 1 when the path's load reversals are the folds, one for one.
+    std::vector<int> stablePoints(std::size_t(r.sweep.branchCount), 0), points(stablePoints);
+    for (const sh::SweepPoint& p : r.sweep.points)
+    {
+        points[std::size_t(p.branch)] += 1;
+        stablePoints[std::size_t(p.branch)] += p.state.stable ? 1 : 0;
+    }
+    const bool paired = int(shallow.folds.size()) == r.sweep.branchCount - 1;
+    const auto stableBranch = [&](std::size_t b)
+    {
+        return b < points.size() && 2*stablePoints[b] > points[b];
+    };
+    std::optional<sh::FoldPoint> F2, F1;
+    for (std::size_t i = 0; i < shallow.folds.size(); ++i)
+    {
+        const sh::ContinuationPoint& f = shallow.folds[i];
+        if (shallow.foldIsMaximum[i] && !F2)
+        {
+            F2 = locator.locate(f.q, f.lambda);
+        }
+        else if
+        (
+            !shallow.foldIsMaximum[i] && F2 && !F1
+         && (!paired || stableBranch(i) || stableBranch(i + 1))
+        )
+        {
+            F1 = locator.locate(f.q, f.lambda);
+        }
+    }
+
     const sh::LargeRotationTipLoad load(k, planform);
     c.lambdaMin = -1e-9;
     c.lambdaMax = options.largeRotationMaxLoad;
