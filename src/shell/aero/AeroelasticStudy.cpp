@@ -6,6 +6,7 @@
 #include "equilibria/Continuation.hpp"
 #include "equilibria/Equilibria.hpp"
 #include "equilibria/FrozenLoadStudy.hpp"
+#include "equilibria/LoadSweep.hpp"
 #include "loads/LoadModel.hpp"
 #include "numerics/SymmetricSpectrum.hpp"
 
@@ -197,6 +198,16 @@ public:
         return best;
     }
 
+    // The best holding lambda of a solved shape and what it leaves unbalanced.
+    std::pair<double, double> holding(const AerodynamicSample& s) const
+    {
+        const Eigen::VectorXd c = (s.forces / s.lambda).cwiseProduct(scale_);
+        const Eigen::VectorXd g = energy_.gradient(s.q.cwiseQuotient(scale_));
+        const double lambda = g.dot(c) / std::max(c.squaredNorm(), 1e-300);
+        const double misalignment = (g - std::max(lambda, 0.0) * c).norm() / std::max(g.norm(), 1e-300);
+        return {lambda > 0 ? velocityOf(lambda) : std::numeric_limits<double>::quiet_NaN(), misalignment};
+    }
+
     // The coupled residual of a flow solve at its own shape and velocity.
     double coupledResidual(const AerodynamicSample& s) const
     {
@@ -352,6 +363,11 @@ AeroelasticStudyResult runAeroelasticStudy(const ShellEnergyModel& model, const 
                                 + ")");
         }
 
+    for (const auto& s : samples) {
+        const auto [U, misalignment] = study.holding(s);
+        out.solveResiduals.push_back({s.id, s.kind, s.velocity, study.coupledResidual(s), s.forces, U, misalignment});
+    }
+
     // Branches from the unloaded states.
     for (std::size_t k = 0; k < out.unloaded.size(); ++k) {
         const std::string what = "branch of unloaded state " + std::to_string(k);
@@ -364,8 +380,42 @@ AeroelasticStudyResult runAeroelasticStudy(const ShellEnergyModel& model, const 
     // every equilibrium of the shell under that pattern (exhaustively); one
     // point per frozen branch, corrected onto the model, not near a traced
     // branch, starts a new trace (both directions of lambda).
-    struct Candidate { Eigen::VectorXd q; double lambda; };
+    struct Candidate { Eigen::VectorXd q; double lambda; std::string what; };
     std::vector<Candidate> untrustedSeeds;
+    // First the states the flow would have to hold for the tunnel's flat shape:
+    // the opened branch of the tip-load problem (at F1, between and at F2) and
+    // the flat shell. Solved once each (any U: c does not depend on it), they
+    // say whether a flow load can point the way that holds them.
+    try {
+        const EquilibriumFinder finder(model);
+        const Eigen::VectorXd tip = shallowTipLoadDirection(model);
+        const BistabilityThresholds t = findBistabilityThresholds(model, finder, tip, 200.0, 401);
+        if (t.snapBack && t.snapThrough) {
+            const double F1 = t.snapBack->load, F2 = t.snapThrough->load;
+            for (const double F : {1.02 * F1, 0.5 * (F1 + F2), 0.98 * F2}) {
+                const EquilibriumSet set = finder.solve(F * tip);
+                for (const auto& e : set.equilibria) {
+                    // the opened state: stable, and not the curled branch's (that one is near
+                    // the unloaded shape's side, larger tip rotation)
+                    if (!e.stable) continue;
+                    const double rotation = CentrelineQuadrature(model.kinematics(), model.parameters().planform)
+                                                .thetaAtTip.dot(e.q);
+                    double curled = -1e300;
+                    for (const auto& o : set.equilibria)
+                        if (o.stable)
+                            curled = std::max(curled, CentrelineQuadrature(model.kinematics(), model.parameters().planform)
+                                                          .thetaAtTip.dot(o.q));
+                    if (rotation >= curled) continue;
+                    untrustedSeeds.insert(untrustedSeeds.begin(),
+                                          {e.q, study.lambdaOf(Uref), "the opened tip-load state at F = " + fmt(F) + " N"});
+                }
+            }
+        }
+    } catch (const std::exception& e) {
+        out.notes.push_back(std::string("no opened tip-load seeds: ") + e.what());
+    }
+    untrustedSeeds.push_back({Eigen::VectorXd::Zero(model.size()), study.lambdaOf(Uref), "the flat shell"});
+    const std::size_t openedSeeds = untrustedSeeds.size();
     const double lambdaMax = study.lambdaOf(options.velocityMax);
     for (const auto& s : samples) {
         FrozenLoadOptions fo;
@@ -389,7 +439,9 @@ AeroelasticStudyResult runAeroelasticStudy(const ShellEnergyModel& model, const 
             if (known) continue;
             const auto q = study.equilibriumAt(mid.state.q, mid.load);
             if (!q || !study.trusted(*q, mid.load)) {
-                untrustedSeeds.push_back({mid.state.q, mid.load});
+                untrustedSeeds.push_back({mid.state.q, mid.load,
+                                          "an equilibrium of " + s.id + "'s load frozen in direction, at U = "
+                                              + fmt(study.velocityOf(mid.load)) + " m/s"});
                 continue;
             }
             for (const auto& b : out.branches)
@@ -412,7 +464,11 @@ AeroelasticStudyResult runAeroelasticStudy(const ShellEnergyModel& model, const 
     int explored = 0;
     for (const auto& s : samples) explored += s.kind == "explore";
     std::vector<Eigen::VectorXd> chosen;
-    for (const auto& c : untrustedSeeds) {
+    for (std::size_t k = 0; k < untrustedSeeds.size(); ++k) {
+        const Candidate& c = untrustedSeeds[k];
+        // The opened and flat seeds are solved even where the model claims trust
+        // (it may extrapolate there from the curled branch alone).
+        if (k >= openedSeeds && study.trusted(c.q, c.lambda)) continue;
         if (explored + static_cast<int>(chosen.size()) >= options.maxExploreSamples) {
             out.notes.push_back("exploration budget (maxExploreSamples " + std::to_string(options.maxExploreSamples)
                                 + ") spent: " + std::to_string(untrustedSeeds.size())
@@ -427,8 +483,7 @@ AeroelasticStudyResult runAeroelasticStudy(const ShellEnergyModel& model, const 
         if (!chosen.empty()) break;  // one a round: the next seeds are judged with its answer
         chosen.push_back(c.q);
         out.requests.push_back({c.q, std::max(options.solveVelocityMin, study.velocityOf(c.lambda)), "explore",
-                                "an equilibrium of a frozen-direction load at U = " + fmt(study.velocityOf(c.lambda))
-                                    + " m/s where the model is not trusted: another branch?"});
+                                c.what + ": can the flow hold it? another branch?"});
     }
 
     // Verification, once the branches are sampled.
@@ -591,6 +646,11 @@ void writeAeroFoldsJson(const std::string& path, const ShellEnergyModel& model, 
     for (const auto& v : r.verifications)
         j["verifications"].push_back({{"target", v.target}, {"sample", v.sample}, {"U", v.velocity},
                                       {"distance", v.distance}, {"residual", v.residual}, {"passed", v.passed}});
+    j["solves"] = json::Json::array();
+    for (const auto& v : r.solveResiduals)
+        j["solves"].push_back({{"sample", v.sample}, {"kind", v.kind}, {"U", v.velocity}, {"residual", v.residual},
+                               {"forces", json::array(v.forces)}, {"holdingVelocity", json::number(v.holdingVelocity)},
+                               {"misalignment", v.misalignment}});
     j["verifyTolerance"] = options.verifyTolerance;
     j["modelTolerance"] = options.modelTolerance;
     j["velocityTolerance_m_s"] = options.velocityTolerance;

@@ -121,12 +121,29 @@ struct AeroVerification {
     bool passed = false;
 };
 
+/// Every stored solve at its own shape and velocity: how far that state is
+/// from a coupled equilibrium (the same residual as a verification's).
+struct AeroSolveResidual {
+    std::string sample, kind;
+    double velocity = 0;
+    double residual = 0;
+    Eigen::VectorXd forces;  ///< generalised forces F_j (N, whole shell)
+    /// Could any velocity hold this shape? The lambda that best balances
+    /// grad E(q) = lambda c(q) (least squares, scaled coordinates), its
+    /// velocity (NaN when lambda <= 0: the flow pushes the other way), and the
+    /// misalignment |grad E - lambda c| / |grad E| left (0: an equilibrium at
+    /// that velocity; near 1: no velocity holds it).
+    double holdingVelocity = 0;
+    double misalignment = 0;
+};
+
 struct AeroelasticStudyResult {
     std::vector<Eigen::VectorXd> unloaded;     ///< stable equilibria at lambda = 0
     std::vector<AeroBranch> branches;
     std::vector<AeroFold> folds;
     std::vector<AeroRequest> requests;         ///< the solves still needed
     std::vector<AeroVerification> verifications;
+    std::vector<AeroSolveResidual> solveResiduals;  ///< one per stored solve
     bool complete = false;                     ///< no request left
     std::optional<std::pair<double, double>> bistableInterval;  ///< m/s: [first snap-back, first snap-through]
     std::optional<double> scalingDifference;   ///< relative |c(U1) - c(U2)| at the same shape, when solved
