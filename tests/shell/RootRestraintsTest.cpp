@@ -484,3 +484,40 @@ TEST(ImperfectClamp, SurfaceCarriesTheRootCurvature)
         }
     }
 }
+
+TEST(ImperfectClamp, SoftRootHoldsAStraightShellWithoutLoad)
+{
+    // The tape-spring hypothesis of issue 10, in this ansatz: with a soft root
+    // (k_w = 1e5 Pa, docs/model.md 3.2) Newton from the flat shell q = 0 lands on a stable,
+    // straight state (tip rotation below 2 degrees) that keeps most of the
+    // natural transverse curvature at the root; with the perfect clamp the
+    // same start lands on the curled state (the unloaded shell is monostable).
+    const auto tipRotation = [](const Kinematics& k, const Eigen::VectorXd& q) {
+        double t = 0.0;
+        for (int j = 0; j < k.size(); ++j) t += q[j] * k.termAt(j, 0.33, 0.0).wx;
+        return t;
+    };
+    const auto minimumFromFlat = [](const ShellEnergyModel& m) {
+        const Eigen::VectorXd scale = m.coordinateScale();
+        const MinimiserResult r = minimiseLoadedEnergy(m.total().scaled(scale), Eigen::VectorXd::Zero(m.size()),
+                                                       Eigen::VectorXd::Zero(m.size()), MinimiserOptions{});
+        EXPECT_TRUE(r.converged) << r.message;
+        EXPECT_GT(r.smallestEigenvalue, 0.0);
+        return Eigen::VectorXd(scale.asDiagonal() * r.x);
+    };
+    const ShellEnergyModel perfect(ShellParameters::paper(), Kinematics::paperAnsatz());
+    EXPECT_GT(tipRotation(perfect.kinematics(), minimumFromFlat(perfect)), 2.0);  // curled, about 2.26 rad
+    RootRestraints r;
+    r.rootDisplacementStiffness = 1e5;  // root slope rigid: qc only
+    const ShellEnergyModel soft(ShellParameters::paper(), Kinematics::withRoot(paperTerms, r));
+    ASSERT_EQ(soft.size(), 4);
+    const Eigen::VectorXd q = minimumFromFlat(soft);
+    EXPECT_LT(std::abs(tipRotation(soft.kinematics(), q)), 2.0 * M_PI / 180.0);
+    EXPECT_GT(q[soft.kinematics().indexOf("qc")], 5.0);  // root curvature kept (h1 = 15.6 1/m)
+    // ... and the curled state still exists beside it: bistable without load.
+    const Eigen::VectorXd scale = soft.coordinateScale();
+    const MinimiserResult curled = minimiseLoadedEnergy(soft.total().scaled(scale), Eigen::VectorXd::Zero(4),
+                                                        paddedPaperUnloaded(4).cwiseQuotient(scale), MinimiserOptions{});
+    ASSERT_TRUE(curled.converged);
+    EXPECT_GT(tipRotation(soft.kinematics(), scale.asDiagonal() * curled.x), 2.0);
+}

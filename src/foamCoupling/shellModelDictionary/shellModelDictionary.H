@@ -40,13 +40,13 @@ Usage
     // absent: the perfect clamp, exactly the paper's model.
     support                       // the clamp's plates turn about the y axis:
     {                             // adds the coordinate phi (w += phi x, rad)
-        rotationalStiffness 30;   // N m/rad, > 0
+        rotationalStiffness 100;  // N m/rad, > 0
     }
     clamp                         // the root line on an elastic foundation
     {                             // (either entry or both):
-        rootDisplacementStiffness 1e5;  // Pa (N/m per m of root): adds qc,
+        rootDisplacementStiffness 3e7;  // Pa (N/m per m of root): adds qc,
                                   // w += qc y^2/2 (root curvature, 1/m)
-        rootSlopeStiffness 100;   // N/rad (N m/rad per m of root): adds qs,
+        rootSlopeStiffness 2e3;   // N/rad (N m/rad per m of root): adds qs,
                                   // w += qs x y^2/2 (1/m^2)
     }
     membrane     { airyOrder 8; }  // Legendre order of the Airy Ritz basis,
