@@ -38,7 +38,8 @@ def first_pass(points, U):
             return None  # the branch turned (a fold) before reaching U
         if ua <= U <= ub and ub > ua:
             t = (U - ua) / (ub - ua)
-            return {k: float(a[k]) + t * (float(b[k]) - float(a[k])) for k in a if k not in ("branch", "point")}
+            return {k: float(a[k]) + t * (float(b[k]) - float(a[k])) for k in a
+                    if k not in ("branch", "point") and a[k] != "" and b[k] != ""}
     return None
 
 

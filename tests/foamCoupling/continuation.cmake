@@ -54,3 +54,16 @@ if(TARGET shellContinuation)
     FIXTURES_SETUP continuationTool)
   continuation_test(study 3600 "velocityLoopTools;continuationTool")
 endif()
+
+# The aileron's measured solves (tests/foamCoupling/aileronStore/solves.json, the study of
+# docs/results.md section 5): shellContinuation on them, no CFD, a few seconds.
+if(TARGET shellContinuation)
+  add_test(NAME foamCoupling.continuation.aileronStore
+    COMMAND ${SNAPFOAM_LOOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/aileronStore/aileronStoreTest.py
+            --work ${CMAKE_CURRENT_BINARY_DIR}/continuation/aileronStore
+            --apps $<TARGET_FILE_DIR:shellContinuation>
+            --lib $<TARGET_FILE_DIR:snapfoamFoamCoupling>)
+  set_tests_properties(foamCoupling.continuation.aileronStore PROPERTIES
+    ENVIRONMENT "${SNAPFOAM_FOAM_TEST_ENVIRONMENT};PWD=${CMAKE_CURRENT_BINARY_DIR}"
+    TIMEOUT 300 FIXTURES_REQUIRED continuationTool)
+endif()
