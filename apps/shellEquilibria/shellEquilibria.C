@@ -64,6 +64,7 @@ Usage
 
 #include "equilibria/EquilibriumStudy.hpp"
 #include "equilibria/FrozenLoadStudy.hpp"
+#include "equilibria/UnloadedStates.hpp"
 #include "equilibria/LocalMinimiser.hpp"
 #include "core/Error.hpp"
 #include "core/Json.hpp"
@@ -124,55 +125,11 @@ void continuationStudy
     const Eigen::VectorXd scale = model.coordinateScale();
     const sh::EnergyPolynomial scaled = model.total().scaled(scale);
     const int n = model.size();
-    // Starts: q = 0 and the stable unloaded states of the perfectly clamped
-    // shell (the terms with a power of x >= 2), the root coordinates at 0.
-    std::vector<Eigen::VectorXd> starts{Eigen::VectorXd::Zero(n)};
-    {
-        std::vector<sh::PolynomialTerm> clamped;
-        std::vector<int> index;
-        for (int j = 0; j < n; ++j)
-        {
-            if (k.term(j).xPower >= 2) { clamped.push_back(k.term(j)); index.push_back(j); }
-        }
-        try
-        {
-            const sh::ShellEnergyModel perfect(model.parameters(), sh::Kinematics(clamped), model.airyOrder());
-            const sh::EquilibriumFinder finder(perfect);
-            for (const sh::Equilibrium& e : finder.solve(Eigen::VectorXd::Zero(perfect.size())).equilibria)
-            {
-                if (!e.stable) continue;
-                Eigen::VectorXd q = Eigen::VectorXd::Zero(n);
-                for (std::size_t i = 0; i < index.size(); ++i) q[index[i]] = e.q[Eigen::Index(i)];
-                starts.push_back(q);
-            }
-        }
-        catch (const sh::InputError&)
-        {
-        }
-    }
-    // The distinct stable unloaded states found; the path is traced from the
-    // most curled (largest tip rotation w_x(Lx, 0)), the one the paper loads.
+    // The stable unloaded states (Newton from q = 0 and from the perfect
+    // clamp's: equilibria/UnloadedStates); the path is traced from the most
+    // curled (largest tip rotation w_x(Lx, 0)), the one the paper loads.
     const double Lx = model.parameters().planform.Lx;
-    std::vector<Eigen::VectorXd> minima;
-    for (const Eigen::VectorXd& start : starts)
-    {
-        const sh::MinimiserResult m = sh::minimiseLoadedEnergy
-        (
-            scaled, Eigen::VectorXd::Zero(n), start.cwiseQuotient(scale), sh::MinimiserOptions{}
-        );
-        if (!m.converged) continue;
-        const Eigen::VectorXd q = scale.asDiagonal()*m.x;
-        bool known = false;
-        for (const Eigen::VectorXd& o : minima)
-        {
-            known = known || (o - q).cwiseQuotient(scale).norm() < 1e-4*(1 + q.cwiseQuotient(scale).norm());
-        }
-        if (!known) minima.push_back(q);
-    }
-    if (minima.empty())
-    {
-        throw sh::ConvergenceError("no unloaded equilibrium found (Newton from q = 0 and from the perfect clamp's)");
-    }
+    const std::vector<Eigen::VectorXd> minima = sh::findStableUnloadedStates(model).states;
     const auto tipRotation = [&](const Eigen::VectorXd& q)
     {
         double t = 0;

@@ -7,6 +7,7 @@
 #include "equilibria/Equilibria.hpp"
 #include "equilibria/FrozenLoadStudy.hpp"
 #include "equilibria/LoadSweep.hpp"
+#include "equilibria/UnloadedStates.hpp"
 #include "loads/LoadModel.hpp"
 #include "numerics/SymmetricSpectrum.hpp"
 
@@ -304,16 +305,6 @@ private:
     std::optional<EquilibriumFinder> finder_;
 };
 
-std::vector<Eigen::VectorXd> stableUnloadedStates(const ShellEnergyModel& model)
-{
-    const EquilibriumFinder finder(model);
-    std::vector<Eigen::VectorXd> out;
-    for (const auto& e : finder.solve(Eigen::VectorXd::Zero(model.size())).equilibria)
-        if (e.stable) out.push_back(e.q);
-    if (out.empty()) throw ConvergenceError("aeroelastic study: the unloaded shell has no stable equilibrium");
-    return out;
-}
-
 std::string fmt(double v, int digits = 4)
 {
     std::ostringstream os;
@@ -328,7 +319,9 @@ AeroelasticStudyResult runAeroelasticStudy(const ShellEnergyModel& model, const 
 {
     options.validate();
     AeroelasticStudyResult out;
-    out.unloaded = stableUnloadedStates(model);
+    const UnloadedStates unloaded = findStableUnloadedStates(model);
+    out.unloaded = unloaded.states;
+    if (!unloaded.exhaustive) out.notes.push_back("unloaded states: " + unloaded.method);
     out.samples = static_cast<int>(samples.size());
     const double Uref = std::clamp(options.velocityMax / 3, options.solveVelocityMin, options.velocityMax);
 

@@ -1,0 +1,27 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The stable equilibria of the shell without load, for any kinematics: every
+// one of them (the exhaustive search) where the energy has the structure it
+// needs, else Newton minimisation from q = 0 and from the stable states of the
+// same shell perfectly clamped (the terms with a power of x >= 2, the root's
+// coordinates at 0): an imperfect clamp keeps the perfect clamp's states
+// nearby, and adds the straight one a soft root can hold.
+#pragma once
+
+#include "model/ShellEnergyModel.hpp"
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+namespace snapfoam::shell {
+
+struct UnloadedStates {
+    std::vector<Eigen::VectorXd> states;  ///< distinct, stable; physical coordinates
+    bool exhaustive = false;              ///< every equilibrium was found (not only those Newton reached)
+    std::string method;
+};
+
+/// Throws ConvergenceError when no stable state is found.
+UnloadedStates findStableUnloadedStates(const ShellEnergyModel& model);
+
+}  // namespace snapfoam::shell
