@@ -47,7 +47,7 @@ import time
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 import velocityLoop  # noqa: E402  (foam_path, integer_at_least, fmt, InputError: one definition)
-from snapfoamloop import aerostore, foamdict, foamrun, plotcontinuation  # noqa: E402
+from snapfoamloop import aerostore, coordinates, foamdict, foamrun, plotcontinuation  # noqa: E402
 from snapfoamloop.config import MAX_NP  # noqa: E402
 from snapfoamloop.lock import Lock, LockBusy  # noqa: E402
 
@@ -109,7 +109,7 @@ def read_requests(path, n):
         q, U = r.get("q"), r.get("U")
         if not isinstance(q, list) or len(q) != n or not all(aerostore._finite(v) for v in q):
             raise StudyFailed(f"{where}: 'q' = {q!r} is not a list of {n} finite numbers "
-                              f"(the coordinates of constant/shellProperties kinematics)")
+                              f"(the coordinates of constant/shellProperties: kinematics, then support/clamp)")
         if not aerostore._finite(U) or not U > 0:
             raise StudyFailed(f"{where}: 'U' = {U!r} is not a positive velocity")
         kind = r.get("kind", "")
@@ -304,10 +304,7 @@ def main(argv=None):
     try:
         cfg = ContinuationConfig(case)
         foamrun.FlowConditions(case)
-        probe = os.path.join(case, "constant", "shellProperties")
-        names = list(foamdict.Entries(foamdict.read(probe), probe).sub("kinematics"))
-        if not names:
-            raise foamdict.DictError(f"{probe}: sub-dictionary 'kinematics' is empty")
+        names = coordinates.coordinate_names(case)
         rho = aerostore.read_rho(case)
         key = aerostore.mesh_key(case, cfg.meshLevel)
     except foamdict.DictError as e:

@@ -32,7 +32,7 @@ import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
-from snapfoamloop import coupling, foamdict, foamrun, plot, record  # noqa: E402
+from snapfoamloop import coordinates, coupling, foamdict, foamrun, plot, record  # noqa: E402
 from snapfoamloop.config import LoopConfig, sha256_file  # noqa: E402
 from snapfoamloop.lock import Lock, LockBusy  # noqa: E402
 
@@ -248,11 +248,7 @@ def main(argv=None):
     try:
         cfg = LoopConfig(case)
         foamrun.FlowConditions(case)
-        probe = os.path.join(case, "constant", "shellProperties")
-        kin = foamdict.Entries(foamdict.read(probe), probe).sub("kinematics")
-        names = list(kin)
-        if not names:
-            raise foamdict.DictError(f"{probe}: sub-dictionary 'kinematics' is empty")
+        names = coordinates.coordinate_names(case)
         fingerprint = cfg.fingerprint()
     except foamdict.DictError as e:
         raise InputError(str(e)) from None
