@@ -419,7 +419,8 @@ AeroelasticStudyResult runAeroelasticStudy(const ShellEnergyModel& model, const 
         try {
             frozen = runFrozenLoadStudy(model, s.forces / s.lambda, fo);
         } catch (const std::exception& e) {
-            out.notes.push_back(std::string("no frozen-direction seeds from ") + s.id + ": " + e.what());
+            const std::string note = std::string("no frozen-direction seeds: ") + e.what();
+            if (std::find(out.notes.begin(), out.notes.end(), note) == out.notes.end()) out.notes.push_back(note);
             continue;
         }
         std::map<int, std::vector<const SweepPoint*>> byBranch;
