@@ -128,6 +128,18 @@ TEST_F(OracleStudy, FoldsOfTheModelAreTheExactFoldsWithoutNoise)
         EXPECT_TRUE(match->verified) << "a noiseless oracle must verify its folds (residual "
                                      << (match->residual ? *match->residual : -1) << ")";
     }
+    // Both folds end a stable branch (physical snaps), each lands on the other
+    // stable stretch, and the bistable interval is the one between them.
+    for (const auto& f : r.folds) {
+        EXPECT_TRUE(f.stableBranchEnds) << f.kind << " at " << f.point.velocity;
+        EXPECT_EQ(f.landingBranch, 0);
+        ASSERT_EQ(f.landing.size(), 3);
+        EXPECT_GT((f.landing - f.point.q).cwiseQuotient(model.coordinateScale()).norm(), 0.1);
+    }
+    ASSERT_TRUE(r.bistableInterval.has_value());
+    ASSERT_EQ(r.bistableIntervals.size(), 1u);
+    EXPECT_NEAR(r.bistableInterval->first, velocity(truth.folds[1].lambda), 0.1);
+    EXPECT_NEAR(r.bistableInterval->second, velocity(truth.folds[0].lambda), 0.1);
     // The frozen-load barrier: positive wherever defined, and on the curled
     // branch (before its fold) it shrinks towards the snap-through: a gust
     // needs less and less energy to throw the shell over.

@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <iomanip>
 #include <map>
 #include <sstream>
@@ -244,10 +245,12 @@ public:
         AeroBranch b;
         b.id = id;
         b.origin = origin;
-        auto addFolds = [&](const ContinuationResult& r) {
+        // segmentOf(i): the branch index of the segment a trace's fold after point i lies on
+        auto addFolds = [&](const ContinuationResult& r, const std::function<int(int)>& segmentOf) {
             for (std::size_t k = 0; k < r.folds.size(); ++k) {
                 AeroFold f;
                 f.branch = id;
+                f.segment = segmentOf(r.foldAfterPoint[k]);
                 f.point = point(r.folds[k].q, r.folds[k].lambda);
                 f.loadMaximum = r.foldIsMaximum[k] == 1;
                 f.kind = f.loadMaximum ? "snapThrough" : "snapBack";
@@ -261,12 +264,15 @@ public:
             for (auto it = backward->points.rbegin(); it != backward->points.rend(); ++it)
                 b.points.push_back(point(it->q, it->lambda));
             if (!b.points.empty()) b.points.pop_back();  // the seed, again first in `forward`
-            addFolds(*backward);
+            const int nb = static_cast<int>(backward->points.size());
+            // backward points j, j + 1 are branch points nb - 2 - j and nb - 1 - j
+            addFolds(*backward, [nb](int j) { return nb - 2 - j; });
             reasons = "decreasing lambda: " + backward->stopReason + "; ";
             b.needsSamples = backward->stopReason == "stopAt" || backward->stopReason == "stopAt: the start point";
         }
+        const int offset = static_cast<int>(b.points.size());
         for (const auto& p : forward.points) b.points.push_back(point(p.q, p.lambda));
-        addFolds(forward);
+        addFolds(forward, [offset](int i) { return offset + i; });
         b.stopReason = reasons + (backward ? "increasing lambda: " : "") + forward.stopReason;
         b.needsSamples = b.needsSamples || forward.stopReason == "stopAt" || forward.stopReason == "stopAt: the start point";
         if (forward.stopReason.rfind("failed: ", 0) == 0 || (backward && backward->stopReason.rfind("failed: ", 0) == 0))
@@ -310,6 +316,88 @@ std::string fmt(double v, int digits = 4)
     std::ostringstream os;
     os << std::setprecision(digits) << v;
     return os.str();
+}
+
+}  // namespace
+
+namespace {
+
+// Stretches of a branch between consecutive points that are both stable.
+struct StableStretch { int branch; const AeroBranchPoint* a; const AeroBranchPoint* b; };
+
+std::vector<StableStretch> stableStretches(const AeroelasticStudyResult& r)
+{
+    std::vector<StableStretch> out;
+    for (const auto& br : r.branches)
+        for (std::size_t i = 0; i + 1 < br.points.size(); ++i)
+            if (br.points[i].stable && br.points[i + 1].stable)
+                out.push_back({br.id, &br.points[i], &br.points[i + 1]});
+    return out;
+}
+
+// A fold is a physical snap only where a stable branch ends: the branch
+// points next to it (one on each side) tell. The landing state is a stable
+// state of another stretch at the fold's velocity; the bistable intervals are
+// where two or more stable stretches cover a velocity.
+template <class StudyT>
+void classifyFoldsImpl(AeroelasticStudyResult& r, const StudyT& study, const AeroelasticStudyOptions& options)
+{
+    const auto stretches = stableStretches(r);
+    for (auto& f : r.folds) {
+        const AeroBranch& br = r.branches[static_cast<std::size_t>(f.branch)];
+        // A stable branch ends here when one side of the fold is stable up to
+        // it, or up to within a few points of it (stability can go first through
+        // a complex pair of the non-symmetric K, just before the limit point).
+        const int at = f.segment, n = static_cast<int>(br.points.size());
+        constexpr int window = 4;
+        for (int side : {-1, +1}) {
+            for (int k = 0; k < window; ++k) {
+                const int i = side < 0 ? at - k : at + 1 + k;
+                if (i < 0 || i >= n) break;
+                const AeroBranchPoint& p = br.points[static_cast<std::size_t>(i)];
+                if (p.stable) {
+                    f.stableBranchEnds = true;
+                    f.stableUntil = p.velocity;
+                    // the points between it and the fold lost stability without a fold
+                    for (int m = 1; m <= k; ++m) {
+                        const int j = side < 0 ? i + m : i - m;
+                        if (j >= 0 && j < n && br.points[static_cast<std::size_t>(j)].complexPair)
+                            f.complexPairBeforeFold = true;
+                    }
+                    if (p.complexPair) f.complexPairBeforeFold = true;
+                    break;
+                }
+            }
+            if (f.stableBranchEnds) break;
+        }
+        f.kind = !f.stableBranchEnds ? "unstableFold" : f.loadMaximum ? "snapThrough" : "snapBack";
+        if (!f.stableBranchEnds) continue;
+        const double U = f.point.velocity;
+        double nearest = 1e300;
+        for (const auto& s : stretches) {
+            const double ua = s.a->velocity, ub = s.b->velocity;
+            if (!(std::min(ua, ub) <= U && U <= std::max(ua, ub)) || ua == ub) continue;
+            const double t = (U - ua) / (ub - ua);
+            const Eigen::VectorXd q = s.a->q + t * (s.b->q - s.a->q);
+            const double d = (q - f.point.q).cwiseQuotient(study.scale()).norm();
+            if (d < options.distinctBranchDistance) continue;  // the stretch that ends here
+            if (d < nearest) { nearest = d; f.landingBranch = s.branch; f.landing = q; }
+        }
+    }
+    // Bistable intervals: a 0.05 m/s grid over [0, Umax].
+    const double step = 0.05;
+    double start = -1;  // < 0: not inside an interval
+    for (double U = 0; U <= options.velocityMax + 1e-9; U += step) {
+        int count = 0;
+        for (const auto& s : stretches)
+            if (std::min(s.a->velocity, s.b->velocity) <= U && U <= std::max(s.a->velocity, s.b->velocity)) ++count;
+        if (count >= 2 && start < 0) start = U;
+        if ((count < 2 || U + step > options.velocityMax + 1e-9) && start >= 0) {
+            r.bistableIntervals.emplace_back(start, count >= 2 ? U : U - step);
+            start = -1;
+        }
+    }
+    if (!r.bistableIntervals.empty()) r.bistableInterval = r.bistableIntervals.front();
 }
 
 }  // namespace
@@ -526,15 +614,7 @@ AeroelasticStudyResult runAeroelasticStudy(const ShellEnergyModel& model, const 
         }
     }
 
-    // The bistable interval: between the first snap-back and snap-through.
-    std::optional<double> through, back;
-    for (const auto& f : out.folds) {
-        if (f.kind == "snapThrough") through = through ? std::min(*through, f.point.velocity) : f.point.velocity;
-    }
-    for (const auto& f : out.folds)
-        if (f.kind == "snapBack" && (!through || f.point.velocity < *through))
-            back = back ? std::max(*back, f.point.velocity) : f.point.velocity;
-    if (through && back) out.bistableInterval = std::make_pair(*back, *through);
+    classifyFoldsImpl(out, study, options);
     out.complete = out.requests.empty();
     return out;
 }
@@ -609,6 +689,11 @@ void writeAeroFoldsJson(const std::string& path, const ShellEnergyModel& model, 
         k["branch"] = f.branch;
         k["kind"] = f.kind;
         k["loadMaximum"] = f.loadMaximum;
+        k["stableBranchEnds"] = f.stableBranchEnds;
+        k["stableUntil_m_s"] = json::number(f.stableUntil);
+        k["complexPairBeforeFold"] = f.complexPairBeforeFold;
+        k["landingBranch"] = f.landingBranch;
+        k["landing"] = f.landing.size() ? json::array(f.landing) : json::Json(nullptr);
         k["errorBar_m_s"] = {{"model", json::number(f.error.model)}, {"noise", json::number(f.error.noise)},
                              {"mesh", json::number(f.error.mesh)}, {"total", json::number(f.error.total)}};
         k["U_meshCorrected"] = json::number(f.velocityMeshCorrected);
@@ -619,8 +704,13 @@ void writeAeroFoldsJson(const std::string& path, const ShellEnergyModel& model, 
     }
     auto firstOf = [&](const std::string& kind) -> json::Json {
         const AeroFold* best = nullptr;
-        for (const auto& f : r.folds)
-            if (f.kind == kind && f.branch == 0 && (!best || f.point.velocity < best->point.velocity)) best = &f;
+        for (const auto& f : r.folds) {
+            if (f.kind != kind) continue;
+            // the first snap-through when loading (lowest), the last snap-back when unloading (highest)
+            if (!best || (kind == "snapThrough" ? f.point.velocity < best->point.velocity
+                                                : f.point.velocity > best->point.velocity))
+                best = &f;
+        }
         return best ? json::number(best->point.velocity) : json::Json(nullptr);
     };
     j["snapThrough_m_s"] = firstOf("snapThrough");
@@ -628,6 +718,8 @@ void writeAeroFoldsJson(const std::string& path, const ShellEnergyModel& model, 
     j["bistableInterval_m_s"] = r.bistableInterval
                                     ? json::Json::array({r.bistableInterval->first, r.bistableInterval->second})
                                     : json::Json(nullptr);
+    j["bistableIntervals_m_s"] = json::Json::array();
+    for (const auto& [a, b] : r.bistableIntervals) j["bistableIntervals_m_s"].push_back({a, b});
     j["branches"] = json::Json::array();
     for (const auto& b : r.branches) {
         double lo = 1e300, hi = -1e300;
@@ -682,9 +774,12 @@ std::string summariseAeroelasticStudy(const AeroelasticStudyResult& r)
     for (const auto& f : r.folds)
         os << "  " << f.kind << " on branch " << f.branch << " at U = " << f.point.velocity << " +- " << f.error.total
            << " m/s (mesh-corrected " << f.velocityMeshCorrected << "), "
-           << (f.residual ? (f.verified ? "verified" : "verification FAILED") : "not verified yet") << "\n";
-    if (r.bistableInterval)
-        os << "  bistable between " << r.bistableInterval->first << " and " << r.bistableInterval->second << " m/s\n";
+           << (f.residual ? (f.verified ? "verified" : "verification FAILED") : "not verified yet")
+           << (f.landingBranch >= 0 ? ", lands on branch " + std::to_string(f.landingBranch) : std::string())
+           << (f.complexPairBeforeFold ? ", stable only up to " + fmt(f.stableUntil) + " m/s (a complex pair of K)"
+                                       : std::string())
+           << "\n";
+    for (const auto& [a, b] : r.bistableIntervals) os << "  bistable between " << a << " and " << b << " m/s\n";
     for (const auto& n : r.notes) os << "  note: " << n << "\n";
     os << (r.complete ? "complete" : std::to_string(r.requests.size()) + " flow solves requested") << "\n";
     return os.str();

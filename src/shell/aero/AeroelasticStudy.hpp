@@ -97,7 +97,21 @@ struct AeroFold {
     int branch = 0;
     AeroBranchPoint point;
     bool loadMaximum = false;        ///< lambda peaks: the branch ends when loading (snap-through)
-    std::string kind;                ///< snapThrough | snapBack
+    /// snapThrough (a stable branch ends at a lambda maximum), snapBack (at a
+    /// lambda minimum), or unstableFold (both sides unstable: no physical event)
+    std::string kind;
+    bool stableBranchEnds = false;
+    int segment = 0;  ///< the fold lies between branch points segment and segment + 1
+    /// The last stable branch point next to the fold (its velocity, m/s; NaN if
+    /// none within a few points), and whether stability was lost there through
+    /// a complex pair of K before the fold (flutter-like: the quasi-static
+    /// model cannot say what the shell does there, only that it cannot stay)
+    double stableUntil = std::numeric_limits<double>::quiet_NaN();
+    bool complexPairBeforeFold = false;
+    /// Where the shell lands: the stable state of another stretch at the fold's
+    /// velocity (branch id, -1 when there is none in the traced diagram).
+    int landingBranch = -1;
+    Eigen::VectorXd landing;
     FoldErrorBar error;
     double velocityMeshCorrected = 0;  ///< m/s, with the forces raised by meshForceBias
     bool verified = false;
@@ -145,7 +159,10 @@ struct AeroelasticStudyResult {
     std::vector<AeroVerification> verifications;
     std::vector<AeroSolveResidual> solveResiduals;  ///< one per stored solve
     bool complete = false;                     ///< no request left
-    std::optional<std::pair<double, double>> bistableInterval;  ///< m/s: [first snap-back, first snap-through]
+    /// m/s: the first velocity interval with two or more stable states (from
+    /// the traced branches, to 0.05 m/s), and all of them.
+    std::optional<std::pair<double, double>> bistableInterval;
+    std::vector<std::pair<double, double>> bistableIntervals;
     std::optional<double> scalingDifference;   ///< relative |c(U1) - c(U2)| at the same shape, when solved
     std::vector<std::string> notes;
     int samples = 0;

@@ -214,6 +214,7 @@ ContinuationResult continueEquilibria(const ShellEnergyModel& model, const LoadM
                 const Eigen::VectorXd zf = locateFold(sys, z, t, *next, options.lambdaScale);
                 out.folds.push_back(sys.point(zf));
                 out.foldIsMaximum.push_back(t[n] > 0 ? 1 : 0);
+                out.foldAfterPoint.push_back(static_cast<int>(out.points.size()) - 1);
             }
         } catch (const ConvergenceError& e) {
             if (!options.stopOnFailure) throw;

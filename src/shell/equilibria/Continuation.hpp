@@ -47,6 +47,7 @@ struct ContinuationResult {
     std::vector<ContinuationPoint> points;
     std::vector<ContinuationPoint> folds;   ///< in the order met
     std::vector<int> foldIsMaximum;         ///< 1 where lambda peaks (a snap when loading), 0 where it dips
+    std::vector<int> foldAfterPoint;        ///< each fold lies between points[i] and points[i + 1]
     int rejectedSteps = 0;
     std::string stopReason;
 };
