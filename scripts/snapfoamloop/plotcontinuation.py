@@ -155,7 +155,7 @@ def plot_continuation(out_dir):
             err = error_bar(fold)
             kind = fold.get("kind", "fold")
             what = {"snapThrough": "snap-through", "snapBack": "snap-back"}.get(kind, kind)
-            colour = "k"
+            colour = "0.55" if kind == "unstableFold" else "k"
             ax.errorbar([fold["U"]], [r[key]], xerr=[[err], [err]] if err is not None else None,
                         fmt=FOLD_MARKERS.get(kind, "D"), color=colour, mfc="white", ms=9, mew=2, capsize=5, zorder=5)
             text = f"{what} {fold['U']:.2f}" + (f" ± {err:.2f}" if err is not None else "") + " m/s"
@@ -163,7 +163,13 @@ def plot_continuation(out_dir):
                 text += " (CFD)"
             # Labelled along a dotted vertical line at its velocity, at the top
             # of the panel: labels never cover the branches or each other
-            # (unless two folds lie within a label's width in U).
+            # (unless two folds lie within a label's width in U). A fold between
+            # unstable stretches is no event a user sees: marked, not labelled.
+            if kind == "unstableFold":
+                if key == "drag":
+                    marked["folds"].append({"branch": fold.get("branch"), "kind": kind, "U": fold["U"],
+                                            "errorBar": err})
+                continue
             ax.axvline(fold["U"], ls=":", lw=1, color="0.3", zorder=1)
             ax.text(fold["U"], 0.98, text + " ", rotation=90, ha="right", va="top", fontsize=9,
                     transform=ax.get_xaxis_transform(), color="0.15",
@@ -183,9 +189,11 @@ def plot_continuation(out_dir):
     from matplotlib.lines import Line2D
     handles, labels = axes[0].get_legend_handles_labels()
     for kind in sorted({f.get("kind", "fold") for f in folds}, key=lambda k: (k not in FOLD_MARKERS, k)):
-        what = {"snapThrough": "snap-through", "snapBack": "snap-back"}.get(kind, kind)
-        handles.append(Line2D([], [], marker=FOLD_MARKERS.get(kind, "D"), ls="", mfc="white", mew=2, color="k"))
-        labels.append(f"{what} fold (± error bar)")
+        what = {"snapThrough": "snap-through", "snapBack": "snap-back",
+                "unstableFold": "between unstable stretches (no snap)"}.get(kind, kind)
+        handles.append(Line2D([], [], marker=FOLD_MARKERS.get(kind, "D"), ls="", mfc="white", mew=2,
+                              color="0.55" if kind == "unstableFold" else "k"))
+        labels.append(f"fold {what} (± error bar)" if kind == "unstableFold" else f"{what} fold (± error bar)")
     fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 4), fontsize=10, frameon=False)
     bist = summary.get("bistableInterval_m_s")
     extra = f", bistable {bist[0]:.2f}-{bist[1]:.2f} m/s" if isinstance(bist, list) and len(bist) == 2 else ""
