@@ -71,6 +71,8 @@ public:
     }
 
     double lambdaOf(double U) const { return 0.5 * options_.density * U * U; }
+    /// Rotation of the centreline at the tip (rad).
+    double tipRotation(const Eigen::VectorXd& q) const { return quad_.thetaAtTip.dot(q); }
     double velocityOf(double lambda) const { return lambda > 0 ? std::sqrt(2 * lambda / options_.density) : 0.0; }
     const Eigen::VectorXd& scale() const { return scale_; }
 
@@ -110,7 +112,7 @@ public:
         const Eigen::Vector2d sd = aero_.dragLiftStandardDeviation(q);
         p.dragSd = std::abs(lambda) * sd[0];
         p.liftSd = std::abs(lambda) * sd[1];
-        p.tipRotationDeg = quad_.thetaAtTip.dot(q) * 180.0 / M_PI;
+        p.tipRotationDeg = tipRotation(q) * 180.0 / M_PI;
         const Eigen::MatrixXd K = stiffness(q, lambda);
         const Eigen::EigenSolver<Eigen::MatrixXd> eig(K, false);
         if (eig.info() != Eigen::Success)
@@ -339,8 +341,7 @@ std::vector<StableStretch> stableStretches(const AeroelasticStudyResult& r)
 // points next to it (one on each side) tell. The landing state is a stable
 // state of another stretch at the fold's velocity; the bistable intervals are
 // where two or more stable stretches cover a velocity.
-template <class StudyT>
-void classifyFoldsImpl(AeroelasticStudyResult& r, const StudyT& study, const AeroelasticStudyOptions& options)
+void classifyFolds(AeroelasticStudyResult& r, const Study& study, const AeroelasticStudyOptions& options)
 {
     const auto stretches = stableStretches(r);
     for (auto& f : r.folds) {
@@ -475,18 +476,13 @@ AeroelasticStudyResult runAeroelasticStudy(const ShellEnergyModel& model, const 
             const double F1 = t.snapBack->load, F2 = t.snapThrough->load;
             for (const double F : {1.02 * F1, 0.5 * (F1 + F2), 0.98 * F2}) {
                 const EquilibriumSet set = finder.solve(F * tip);
+                // the opened states: stable, and not the curled branch's (the
+                // largest tip rotation among the stable ones)
+                double curled = -1e300;
+                for (const auto& o : set.equilibria)
+                    if (o.stable) curled = std::max(curled, study.tipRotation(o.q));
                 for (const auto& e : set.equilibria) {
-                    // the opened state: stable, and not the curled branch's (that one is near
-                    // the unloaded shape's side, larger tip rotation)
-                    if (!e.stable) continue;
-                    const double rotation = CentrelineQuadrature(model.kinematics(), model.parameters().planform)
-                                                .thetaAtTip.dot(e.q);
-                    double curled = -1e300;
-                    for (const auto& o : set.equilibria)
-                        if (o.stable)
-                            curled = std::max(curled, CentrelineQuadrature(model.kinematics(), model.parameters().planform)
-                                                          .thetaAtTip.dot(o.q));
-                    if (rotation >= curled) continue;
+                    if (!e.stable || study.tipRotation(e.q) >= curled) continue;
                     untrustedSeeds.insert(untrustedSeeds.begin(),
                                           {e.q, study.lambdaOf(Uref), "the opened tip-load state at F = " + fmt(F) + " N"});
                 }
@@ -614,7 +610,7 @@ AeroelasticStudyResult runAeroelasticStudy(const ShellEnergyModel& model, const 
         }
     }
 
-    classifyFoldsImpl(out, study, options);
+    classifyFolds(out, study, options);
     out.complete = out.requests.empty();
     return out;
 }
