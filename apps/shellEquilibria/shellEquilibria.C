@@ -307,6 +307,16 @@ void continuationStudy
 
 } // End anonymous namespace
 
+// The plot of the outputs in outDir (scripts/plotBranches.py). Debian's
+// python3 carries the matplotlib that Allwmake installs (a python3 earlier on
+// PATH may not); SNAPFOAM_PYTHON overrides.
+static std::string plotCommand(const fileName& outDir)
+{
+    const char* python = std::getenv("SNAPFOAM_PYTHON");
+    return std::string("\"") + (python ? python : "/usr/bin/python3") + "\" \""
+         + SNAPFOAM_SCRIPTS_DIR + "/plotBranches.py\" \"" + std::string(outDir) + "\"";
+}
+
 int main(int argc, char* argv[])
 {
     argList::addNote
@@ -424,11 +434,7 @@ int main(int argc, char* argv[])
             continuationStudy(model, options, outDir);
             if (!args.found("noPlot"))
             {
-                const char* python = std::getenv("SNAPFOAM_PYTHON");
-                const std::string command =
-                    std::string("\"") + (python ? python : "/usr/bin/python3") + "\" \""
-                  + SNAPFOAM_SCRIPTS_DIR + "/plotBranches.py\" \""
-                  + std::string(outDir) + "\"";
+                const std::string command = plotCommand(outDir);
                 if (std::system(command.c_str()) != 0)
                 {
                     WarningInFunction << "The plot script failed: " << command.c_str() << endl;
@@ -462,13 +468,7 @@ int main(int argc, char* argv[])
 
     if (!args.found("noPlot"))
     {
-        // Debian's python3 carries the matplotlib that Allwmake installs
-        // (a python3 earlier on PATH may not); SNAPFOAM_PYTHON overrides.
-        const char* python = std::getenv("SNAPFOAM_PYTHON");
-        const std::string command =
-            std::string("\"") + (python ? python : "/usr/bin/python3") + "\" \""
-          + SNAPFOAM_SCRIPTS_DIR + "/plotBranches.py\" \""
-          + std::string(outDir) + "\"";
+        const std::string command = plotCommand(outDir);
         if (std::system(command.c_str()) != 0)
         {
             FatalErrorInFunction

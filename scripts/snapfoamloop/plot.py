@@ -8,6 +8,30 @@ import json
 import os
 
 
+def draw_loop_paths(ax, rows, key, scheme, label_prefix=""):
+    """The loop's up and down paths of `key` (drag or lift, loop.csv rows) on
+    ax, the down path joined to the last up point, and the non-converged
+    steps with the spread of their last solves as error bars (loop.png and
+    the report's forces.png)."""
+    ups = [r for r in rows if r["direction"] == "up"]
+    for direction, style, colour in (("up", "-o", "C0"), ("down", "--s", "C3")):
+        sel = [r for r in rows if r["direction"] == direction]
+        pts = [(float(r["U_m_s"]), float(r[f"{key}_N"])) for r in sel]
+        if direction == "down" and sel and ups:
+            pts = [(float(ups[-1]["U_m_s"]), float(ups[-1][f"{key}_N"]))] + pts
+        if pts:
+            xs, ys = zip(*pts)
+            ax.plot(xs, ys, style, color=colour, ms=4, label=f"{label_prefix}velocity {direction} ({scheme})")
+        bad = [r for r in sel if r.get("converged") == "0" and r.get(f"{key}_min_N")]
+        if bad:
+            x = [float(r["U_m_s"]) for r in bad]
+            y = [float(r[f"{key}_N"]) for r in bad]
+            lo = [yy - float(r[f"{key}_min_N"]) for yy, r in zip(y, bad)]
+            hi = [float(r[f"{key}_max_N"]) - yy for yy, r in zip(y, bad)]
+            ax.errorbar(x, y, yerr=[lo, hi], fmt="o", mfc="white", color=colour, capsize=4,
+                        label=f"not converged ({direction}): spread of the last solves")
+
+
 def plot_loop(out_dir):
     import matplotlib
     matplotlib.use("Agg")
@@ -25,23 +49,7 @@ def plot_loop(out_dir):
     case = os.path.basename(os.path.dirname(os.path.dirname(os.path.abspath(out_dir))))
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.8))
     for ax, key, label in ((axes[0], "drag", "drag (N)"), (axes[1], "lift", "lift (N)")):
-        for direction, style, colour in (("up", "-o", "C0"), ("down", "--s", "C3")):
-            sel = [r for r in rows if r["direction"] == direction]
-            pts = [(float(r["U_m_s"]), float(r[f"{key}_N"])) for r in sel]
-            if direction == "down" and sel and any(r["direction"] == "up" for r in rows):
-                last_up = [r for r in rows if r["direction"] == "up"][-1]
-                pts = [(float(last_up["U_m_s"]), float(last_up[f"{key}_N"]))] + pts
-            if pts:
-                xs, ys = zip(*pts)
-                ax.plot(xs, ys, style, color=colour, ms=4, label=f"velocity {direction} ({scheme})")
-            bad = [r for r in sel if r.get("converged") == "0" and r.get(f"{key}_min_N")]
-            if bad:
-                x = [float(r["U_m_s"]) for r in bad]
-                y = [float(r[f"{key}_N"]) for r in bad]
-                lo = [yy - float(r[f"{key}_min_N"]) for yy, r in zip(y, bad)]
-                hi = [float(r[f"{key}_max_N"]) - yy for yy, r in zip(y, bad)]
-                ax.errorbar(x, y, yerr=[lo, hi], fmt="o", mfc="white", color=colour, capsize=4,
-                            label=f"not converged ({direction}): spread of the last solves")
+        draw_loop_paths(ax, rows, key, scheme)
         for s in summary["snaps"]:
             r = [x for x in rows if int(x["step"]) == s["step"]][0]
             what = "snap-through" if s["direction"] == "up" else "snap-back"

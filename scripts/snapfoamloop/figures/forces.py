@@ -7,7 +7,7 @@ down; not fitted) as labelled bands, and, when
 postProcessing/continuation/branches.csv exists, its branches on the same
 axes (stable solid, unstable dashed)."""
 from .common import plt, save, segments
-from .data import num
+from ..plot import draw_loop_paths
 
 TUNNEL = ((28.5, 29.5, "C0", "wind tunnel snap-through ~29 m/s"),
           (15.0, 17.0, "C3", "wind tunnel snap-back 15-17 m/s"))
@@ -24,23 +24,7 @@ def draw(d, path):
     fig, axes = plt.subplots(1, 2, figsize=(13, 6.2))
     shades = ("C2", "C4", "C5", "C8", "C9")
     for ax, key, label in ((axes[0], "drag", "drag (N)"), (axes[1], "lift", "lift (N)")):
-        for direction, style, colour in (("up", "-o", "C0"), ("down", "--s", "C3")):
-            sel = [r for r in rows if r["direction"] == direction]
-            pts = [(float(r["U_m_s"]), float(r[f"{key}_N"])) for r in sel]
-            ups = [r for r in rows if r["direction"] == "up"]
-            if direction == "down" and sel and ups:
-                pts = [(float(ups[-1]["U_m_s"]), float(ups[-1][f"{key}_N"]))] + pts
-            if pts:
-                xs, ys = zip(*pts)
-                ax.plot(xs, ys, style, color=colour, ms=4, label=f"loop, velocity {direction} ({scheme})")
-            bad = [r for r in sel if r.get("converged") == "0" and num(r.get(f"{key}_min_N")) is not None]
-            if bad:
-                x = [float(r["U_m_s"]) for r in bad]
-                y = [float(r[f"{key}_N"]) for r in bad]
-                lo = [yy - float(r[f"{key}_min_N"]) for yy, r in zip(y, bad)]
-                hi = [float(r[f"{key}_max_N"]) - yy for yy, r in zip(y, bad)]
-                ax.errorbar(x, y, yerr=[lo, hi], fmt="o", mfc="white", color=colour, capsize=4,
-                            label=f"not converged ({direction}): spread of the last solves")
+        draw_loop_paths(ax, rows, key, scheme, label_prefix="loop, ")
         for s in d.snaps():
             r = d.row_of_step(s["step"])
             if r is None:
