@@ -190,6 +190,13 @@ _openfoam_add(incompressibleTurbulenceModels
   LNINCLUDE TurbulenceModels/incompressible
   DEPENDS turbulenceModels incompressibleTransportModels)
 _openfoam_add(forces LNINCLUDE functionObjects/forces DEPENDS finiteVolume)
+# Mesh motion (apps/shellSimpleFoam): dynamicFvMesh selects the motion solver at run time
+# (fvMotionSolvers, loaded through dynamicMeshDict); dynamicMesh has the mesh-quality
+# checks of snappyHexMesh (motionSmoother).
+_openfoam_add(extrudeModel LNINCLUDE mesh/extrudeModel DEPENDS meshTools)
+_openfoam_add(dynamicMesh LNINCLUDE dynamicMesh DEPENDS finiteVolume extrudeModel)
+_openfoam_add(dynamicFvMesh LNINCLUDE dynamicFvMesh DEPENDS dynamicMesh)
+_openfoam_add(fvMotionSolvers LIB fvMotionSolvers LNINCLUDE fvMotionSolver DEPENDS dynamicMesh)
 _openfoam_add(fieldFunctionObjects LNINCLUDE functionObjects/field DEPENDS finiteVolume sampling)
 
 # Compile and link flags of Debian's build (wmake rules linux64Gcc, WM_LABEL_SIZE=32,

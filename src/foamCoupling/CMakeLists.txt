@@ -24,6 +24,9 @@ find_package(nlohmann_json 3 REQUIRED)
 target_link_libraries(snapfoamFoamCoupling PRIVATE nlohmann_json::nlohmann_json)
 # shellForces (a function object loaded by the solvers) needs finiteVolume.
 target_link_libraries(snapfoamFoamCoupling PUBLIC OpenFOAM::finiteVolume)
+# shellMeshMotion moves the sheet through a dynamicFvMesh and checks the moved mesh
+# with snappyHexMesh's quality limits (motionSmoother, in dynamicMesh).
+target_link_libraries(snapfoamFoamCoupling PUBLIC OpenFOAM::dynamicFvMesh OpenFOAM::dynamicMesh)
 # OpenFOAM's own warning set (wmake c++WARN); OpenFOAM headers are system headers here.
 target_compile_options(snapfoamFoamCoupling PRIVATE
   -Wall -Wextra -Wold-style-cast -Wnon-virtual-dtor -Wno-unused-parameter

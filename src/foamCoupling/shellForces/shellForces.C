@@ -173,11 +173,11 @@ void Foam::functionObjects::shellForces::readShell(const dictionary& dict)
 
     try
     {
-        const sh::ShellSurface surface
+        surface_.reset
         (
-            in.kinematics, in.parameters.planform, model
+            new sh::ShellSurface(in.kinematics, in.parameters.planform, model)
         );
-        const sh::SurfaceState state = surface.state(q);
+        const sh::SurfaceState state = surface_->state(q);
 
         sh::ForceMappingOptions mapping;
         mapping.distanceTolerance = distanceTolerance_;
@@ -280,7 +280,9 @@ Foam::functionObjects::shellForces::evaluate()
         }
 
         const bool remap =
-            cachedFaces_ != label(faces.size()) || mesh_.changing();
+            cachedFaces_ != label(faces.size())
+         || shellMoved_
+         || (mesh_.changing() && !coupled_);
         const bool check = !remap && !cacheChecked_;
 
         sh::GeneralisedForceResult r;
@@ -333,6 +335,7 @@ Foam::functionObjects::shellForces::evaluate()
                         << r.diagnostics.outsidePlanform << exit(FatalError);
                 }
                 cachedFaces_ = label(faces.size());
+                shellMoved_ = false;
                 cachedDiagnostics_ = r.diagnostics;
                 ++mappings_;
             }
@@ -673,6 +676,20 @@ void Foam::functionObjects::shellForces::writeResult
         }
     };
     r["processors"] = Pstream::nProcs();
+    if (!couplingRecord_.empty())
+    {
+        // Invalid JSON from the solver is a programming error: say so
+        try
+        {
+            r["coupling"] = json::parse(couplingRecord_);
+        }
+        catch (const std::exception& err)
+        {
+            FatalErrorInFunction
+                << "the coupling record is not JSON: " << err.what()
+                << exit(FatalError);
+        }
+    }
 
     // Invalid UTF-8 (a patch or term name) replaced, never a throw
     const std::string text =
@@ -794,6 +811,10 @@ Foam::functionObjects::shellForces::shellForces
     stopOnConvergence_(true),
     writeInterval_(1),
     projectorSeconds_(0),
+    surface_(),
+    coupled_(false),
+    shellMoved_(false),
+    couplingRecord_(),
     executed_(0),
     last_(),
     converged_(false),
@@ -1021,13 +1042,18 @@ bool Foam::functionObjects::shellForces::execute()
     }
     Pstream::scatter(converged);
     Pstream::scatter(reason);
+    // The forces on every processor: a coupled solver moves the shell
+    // with them everywhere
+    Pstream::scatter(e.force);
+    Pstream::scatter(e.generalised);
+    Pstream::scatter(e.variation);
 
     const bool newlyConverged = converged && !converged_;
     converged_ = converged;
     reason_ = reason;
     last_ = e;
 
-    const bool stopNow = converged && stopOnConvergence_;
+    const bool stopNow = converged && stopOnConvergence_ && !coupled_;
     const bool lastIteration =
         time_.value() >= time_.endTime().value() - 0.5*time_.deltaTValue();
     if
@@ -1058,6 +1084,66 @@ bool Foam::functionObjects::shellForces::execute()
     }
 
     return true;
+}
+
+
+void Foam::functionObjects::shellForces::setCoupled(const bool coupled)
+{
+    coupled_ = coupled;
+}
+
+
+void Foam::functionObjects::shellForces::moveShell(const scalarList& q)
+{
+    if (q.size() != q_.size())
+    {
+        FatalErrorInFunction
+            << "shellForces " << name() << ": moveShell with " << q.size()
+            << " coordinates, the kinematics has " << q_.size()
+            << exit(FatalError);
+    }
+    q_ = q;
+    if (Pstream::master())
+    {
+        Eigen::VectorXd qe(q.size());
+        forAll(q, j)
+        {
+            qe[j] = q[j];
+        }
+        try
+        {
+            const auto t0 = std::chrono::steady_clock::now();
+            projector_.reset(new sh::SurfaceProjector(surface_->state(qe)));
+            projectorSeconds_ = seconds(t0, std::chrono::steady_clock::now());
+        }
+        catch (const sh::InputError& err)
+        {
+            FatalErrorInFunction
+                << "shellForces " << name() << ": moveShell to q " << q
+                << ": " << err.what() << exit(FatalError);
+        }
+    }
+    // Every face again at the next execute(); the window restarts
+    shellMoved_ = true;
+    cacheChecked_ = false;
+    history_.clear();
+    converged_ = false;
+    reason_.clear();
+}
+
+
+void Foam::functionObjects::shellForces::setCouplingRecord
+(
+    const std::string& json
+)
+{
+    couplingRecord_ = json;
+}
+
+
+void Foam::functionObjects::shellForces::writeFinalResult(const word& why)
+{
+    writeResult(why);
 }
 
 

@@ -42,6 +42,14 @@ Description
 
     Drag is the x component, lift z, side force y, all in N.
 
+    Coupled (a solver that moves the shell and the mesh with it, such as
+    apps/shellSimpleFoam): after setCoupled(true) the function object never
+    ends the run itself (the solver decides, from the coupled residual and
+    settled()), and faces are mapped again only when the solver says the
+    shell moved (moveShell(q): the new state, a fresh projector, the window
+    restarted: a window never mixes two shapes). The solver's record is
+    written as "coupling" in result.json (setCouplingRecord).
+
     The surface model (largeRotation or shallow) and \c mirrorY are those
     of constant/shellProperties \c surface {} (read by
     Foam::shellCoupling::readSurfaceSettings, as shellSurface reads them),
@@ -290,6 +298,20 @@ private:
             //- Seconds to build the projector
             scalar projectorSeconds_;
 
+            //- The surface (kinematics, planform, model), for moveShell
+            std::unique_ptr<::snapfoam::shell::ShellSurface> surface_;
+
+        // Coupling with a moving shell
+
+            //- A solver moves the shell: no stop on convergence
+            bool coupled_;
+
+            //- The shell moved since the last mapping
+            bool shellMoved_;
+
+            //- The solver's record (JSON text), "coupling" in result.json
+            std::string couplingRecord_;
+
         // State of the run
 
             //- Iterations executed in this run
@@ -405,6 +427,44 @@ public:
 
         //- Output is written by execute()
         virtual bool write();
+
+        // Coupling with a moving shell (see Description)
+
+            //- Hand the run's end to a coupled solver
+            void setCoupled(bool coupled);
+
+            //- The sheet's patches
+            const labelList& patchIDs() const
+            {
+                return patchIDs_;
+            }
+
+            //- The shell (and the mesh with it) moved to state q
+            void moveShell(const scalarList& q);
+
+            //- The latest evaluation (forces on every processor)
+            const evaluation& latest() const
+            {
+                return last_;
+            }
+
+            //- Forces settled at the current shape (window or residuals)
+            bool settled() const
+            {
+                return converged_;
+            }
+
+            //- Iterations evaluated in this run
+            label executed() const
+            {
+                return executed_;
+            }
+
+            //- A JSON object (as text) written as "coupling" in result.json
+            void setCouplingRecord(const std::string& json);
+
+            //- Write result.json now; why: "converged", "remesh", "capped"...
+            void writeFinalResult(const word& why);
 
         //- At the end of the run (iteration cap): write the final result
         //- (converged false unless the criterion holds) and the fields

@@ -1,0 +1,500 @@
+/*---------------------------------------------------------------------------*\
+  snapfoam: reduced shell model of a pre-stressed aileron coupled to OpenFOAM
+-------------------------------------------------------------------------------
+License
+    This file is part of snapfoam, GPL-3.0-or-later (see the repository).
+
+Application
+    shellSimpleFoam
+
+Group
+    grpIncompressibleSolvers
+
+Description
+    Steady incompressible turbulent flow (the SIMPLE iterations of
+    simpleFoam, its UEqn.H and pEqn.H) with the reduced shell coupled
+    inside: one coupled solve per velocity, the mesh moving with the shell.
+
+    Every couplingInterval iterations the generalised forces on the baffle
+    (the shellForces function object of system/controlDict, handed over with
+    setCoupled) move the shell towards its equilibrium under them
+    (snapfoam::shell::ShellCouplingIteration: the load relaxed by the
+    accelerator of system/shellCoupling, constant, aitken or IQN-ILS; snaps
+    decided by the load path), the sheet's points follow the new surface
+    (each mapped once to its material point, Foam::shellCoupling::
+    shellMeshMotion) and the mesh follows by the motion solver of
+    constant/dynamicMeshDict; the face fluxes are re-evaluated on the moved
+    mesh (a steady solve: the mesh motion is a change of geometry, not a
+    flux). The run ends
+      converged     the coupled residual |G(q) - q| (scaled) is below the
+                    tolerance with the forces settled at that shape
+                    (shellForces' window), or
+      remesh        a motion fails the mesh-quality limits of
+                    system/snappyHexMeshDict meshQualityControls: the mesh is
+                    moved back to the last good shape, the fields written,
+                    and the state to remesh at recorded (a driver remeshes,
+                    maps the fields and runs again), or
+      capped        maxCouplings shell updates without convergence, or
+      iterationCap  maxIterations flow iterations.
+    Whatever the end, postProcessing/shellCoupling/coupling.json holds the
+    record (settings, every update: iteration, residual, relaxation, forces,
+    states, mesh motion and quality) and shellForces' result.json the same
+    record under "coupling"; both are rewritten after every update. Only
+    "converged" is a consistent state.
+
+    The mesh: constant/polyMesh is the mesh made for the shape
+    constant/shellMeshState (entry q; absent: the start state), the start
+    state is constant/shellState; a start state that differs from the mesh's
+    shape is reached by a first motion (the next velocity of a loop starts
+    from the previous one's mesh and fields). The tolerance, relaxation,
+    minimiser and load increments are the velocity loop's (system/
+    shellCoupling includes system/velocityLoop: one source).
+
+Usage
+    shellSimpleFoam [-case DIR] [-parallel]
+
+    system/shellCoupling:
+    \verbatim
+    #include "velocityLoop"     // fixedPointTolerance initialRelaxation
+                                // loadIncrements minimiser
+    accelerator      aitken;    // constant | aitken | IQN-ILS
+    couplingInterval 20;        // flow iterations between shell updates
+    firstCoupling    40;        // iterations before the first update
+    maxCouplings     30;        // shell updates, at most
+    maxIterations    1500;      // flow iterations, at most
+    maxColumns       8;         // IQN-ILS secant pairs
+    \endverbatim
+
+\*---------------------------------------------------------------------------*/
+
+// The shell library (CGAL, boost) before fvCFD.H's `using namespace Foam`,
+// whose sqrt would make boost's calls ambiguous
+#include "core/Error.hpp"
+#include "core/Json.hpp"
+#include "coupling/ShellCouplingIteration.hpp"
+#include "shellForces.H"
+#include "shellMeshMotion.H"
+#include "dictionaryReading.H"
+#include "shellModelDictionary.H"
+
+#include "fvCFD.H"
+#include "dynamicFvMesh.H"
+#include "singlePhaseTransportModel.H"
+#include "turbulentTransportModel.H"
+#include "simpleControl.H"
+#include "fvOptions.H"
+
+#include <chrono>
+#include <cstdio>
+#include <memory>
+
+namespace sh = ::snapfoam::shell;
+
+namespace
+{
+
+struct couplingSettings
+{
+    Foam::word accelerator;
+    sh::AcceleratorOptions acceleratorOptions;
+    sh::CouplingOptions options;
+    Foam::word minimiser;
+    Foam::label couplingInterval = 20;
+    Foam::label firstCoupling = 40;
+    Foam::label maxCouplings = 30;
+    Foam::label maxIterations = 1500;
+};
+
+couplingSettings readCouplingSettings(const Foam::dictionary& dict)
+{
+    using namespace Foam;
+    using namespace Foam::shellCoupling;
+    couplingSettings s;
+    s.accelerator = readWord(dict, "accelerator", wordList({"constant", "aitken", "IQN-ILS"}));
+    s.acceleratorOptions.initialRelaxation = readPositiveScalar(dict, "initialRelaxation");
+    s.acceleratorOptions.maxColumns = int(readPositiveLabel(dict, "maxColumns"));
+    s.options.tolerance = readPositiveScalar(dict, "fixedPointTolerance");
+    s.options.step.loadIncrements = int(readPositiveLabel(dict, "loadIncrements"));
+    s.minimiser = readWord(dict, "minimiser", wordList({"newton", "lbfgs"}));
+    if (s.minimiser == "lbfgs") s.options.step.minimiser = sh::Minimiser::NloptLbfgs;
+    s.couplingInterval = readPositiveLabel(dict, "couplingInterval");
+    s.firstCoupling = readPositiveLabel(dict, "firstCoupling");
+    s.maxCouplings = readPositiveLabel(dict, "maxCouplings");
+    s.maxIterations = readPositiveLabel(dict, "maxIterations");
+    try
+    {
+        s.acceleratorOptions.validate();
+        s.options.validate();
+    }
+    catch (const sh::InputError& e)
+    {
+        FatalIOErrorInFunction(dict) << e.what() << nl << exit(FatalIOError);
+    }
+    return s;
+}
+
+Eigen::VectorXd toEigen(const Foam::scalarList& v)
+{
+    Eigen::VectorXd e(v.size());
+    forAll(v, j) e[j] = v[j];
+    return e;
+}
+
+Foam::scalarList toFoam(const Eigen::VectorXd& v)
+{
+    Foam::scalarList f(label(v.size()));
+    forAll(f, j) f[j] = v[j];
+    return f;
+}
+
+Foam::functionObjects::shellForces& findShellForces(Foam::Time& runTime)
+{
+    using namespace Foam;
+    functionObjects::shellForces* found = nullptr;
+    functionObjectList& list = runTime.functionObjects();
+    forAll(list, i)
+    {
+        if (auto* p = dynamic_cast<functionObjects::shellForces*>(&list[i]))
+        {
+            if (found)
+            {
+                FatalErrorInFunction
+                    << "system/controlDict has two shellForces function objects: the"
+                    << " coupled solver needs exactly one" << exit(FatalError);
+            }
+            found = p;
+        }
+    }
+    if (!found)
+    {
+        FatalErrorInFunction
+            << "system/controlDict functions has no shellForces function object"
+            << " (type shellForces; libs (\"libsnapfoamFoamCoupling.so\")): the"
+            << " coupled solver takes the generalised forces from it" << exit(FatalError);
+    }
+    return *found;
+}
+
+// Atomic (write, rename): a reader sees the old record or the new one
+void writeRecord(const Foam::fileName& dir, const sh::json::Json& record)
+{
+    if (!Foam::Pstream::master()) return;
+    Foam::mkDir(dir);
+    const std::string path = dir/"coupling.json";
+    const std::string tmp = path + ".tmp";
+    sh::json::writeFile(tmp, record);
+    if (std::rename(tmp.c_str(), path.c_str()) != 0)
+    {
+        FatalErrorInFunction << "cannot rename " << tmp << " to " << path
+            << Foam::exit(Foam::FatalError);
+    }
+}
+
+} // End anonymous namespace
+
+
+int main(int argc, char *argv[])
+{
+    argList::addNote
+    (
+        "Steady incompressible flow (simpleFoam's SIMPLE) with the reduced"
+        " shell coupled inside and the mesh moving with it"
+    );
+
+    #include "addCheckCaseOptions.H"
+    #include "setRootCaseLists.H"
+    #include "createTime.H"
+    #include "createDynamicFvMesh.H"
+    #include "createControl.H"
+    #include "createFields.H"
+    #include "initContinuityErrs.H"
+
+    turbulence->validate();
+
+    const auto wall0 = std::chrono::steady_clock::now();
+    auto wallSeconds = [&wall0]()
+    {
+        return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    };
+
+    // The shell, its start state and the shape the mesh was made for
+    const shellCoupling::shellModelInputs inputs =
+        shellCoupling::readShellModel(shellCoupling::readConstantDictionary(runTime, "shellProperties"));
+    const shellCoupling::shellSurfaceSettings surfaceSettings = shellCoupling::readSurfaceSettings
+    (
+        shellCoupling::readConstantDictionary(runTime, "shellProperties"), inputs.parameters.planform
+    );
+    const label n = inputs.kinematics.size();
+    const Eigen::VectorXd qStart = toEigen
+    (
+        shellCoupling::readState(shellCoupling::readConstantDictionary(runTime, "shellState"), "q", n)
+    );
+    Eigen::VectorXd qMesh = qStart;
+    {
+        IOobject io("shellMeshState", runTime.constant(), runTime, IOobject::READ_IF_PRESENT, IOobject::NO_WRITE);
+        if (io.typeHeaderOk<IOdictionary>(true))
+        {
+            qMesh = toEigen(shellCoupling::readState(IOdictionary(io), "q", n));
+        }
+    }
+
+    const IOdictionary couplingDict
+    (
+        IOobject("shellCoupling", runTime.system(), runTime, IOobject::MUST_READ, IOobject::NO_WRITE)
+    );
+    const couplingSettings settings = readCouplingSettings(couplingDict);
+    const IOdictionary snappyDict
+    (
+        IOobject("snappyHexMeshDict", runTime.system(), runTime, IOobject::MUST_READ, IOobject::NO_WRITE)
+    );
+    const dictionary& meshQuality = shellCoupling::requireSubDict(snappyDict, "meshQualityControls");
+
+    std::unique_ptr<sh::ShellEnergyModel> model;
+    std::unique_ptr<sh::ShellSurface> surface;
+    std::unique_ptr<sh::ShellCouplingIteration> iteration;
+    try
+    {
+        model.reset(new sh::ShellEnergyModel(inputs.parameters, inputs.kinematics, inputs.airyOrder));
+        surface.reset(new sh::ShellSurface(inputs.kinematics, inputs.parameters.planform, surfaceSettings.model));
+        iteration.reset(new sh::ShellCouplingIteration
+        (
+            *model, sh::makeAccelerator(settings.accelerator, settings.acceleratorOptions), qStart, settings.options
+        ));
+    }
+    catch (const sh::InputError& e)
+    {
+        FatalErrorInFunction << "Invalid input: " << e.what() << exit(FatalError);
+    }
+
+    // The iteration cap of the coupled solve (not controlDict's endTime,
+    // which caps one flow solve of the fixed-point scheme)
+    runTime.setEndTime(runTime.startTime().value() + settings.maxIterations*runTime.deltaTValue());
+
+    namespace js = sh::json;
+    js::Json names = js::Json::array();
+    for (const auto& t : inputs.kinematics.terms()) names.push_back(t.name);
+    js::Json record;
+    record["solver"] = "shellSimpleFoam";
+    record["end"] = "running";
+    record["converged"] = false;
+    record["settings"] =
+    {
+        {"accelerator", settings.accelerator},
+        {"initialRelaxation", settings.acceleratorOptions.initialRelaxation},
+        {"maxColumns", settings.acceleratorOptions.maxColumns},
+        {"tolerance", settings.options.tolerance},
+        {"loadIncrements", settings.options.step.loadIncrements},
+        {"minimiser", settings.minimiser},
+        {"couplingInterval", settings.couplingInterval},
+        {"firstCoupling", settings.firstCoupling},
+        {"maxCouplings", settings.maxCouplings},
+        {"maxIterations", settings.maxIterations}
+    };
+    record["names"] = names;
+    record["scale"] = js::array(iteration->scale());
+    record["qStart"] = js::array(qStart);
+    record["qMesh"] = js::array(qMesh);
+    record["processors"] = Pstream::nProcs();
+    record["updates"] = js::Json::array();
+    record["motions"] = js::Json::array();
+    const fileName recordDir = runTime.globalPath()/"postProcessing"/"shellCoupling";
+
+    functionObjects::shellForces* forces = nullptr;
+    std::unique_ptr<shellCoupling::shellMeshMotion> motion;
+
+    // Move the mesh to q; a failing motion moves back to qBack. Returns ok.
+    auto move = [&](const Eigen::VectorXd& q, const Eigen::VectorXd& qBack, const char* why) -> bool
+    {
+        const shellCoupling::shellMeshMotion::report r = motion->moveTo(q);
+        js::Json m =
+        {
+            {"iteration", runTime.timeIndex()}, {"why", why}, {"q", js::array(q)},
+            {"ok", r.ok}, {"meshOk", r.meshOk}, {"wrongFaces", r.wrongFaces},
+            {"newWrongFaces", r.newWrongFaces}, {"maxNonOrtho", r.maxNonOrtho}, {"maxDisplacement", r.maxDisplacement},
+            {"maxStep", r.maxStep}, {"maxMeshDisplacement", r.maxMeshDisplacement}, {"seconds", r.seconds}
+        };
+        Info<< "shellSimpleFoam: mesh moved (" << why << "): sheet displacement up to "
+            << r.maxDisplacement << " m (" << r.maxStep << " m in this motion; other points up to "
+            << r.maxMeshDisplacement << " m), "
+            << (r.meshOk ? "checkMesh OK" : "checkMesh FAILS") << ", non-orthogonality up to "
+            << r.maxNonOrtho << " deg, " << r.newWrongFaces
+            << " faces newly beyond the quality limits (" << r.wrongFaces << " in all, "
+            << motion->referenceWrongFaces() << " in the reference mesh): "
+            << (r.ok ? "accepted" : "REJECTED") << ", " << r.seconds << " s" << endl;
+        if (!r.ok)
+        {
+            const shellCoupling::shellMeshMotion::report back = motion->moveTo(qBack);
+            m["movedBackOk"] = back.ok;
+            Info<< "shellSimpleFoam: moved back to the last good shape: sheet displacement up to "
+                << back.maxDisplacement << " m, other points up to " << back.maxMeshDisplacement
+                << " m, " << (back.meshOk ? "checkMesh OK" : "checkMesh FAILS") << ", "
+                << back.newWrongFaces << " faces newly beyond the quality limits" << endl;
+        }
+        record["motions"].push_back(m);
+        // The fluxes of the moved mesh: a steady solve, no mesh flux
+        phi = fvc::flux(U);
+        return r.ok;
+    };
+
+    auto finish = [&](const word& end, const bool converged, const word& why)
+    {
+        record["end"] = end;
+        record["converged"] = converged;
+        record["flowIterations"] = runTime.timeIndex() - runTime.startTimeIndex();
+        record["wallSeconds"] = wallSeconds();
+        record["q"] = js::array(iteration->state());
+        if (forces)
+        {
+            forces->setCouplingRecord(record.dump());
+            forces->writeFinalResult(why);
+        }
+        writeRecord(recordDir, record);
+        Info<< "shellSimpleFoam: " << end << " after " << record["flowIterations"].get<label>()
+            << " iterations and " << record["updates"].size() << " shell updates" << endl;
+        runTime.writeAndEnd();
+    };
+
+    label sinceMove = 0;
+    label couplings = 0;
+    bool waiting = false;   // consistent to the tolerance, waiting for the forces to settle
+    bool done = false;
+
+    Info<< "\nStarting time loop\n" << endl;
+
+    while (!done && simple.loop())
+    {
+        Info<< "Time = " << runTime.timeName() << nl << endl;
+
+        if (!forces)
+        {
+            // The function objects exist from the first loop() on
+            forces = &findShellForces(runTime);
+            forces->setCoupled(true);
+            motion.reset(new shellCoupling::shellMeshMotion
+            (
+                mesh, forces->patchIDs(), *surface, qMesh, meshQuality
+            ));
+            record["sheetPoints"] = motion->sheetPoints();
+            record["sheetMappingDistance"] = motion->maxMappingDistance();
+            record["referenceWrongFaces"] = motion->referenceWrongFaces();
+            Info<< "shellSimpleFoam: " << motion->sheetPoints() << " sheet points mapped at the mesh's"
+                << " shape, max distance from the surface " << motion->maxMappingDistance() << " m" << endl;
+            if ((qStart - qMesh).norm() > 0)
+            {
+                if (!move(qStart, qMesh, "start"))
+                {
+                    record["remeshState"] = js::array(qStart);
+                    finish("remesh", false, "remesh");
+                    done = true;
+                    break;
+                }
+            }
+            forces->setCouplingRecord(record.dump());
+        }
+        else if (forces->executed() > 0)
+        {
+            ++sinceMove;
+            const label wanted = couplings == 0 ? settings.firstCoupling : settings.couplingInterval;
+            if (sinceMove >= wanted || (waiting && forces->settled()))
+            {
+                const functionObjects::shellForces::evaluation& e = forces->latest();
+                sh::CouplingUpdate u;
+                try
+                {
+                    u = iteration->update(toEigen(e.generalised));
+                }
+                catch (const std::exception& err)
+                {
+                    record["error"] = err.what();
+                    finish("failed", false, "failed");
+                    FatalErrorInFunction << "shell update at iteration " << runTime.timeIndex()
+                        << ": " << err.what() << exit(FatalError);
+                }
+                ++couplings;
+                const bool settled = forces->settled();
+                record["updates"].push_back
+                ({
+                    {"iteration", runTime.timeIndex() - 1}, {"residual", js::number(u.residual)},
+                    {"consistent", u.converged}, {"settled", settled},
+                    {"windowVariation", js::number(e.variation)},
+                    {"drag", e.force.x()}, {"lift", e.force.z()},
+                    {"forces", js::array(u.forces)}, {"state", js::array(u.state)},
+                    {"fullStep", js::array(u.fullStep)}, {"fullStepSnaps", u.fullStepSnaps},
+                    {"next", js::array(u.next)}, {"relaxation", js::number(u.relaxation)},
+                    {"secantPairs", u.secantPairs}, {"approaches", u.approaches},
+                    {"snapped", u.snapped}, {"moveDistance", js::number(u.moveDistance)}
+                });
+                Info<< "shellSimpleFoam: update " << couplings << " at iteration "
+                    << runTime.timeIndex() - 1 << ": residual " << u.residual << " (tolerance "
+                    << settings.options.tolerance << "), drag " << e.force.x() << " N, lift "
+                    << e.force.z() << " N, forces " << e.generalised
+                    << (settled ? ", settled" : "") << (u.snapped ? ", SNAP" : "") << endl;
+
+                if (u.converged)
+                {
+                    if (settled)
+                    {
+                        record["residual"] = u.residual;
+                        record["qEquilibrium"] = js::array(u.fullStep);
+                        finish("converged", true, "converged");
+                        done = true;
+                        break;
+                    }
+                    waiting = true;
+                    sinceMove = 0;
+                }
+                else
+                {
+                    waiting = false;
+                    if (!move(u.next, u.state, "update"))
+                    {
+                        // Back on u.state; the state to remesh at is u.next
+                        // (an equilibrium of the relaxed load nextLoad)
+                        record["residual"] = u.residual;
+                        record["remeshState"] = js::array(u.next);
+                        finish("remesh", false, "remesh");
+                        done = true;
+                        break;
+                    }
+                    forces->moveShell(toFoam(u.next));
+                    sinceMove = 0;
+                }
+                if (couplings >= settings.maxCouplings)
+                {
+                    record["residual"] = u.residual;
+                    finish("capped", false, "capped");
+                    done = true;
+                    break;
+                }
+                forces->setCouplingRecord(record.dump());
+                writeRecord(recordDir, record);
+            }
+        }
+
+        // --- Pressure-velocity SIMPLE corrector
+        {
+            #include "UEqn.H"
+            #include "pEqn.H"
+        }
+
+        laminarTransport.correct();
+        turbulence->correct();
+
+        runTime.write();
+
+        runTime.printExecutionTime(Info);
+    }
+
+    if (!done)
+    {
+        // maxIterations flow iterations
+        finish("iterationCap", false, "iterationCap");
+    }
+
+    Info<< "End\n" << endl;
+
+    return 0;
+}
+
+
+// ************************************************************************* //

@@ -1,0 +1,150 @@
+/*---------------------------------------------------------------------------*\
+  snapfoam: reduced shell model of a pre-stressed aileron coupled to OpenFOAM
+-------------------------------------------------------------------------------
+License
+    This file is part of snapfoam, GPL-3.0-or-later (see the repository).
+
+Class
+    Foam::shellCoupling::shellMeshMotion
+
+Description
+    Moves the sheet of a baffle, and the mesh around it, with the reduced
+    shell: every point of the sheet's patches is mapped once to its material
+    point (X, Y) on the surface S(.; qReference) the mesh was made for
+    (snapfoam::shell::SurfaceProjector), and for a state q it is displaced
+    by S(X, Y; q) - S(X, Y; qReference). A point that lies a little off the
+    surface (snappyHexMesh snaps to a triangulation; baffle edges reach a
+    fraction of a cell beyond the rim) keeps its offset, carried with its
+    material point. The displacement is set on the pointDisplacement field
+    of the mesh's motion solver (constant/dynamicMeshDict: a displacement
+    motion solver, e.g. displacementLaplacian, relative to the reference
+    points points0) and dynamicFvMesh::update() moves the mesh.
+
+    After each motion the mesh is checked, in parallel as well. It is
+    accepted when
+    - polyMesh::checkMesh passes: the topology and geometry checks whose
+      failure makes the checkMesh utility say the mesh is not OK (negative
+      volumes or face pyramids, open cells, skewness beyond 4...), and
+    - the largest non-orthogonality stays within maxNonOrtho of the limits
+      snappyHexMesh meshed it to (meshQualityControls of
+      system/snappyHexMeshDict): checkMesh only warns beyond 70 degrees,
+      and the flow solve has no non-orthogonal correctors.
+    The faces beyond snappyHexMesh's other limits (motionSmoother::
+    checkMesh) are counted and reported, against those of the reference
+    mesh, but do not decide: a face sitting at one of those thresholds
+    crosses it with a motion of a tenth of a cell (measured: 1.7 mm on the
+    coarse aileron mesh made one face of 140k newly fail one limit).
+    A rejected motion is reported, so that the caller can move back and
+    remesh.
+
+Usage
+    \verbatim
+    shellMeshMotion motion(mesh, patchIDs, surface, qReference, quality);
+    const shellMeshMotion::report r = motion.moveTo(q);
+    if (!r.ok) { motion.moveTo(qPrevious); ... remesh ... }
+    \endverbatim
+
+SourceFiles
+    shellMeshMotion.C
+
+\*---------------------------------------------------------------------------*/
+
+#ifndef snapfoam_shellCoupling_shellMeshMotion_H
+#define snapfoam_shellCoupling_shellMeshMotion_H
+
+#include "dynamicFvMesh.H"
+#include "dictionary.H"
+#include "labelList.H"
+#include "scalarList.H"
+
+#include "surface/ShellSurface.hpp"
+
+#include <Eigen/Core>
+#include <vector>
+
+namespace Foam
+{
+namespace shellCoupling
+{
+
+class shellMeshMotion
+{
+public:
+
+    //- What one motion did
+    struct report
+    {
+        bool ok = true;            //!< the moved mesh passes the quality limits
+        bool meshOk = true;        //!< polyMesh::checkMesh (the checkMesh utility's verdict)
+        label wrongFaces = 0;      //!< faces beyond the quality limits (global)
+        label newWrongFaces = 0;   //!< of them, faces within them in the reference mesh
+        scalar maxNonOrtho = 0;    //!< degrees
+        scalar maxDisplacement = 0;//!< of the sheet's points from the reference (m)
+        scalar maxStep = 0;        //!< of the sheet's points in this motion (m)
+        scalar maxMeshDisplacement = 0; //!< of all other points from the reference (m)
+        scalar seconds = 0;        //!< motion solve plus check
+    };
+
+private:
+
+    dynamicFvMesh& mesh_;
+    labelList patchIDs_;
+    const ::snapfoam::shell::ShellSurface& surface_;
+    Eigen::VectorXd qReference_;
+    dictionary quality_;
+
+    //- Sheet points (mesh point labels, unique over the patches)
+    labelList sheetPoints_;
+    //- Their material points and reference positions S(X, Y; qReference)
+    std::vector<Eigen::Vector2d> material_;
+    std::vector<Eigen::Vector3d> referenceSurface_;
+    //- The last displacement set (for the step size)
+    vectorField lastDisplacement_;
+
+    //- Largest distance of a sheet point from the reference surface (m)
+    scalar maxMappingDistance_;
+
+    //- Faces of the reference mesh beyond the quality limits
+    labelHashSet referenceWrongFaces_;
+    label referenceWrongFacesTotal_;
+
+public:
+
+    //- Map the sheet points of the patches at qReference. FatalError for
+    //- patches without points or a mesh without a displacement motion
+    //- solver (pointDisplacement).
+    shellMeshMotion
+    (
+        dynamicFvMesh& mesh,
+        const labelList& patchIDs,
+        const ::snapfoam::shell::ShellSurface& surface,
+        const Eigen::VectorXd& qReference,
+        const dictionary& meshQuality
+    );
+
+    //- Move the sheet to state q and the mesh with it; check the mesh
+    report moveTo(const Eigen::VectorXd& q);
+
+    //- Check the current mesh against the quality limits
+    report check() const;
+
+    //- Largest distance of a sheet point from the reference surface (m)
+    scalar maxMappingDistance() const
+    {
+        return maxMappingDistance_;
+    }
+
+    //- Sheet points, over all processors
+    label sheetPoints() const;
+
+    //- Faces of the reference mesh beyond the quality limits (global)
+    label referenceWrongFaces() const
+    {
+        return referenceWrongFacesTotal_;
+    }
+};
+
+} // End namespace shellCoupling
+} // End namespace Foam
+
+#endif

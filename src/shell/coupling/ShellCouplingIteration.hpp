@@ -1,0 +1,109 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The shell's side of a partitioned steady FSI iteration, without the flow:
+// given the generalised forces F the flow exerts on the current shape q_k,
+// say how far q_k is from being consistent with them and where the shell
+// goes next. A flow solver that moves its mesh with the shell (apps/
+// shellSimpleFoam) calls update() every few flow iterations.
+//
+// The load is relaxed, not the shape, as in the velocity loop's fixed point
+// (scripts/snapfoamloop/coupling.py), so that every state handed to the flow
+// is an exact equilibrium of the shell under a load it reached along a load
+// path, and snaps are decided by that path (equilibria/QuasiStaticStep.hpp):
+//   residual r_k = |G(q_k) - q_k| (scaled coordinates), G(q_k) the
+//                  equilibrium reached from q_k under F(q_k);
+//   load         L_{k+1} = accelerator(L_k, F(q_k)) on the scaled load
+//                  L o scale (FixedPointAccelerator: constant, Aitken or
+//                  IQN-ILS); L_0 = grad E(q_0);
+//   state        q_{k+1} = the equilibrium reached from q_k along the straight
+//                  load path L_k -> L_{k+1}.
+// A relaxed path that meets a fold well inside the full step F - L stops
+// short of it (foldApproach of the way to the fold) and the flow is asked
+// again around that shape; only a fold within foldAccept of the full step
+// (the branch cannot carry the flow's load however the step is relaxed) is
+// crossed: that is a snap, recorded, and the accelerator restarts on the new
+// branch. Converged: r_k < tolerance; then no move is proposed.
+#pragma once
+
+#include "coupling/FixedPointAccelerator.hpp"
+#include "equilibria/QuasiStaticStep.hpp"
+#include "model/ShellEnergyModel.hpp"
+
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace snapfoam::shell {
+
+struct CouplingOptions {
+    double tolerance = 0.05;   ///< on the scaled residual |G(q) - q|
+    StepOptions step;          ///< the shell steps (minimiser, loadIncrements)
+    double foldAccept = 0.05;  ///< a fold within this fraction of the full step is crossed
+    double foldApproach = 0.9; ///< else the step stops at this fraction of the way to it
+    int maxApproach = 8;       ///< shortened steps tried per update
+
+    /// Throws InputError naming the bad entry.
+    void validate() const;
+};
+
+/// What one update did.
+struct CouplingUpdate {
+    int index = 0;                 ///< 0, 1, ... in the order of the calls
+    double residual = 0;           ///< scaled |G(q_k) - q_k|
+    bool converged = false;        ///< residual < tolerance: no move
+    bool fullStepSnaps = false;    ///< the unrelaxed step G(q_k) left the branch
+    Eigen::VectorXd state;         ///< q_k (the shape the forces belong to)
+    Eigen::VectorXd forces;        ///< F(q_k)
+    Eigen::VectorXd fullStep;      ///< G(q_k)
+    Eigen::VectorXd next;          ///< q_{k+1} (q_k when converged)
+    Eigen::VectorXd nextLoad;      ///< L_{k+1} (L_k when converged)
+    double relaxation = 0;         ///< |L_{k+1} - L_k| / |F - L_k|, scaled
+    int secantPairs = 0;           ///< IQN-ILS columns used
+    int approaches = 0;            ///< steps shortened before a fold
+    bool snapped = false;          ///< the move crossed a fold
+    double snapLoadFraction = 0;   ///< where on L_k -> L_{k+1}
+    double moveDistance = 0;       ///< scaled |q_{k+1} - q_k|
+};
+
+class ShellCouplingIteration {
+public:
+    /// q0 must be a stable equilibrium of some load (any state is an
+    /// equilibrium of its own load grad E(q0)). Throws InputError for bad
+    /// options or a state of the wrong size / not finite.
+    ShellCouplingIteration(const ShellEnergyModel& model, std::unique_ptr<FixedPointAccelerator> accelerator,
+                           const Eigen::Ref<const Eigen::VectorXd>& q0, const CouplingOptions& options = {});
+
+    /// The forces of the flow around state(): the residual, and unless
+    /// converged the move (the new state and load become current). Throws
+    /// InputError for non-finite forces, ConvergenceError when a shell step
+    /// fails (never a silent state).
+    CouplingUpdate update(const Eigen::Ref<const Eigen::VectorXd>& forces);
+
+    /// The residual alone (no move, no history): |G(q) - q| scaled.
+    double residual(const Eigen::Ref<const Eigen::VectorXd>& forces) const;
+
+    /// Forget the accelerator's history (a remesh, say); state and load stay.
+    void restart();
+
+    const Eigen::VectorXd& state() const { return q_; }
+    const Eigen::VectorXd& load() const { return load_; }
+    const Eigen::VectorXd& scale() const { return scale_; }
+    const std::vector<CouplingUpdate>& history() const { return history_; }
+    const FixedPointAccelerator& accelerator() const { return *accelerator_; }
+    const CouplingOptions& options() const { return options_; }
+
+private:
+    StepResult step(const Eigen::Ref<const Eigen::VectorXd>& target) const;
+    double scaledNorm(const Eigen::Ref<const Eigen::VectorXd>& dq) const;
+    double scaledLoadNorm(const Eigen::Ref<const Eigen::VectorXd>& dF) const;
+
+    const ShellEnergyModel& model_;
+    std::unique_ptr<FixedPointAccelerator> accelerator_;
+    CouplingOptions options_;
+    Eigen::VectorXd scale_;
+    Eigen::VectorXd q_;
+    Eigen::VectorXd load_;
+    std::vector<CouplingUpdate> history_;
+};
+
+}  // namespace snapfoam::shell
