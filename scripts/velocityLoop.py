@@ -32,7 +32,7 @@ import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
-from snapfoamloop import coordinates, coupling, foamdict, foamrun, plot, record  # noqa: E402
+from snapfoamloop import coordinates, coupling, foamdict, foamrun, movingmesh, plot, record  # noqa: E402
 from snapfoamloop.config import LoopConfig, sha256_file  # noqa: E402
 from snapfoamloop.lock import Lock, LockBusy  # noqa: E402
 
@@ -89,6 +89,7 @@ class Context:
     def __init__(self, case, work, apps, cfg, log):
         self.case, self.work, self.apps, self.cfg, self.log = case, work, apps, cfg, log
         self.solver = foamrun.FlowSolver(case, apps, cfg.np, cfg.meshLevel, log)
+        self.moving = movingmesh.MovingMeshSolver(case, apps, cfg.np, cfg.meshLevel, cfg.maxRemeshes, log)
         self.previous = None  # folder of the last flow solve: the mapping source
         self.shell_case = os.path.join(work, "shell")
         os.makedirs(os.path.join(self.shell_case, "constant"), exist_ok=True)
@@ -113,6 +114,22 @@ class Context:
                  f"{num(r.data.get('windowVariation'))}, {r.data.get('cells', '?')} cells, "
                  f"{'mapped' if r.mapped else 'NOT mapped (' + r.map_reason + ')'}{unmapped}, {r.wall:.0f} s")
         return r
+
+    def coupled_flow(self, q, U, tag):
+        """The coupled state at U from q with the mesh moving with the shell
+        (scheme movingMesh): from the previous solve's mesh and fields."""
+        folder = os.path.join(self.work, tag)
+        previous_record = None
+        if self.previous:
+            try:
+                with open(os.path.join(self.previous, movingmesh.COUPLING_JSON)) as f:
+                    previous_record = json.load(f)
+            except (OSError, ValueError):
+                previous_record = None   # not a moving-mesh solve: mapped onto a fresh mesh
+        # A previous solve of another scheme: a fresh mesh, its fields mapped in
+        result = self.moving.solve_coupled(folder, q, U, self.previous, previous_record)
+        self.previous = result.runs[-1]["folder"]
+        return result
 
     def shell(self, q_from, forces):
         foamrun.write_state(self.shell_case, q_from)
@@ -217,6 +234,8 @@ def step_line(index, total, U, direction, out, branch, wall, eta):
     unmapped_starts = sum(1 for s in out.solves if "mapFields failed" in s.get("mapReason", ""))
     maps = f" mapFields FAILED x{unmapped_starts}" if unmapped_starts else ""
     snap = f" SNAP (pass {out.snap_pass})" if out.snapped else ""
+    if out.remeshes is not None:
+        maps += f" remeshes {out.remeshes}" + ("" if out.coupled_end in (None, "converged") else f" ({out.coupled_end})")
     drag = out.flow.drag if out.flow else 0.0
     lift = out.flow.lift if out.flow else 0.0
     return (f"[{index + 1}/{total}] U {fmt(U)} m/s {direction:4s} {out.scheme} solves {len(out.solves)} its {its}"
@@ -363,7 +382,8 @@ def run(a, case, work, apps, cfg, rec, out_dir, log):
                           "qFlow": out.q_flow, "drag": drag, "lift": lift, "side": side, "forces": forces,
                           "branch": branch, "snapped": out.snapped, "snapPass": out.snap_pass, "snapEvents": out.snap_events,
                           "consistent": out.consistent, "converged": out.converged, "stalled": out.stalled,
-                          "fixedPointEnd": out.end, "residual": out.residual, "residuals": out.residuals,
+                          "fixedPointEnd": out.end, "coupledEnd": out.coupled_end, "remeshes": out.remeshes,
+                          "residual": out.residual, "residuals": out.residuals,
                           "spread": out.spread, "solves": out.solves, "wall": wall, "shape": shape,
                           "frozenFoldAbove": fold_above, "frozenFoldBelow": fold_below,
                           "frozenFoldError": fold_error,

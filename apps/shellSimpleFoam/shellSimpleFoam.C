@@ -300,10 +300,13 @@ int main(int argc, char *argv[])
     const fileName recordDir = runTime.globalPath()/"postProcessing"/"shellCoupling";
 
     functionObjects::shellForces* forces = nullptr;
+    // The state the mesh is moved to (written with the fields at the end:
+    // the next solve can start from this mesh)
+    Eigen::VectorXd qMeshNow = qMesh;
     std::unique_ptr<shellCoupling::shellMeshMotion> motion;
 
-    // Move the mesh to q; a failing motion moves back to qBack. Returns ok.
-    auto move = [&](const Eigen::VectorXd& q, const Eigen::VectorXd& qBack, const char* why) -> bool
+    // Move the mesh to q; a rejected motion is undone. Returns ok.
+    auto move = [&](const Eigen::VectorXd& q, const char* why) -> bool
     {
         const shellCoupling::shellMeshMotion::report r = motion->moveTo(q);
         js::Json m =
@@ -323,14 +326,16 @@ int main(int argc, char *argv[])
             << (r.ok ? "accepted" : "REJECTED") << ", " << r.seconds << " s" << endl;
         if (!r.ok)
         {
-            const shellCoupling::shellMeshMotion::report back = motion->moveTo(qBack);
-            m["movedBackOk"] = back.ok;
-            Info<< "shellSimpleFoam: moved back to the last good shape: sheet displacement up to "
-                << back.maxDisplacement << " m, other points up to " << back.maxMeshDisplacement
-                << " m, " << (back.meshOk ? "checkMesh OK" : "checkMesh FAILS") << ", "
-                << back.newWrongFaces << " faces newly beyond the quality limits" << endl;
+            m["restoredOk"] = r.restoredOk;
+            Info<< "shellSimpleFoam: the motion is undone: the mesh is back at its last accepted"
+                << " shape (" << (r.restoredOk ? "which passes the checks" : "which FAILS the checks")
+                << ")" << endl;
         }
         record["motions"].push_back(m);
+        if (r.ok)
+        {
+            qMeshNow = q;
+        }
         // The fluxes of the moved mesh: a steady solve, no mesh flux
         phi = fvc::flux(U);
         return r.ok;
@@ -342,7 +347,8 @@ int main(int argc, char *argv[])
         record["converged"] = converged;
         record["flowIterations"] = runTime.timeIndex() - runTime.startTimeIndex();
         record["wallSeconds"] = wallSeconds();
-        record["q"] = js::array(iteration->state());
+        // The shape of the mesh, which the last forces belong to
+        record["q"] = js::array(qMeshNow);
         if (forces)
         {
             forces->setCouplingRecord(record.dump());
@@ -381,7 +387,7 @@ int main(int argc, char *argv[])
                 << " shape, max distance from the surface " << motion->maxMappingDistance() << " m" << endl;
             if ((qStart - qMesh).norm() > 0)
             {
-                if (!move(qStart, qMesh, "start"))
+                if (!move(qStart, "start"))
                 {
                     record["remeshState"] = js::array(qStart);
                     finish("remesh", false, "remesh");
@@ -430,27 +436,34 @@ int main(int argc, char *argv[])
                     << e.force.z() << " N, forces " << e.generalised
                     << (settled ? ", settled" : "") << (u.snapped ? ", SNAP" : "") << endl;
 
+                // G(q) under the last forces, with its residual: the
+                // reported equilibrium whatever the end
+                record["residual"] = u.residual;
+                record["qEquilibrium"] = js::array(u.fullStep);
+                if (u.converged && settled)
+                {
+                    finish("converged", true, "converged");
+                    done = true;
+                    break;
+                }
+                if (couplings >= settings.maxCouplings)
+                {
+                    finish("capped", false, "capped");
+                    done = true;
+                    break;
+                }
                 if (u.converged)
                 {
-                    if (settled)
-                    {
-                        record["residual"] = u.residual;
-                        record["qEquilibrium"] = js::array(u.fullStep);
-                        finish("converged", true, "converged");
-                        done = true;
-                        break;
-                    }
                     waiting = true;
                     sinceMove = 0;
                 }
                 else
                 {
                     waiting = false;
-                    if (!move(u.next, u.state, "update"))
+                    if (!move(u.next, "update"))
                     {
                         // Back on u.state; the state to remesh at is u.next
                         // (an equilibrium of the relaxed load nextLoad)
-                        record["residual"] = u.residual;
                         record["remeshState"] = js::array(u.next);
                         finish("remesh", false, "remesh");
                         done = true;
@@ -458,13 +471,6 @@ int main(int argc, char *argv[])
                     }
                     forces->moveShell(toFoam(u.next));
                     sinceMove = 0;
-                }
-                if (couplings >= settings.maxCouplings)
-                {
-                    record["residual"] = u.residual;
-                    finish("capped", false, "capped");
-                    done = true;
-                    break;
                 }
                 forces->setCouplingRecord(record.dump());
                 writeRecord(recordDir, record);

@@ -20,10 +20,11 @@ MAX_VELOCITIES = 1000       # velocities in one schedule
 MAX_FIXED_POINT = 100       # flow solves at one velocity
 MAX_LOAD_INCREMENTS = 10000     # shellStep fails beyond (its continuation step cap)
 MAX_NP = 256
+MAX_REMESHES = 100          # fresh meshes per velocity (scheme movingMesh)
 
 KEYS = ("Umax", "step", "fineStep", "fineUp", "fineDown", "scheme", "initialRelaxation",
         "fixedPointTolerance", "maxFixedPointIterations", "stallWindow", "loadIncrements",
-        "minimiser", "np", "meshLevel")
+        "minimiser", "np", "meshLevel", "maxRemeshes")
 
 REMOVED = {
     "snapDistance": "it was removed: shellStep decides a snap by following the equilibrium path "
@@ -37,7 +38,8 @@ REMOVED = {
 INPUT_FILES = ("constant/shellProperties", "constant/transportProperties", "constant/turbulenceProperties",
                "constant/momentumTransport", "system/controlDict", "system/fvSchemes", "system/fvSchemes.safe",
                "system/fvSolution", "system/fvSolution.safe", "system/blockMeshDict",
-               "system/snappyHexMeshDict", "system/snappyHexMeshDict.safe", "system/flowConditions")
+               "system/snappyHexMeshDict", "system/snappyHexMeshDict.safe", "system/flowConditions",
+               "constant/dynamicMeshDict", "system/shellCoupling")
 INPUT_FOLDERS = ("system/meshLevels", "0.orig")
 
 
@@ -80,7 +82,7 @@ class LoopConfig:
         if n > MAX_VELOCITIES:
             raise foamdict.DictError(f"{path}: entries 'step' / 'fineStep' give {n} velocities "
                                      f"(more than {MAX_VELOCITIES})")
-        self.scheme = e.word("scheme", ("lagged", "fixedPoint"))
+        self.scheme = e.word("scheme", ("lagged", "fixedPoint", "movingMesh"))
         self.relaxation = e.number("initialRelaxation", positive=True, maximum=1.0)
         self.tolerance = e.number("fixedPointTolerance", positive=True, maximum=10.0)
         self.maxFixedPoint = e.integer("maxFixedPointIterations", minimum=1, maximum=MAX_FIXED_POINT)
@@ -97,6 +99,13 @@ class LoopConfig:
             raise foamdict.DictError(f"{path}: entry 'meshLevel' = {self.meshLevel}: no file "
                                      f"{os.path.join(levels, self.meshLevel)} (have: {', '.join(have) or 'none'})")
         self.minimiser = e.word("minimiser", ("newton", "lbfgs"))
+        self.maxRemeshes = e.integer("maxRemeshes", minimum=0, maximum=MAX_REMESHES)
+        if self.scheme == "movingMesh":
+            for rel in ("system/shellCoupling", "constant/dynamicMeshDict", "0.orig/pointDisplacement"):
+                if not os.path.isfile(os.path.join(self.case, rel)):
+                    raise foamdict.DictError(f"{path}: scheme movingMesh needs {os.path.join(self.case, rel)} "
+                                             "(the coupled solver's settings, mesh motion and point displacement; "
+                                             "see cases/aileron)")
 
     def _range(self, e, key):
         lo, hi = e.numbers(key, 2)

@@ -49,8 +49,13 @@ A stalled or capped fixed point reports the pass with the smallest residual
 and the spread (min..max) of drag, lift and the generalised forces over its
 last stallWindow + 1 solves as the error bar; the loop goes on.
 
-A continuation in lambda = 1/2 rho U^2 fits the same interface (planned)."""
+MovingMesh   one coupled solve per velocity, the mesh moving with the
+             shell (apps/shellSimpleFoam); see its docstring.
+
+The continuation in lambda = 1/2 rho U^2 (scripts/continuationStudy.py)
+samples the flow at chosen shapes instead of following one branch."""
 import math
+import os
 
 FOLD_ACCEPT = 0.05       # a fold within this fraction of the full load step F(x) - L(x) is crossed (the snap)
 FOLD_APPROACH = 0.9      # otherwise the step stops at this fraction of the way to the fold
@@ -84,6 +89,8 @@ class Outcome:
         self.spread = None        # error bar of a non-converged fixed point
         self.residuals_branch_start = 0  # stall is judged on the residuals since the last snap
         self.snap_events = []     # every fold the relaxed load path crossed: pass, U, loadFraction, from, to
+        self.coupled_end = None   # movingMesh: the solver's end (converged, capped, iterationCap, remeshCap)
+        self.remeshes = None      # movingMesh: fresh meshes made because the mesh could not follow
 
 
 def scaled_norm(dq, scale):
@@ -251,4 +258,56 @@ class FixedPoint(Scheme):
         return self.fixed_point(out, U, q_n, q_n, tag, first_pass=0)
 
 
-SCHEMES = {"lagged": LaggedStep, "fixedPoint": FixedPoint}
+class MovingMesh(Scheme):
+    """One coupled solve per velocity (apps/shellSimpleFoam through
+    snapfoamloop/movingmesh.py): the shell is moved inside the flow
+    iterations by the load-relaxed update of this module's fixed point
+    (src/shell/coupling/ShellCouplingIteration), the mesh with it, and
+    remeshed only when it cannot follow. Converged: the coupled residual
+    below fixedPointTolerance with the forces settled at that shape;
+    reported: G(q) and F(q). Otherwise (the solver's cap of updates or
+    iterations, or maxRemeshes) converged false, the spread of the last
+    three updates as the error bar, and the loop goes on."""
+    name = "movingMesh"
+
+    def advance(self, U, q_n, tag):
+        out = Outcome(self.name)
+        result = self.ctx.coupled_flow(q_n, U, tag)
+        for k, run in enumerate(result.runs):
+            r, rec = run["flow"], run["record"]
+            updates = rec.get("updates", [])
+            out.solves.append({
+                "tag": os.path.basename(run["folder"]), "pass": k, "q": list(rec.get("q") or q_n),
+                "drag": r.drag, "lift": r.lift, "forces": r.forces,
+                "iterations": int(rec.get("flowIterations") or r.iterations), "wall": run["wall"],
+                "attempt": run["attempt"], "cells": r.data.get("cells"), "mapped": r.mapped,
+                "mapReason": r.map_reason, "outsidePlanform": r.outside_planform,
+                "farFromSurface": r.far_from_surface, "mesh": run["mesh"], "end": rec.get("end"),
+                "updates": len(updates), "residual": rec.get("residual"),
+                "snapped": any(u.get("snapped") for u in updates)})
+        out.flow, out.q, out.q_flow = result.flow, list(result.q), list(result.q_flow)
+        out.residual = result.residual
+        out.residuals = [u["residual"] for u in result.updates]
+        out.snap_events = [{"pass": i, "U": U, "loadFraction": None, "from": u["state"], "to": u["next"]}
+                           for i, u in enumerate(result.updates) if u.get("snapped")]
+        out.snapped = not self.same_branch(out.q, q_n)
+        if out.snapped:
+            out.snap_pass = out.snap_events[0]["pass"] if out.snap_events else 0
+        out.consistent = out.converged = result.converged
+        out.coupled_end = result.end
+        out.remeshes = result.remeshes
+        if not result.converged:
+            out.end = "capped"
+            last = result.updates[-3:]
+            if last:
+                def mm(values):
+                    return [min(values), max(values)]
+                out.spread = {"solves": [f"update {u['iteration']}" for u in last],
+                              "drag": mm([u["drag"] for u in last]), "lift": mm([u["lift"] for u in last]),
+                              "forces": [mm(list(col)) for col in zip(*[u["forces"] for u in last])]}
+        else:
+            out.end = "converged"
+        return out
+
+
+SCHEMES = {"lagged": LaggedStep, "fixedPoint": FixedPoint, "movingMesh": MovingMesh}

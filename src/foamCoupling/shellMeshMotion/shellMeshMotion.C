@@ -12,6 +12,7 @@ License
 #include "fixedValuePointPatchFields.H"
 #include "motionSmoother.H"
 #include "pointFields.H"
+#include "volFields.H"
 #include "polyMeshTools.H"
 #include "unitConversion.H"
 
@@ -138,6 +139,25 @@ Foam::shellCoupling::shellMeshMotion::moveTo(const Eigen::VectorXd& q)
     const auto t0 = std::chrono::steady_clock::now();
     report r;
 
+    // What a rejected motion goes back to, exactly. (Solving the motion
+    // back instead is no good: the Laplacian is discretised on the current,
+    // possibly inverted, mesh; measured: 6 cm left over.)
+    pointVectorField& pointDisplacement =
+        mesh_.lookupObjectRef<pointVectorField>("pointDisplacement");
+    volVectorField* cellDisplacement =
+        mesh_.getObjectPtr<volVectorField>("cellDisplacement");
+    const pointField savedPoints(mesh_.points());
+    const pointVectorField savedPointDisplacement("savedPointDisplacement", pointDisplacement);
+    autoPtr<volVectorField> savedCellDisplacement;
+    if (cellDisplacement)
+    {
+        savedCellDisplacement.reset
+        (
+            new volVectorField("savedCellDisplacement", *cellDisplacement)
+        );
+    }
+    const vectorField savedLast(lastDisplacement_);
+
     // The displacement of every sheet point, by mesh point label
     Map<vector> displacement(2*sheetPoints_.size());
     try
@@ -164,8 +184,6 @@ Foam::shellCoupling::shellMeshMotion::moveTo(const Eigen::VectorXd& q)
     reduce(r.maxDisplacement, maxOp<scalar>());
     reduce(r.maxStep, maxOp<scalar>());
 
-    pointVectorField& pointDisplacement =
-        mesh_.lookupObjectRef<pointVectorField>("pointDisplacement");
     for (const label patchi : patchIDs_)
     {
         pointPatchVectorField& field =
@@ -219,6 +237,18 @@ Foam::shellCoupling::shellMeshMotion::moveTo(const Eigen::VectorXd& q)
     r.wrongFaces = c.wrongFaces;
     r.newWrongFaces = c.newWrongFaces;
     r.maxNonOrtho = c.maxNonOrtho;
+    if (!r.ok)
+    {
+        mesh_.movePoints(savedPoints);
+        pointDisplacement == savedPointDisplacement;
+        if (cellDisplacement)
+        {
+            *cellDisplacement == savedCellDisplacement();
+        }
+        lastDisplacement_ = savedLast;
+        const report back = check();
+        r.restoredOk = back.ok;
+    }
     r.seconds = secondsSince(t0);
     return r;
 }

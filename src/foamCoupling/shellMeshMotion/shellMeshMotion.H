@@ -34,14 +34,14 @@ Description
     mesh, but do not decide: a face sitting at one of those thresholds
     crosses it with a motion of a tenth of a cell (measured: 1.7 mm on the
     coarse aileron mesh made one face of 140k newly fail one limit).
-    A rejected motion is reported, so that the caller can move back and
-    remesh.
+    A rejected motion is undone exactly (points and motion fields as they
+    were before it) and reported, so that the caller can remesh.
 
 Usage
     \verbatim
     shellMeshMotion motion(mesh, patchIDs, surface, qReference, quality);
     const shellMeshMotion::report r = motion.moveTo(q);
-    if (!r.ok) { motion.moveTo(qPrevious); ... remesh ... }
+    if (!r.ok) { ... the mesh is as before the call: remesh at q ... }
     \endverbatim
 
 SourceFiles
@@ -83,6 +83,7 @@ public:
         scalar maxStep = 0;        //!< of the sheet's points in this motion (m)
         scalar maxMeshDisplacement = 0; //!< of all other points from the reference (m)
         scalar seconds = 0;        //!< motion solve plus check
+        bool restoredOk = true;    //!< rejected: the mesh as it was passes again
     };
 
 private:
@@ -122,7 +123,8 @@ public:
         const dictionary& meshQuality
     );
 
-    //- Move the sheet to state q and the mesh with it; check the mesh
+    //- Move the sheet to state q and the mesh with it; check the mesh;
+    //- a rejected motion is undone
     report moveTo(const Eigen::VectorXd& q);
 
     //- Check the current mesh against the quality limits
