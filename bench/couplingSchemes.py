@@ -1,0 +1,139 @@
+#!/usr/bin/env python3
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Per consistent velocity: the fixed point (a fresh mesh per shape) against
+the moving-mesh coupled solver (apps/shellSimpleFoam), side by side, in one run.
+
+Usage: bench/couplingSchemes.py CASE --out DIR [--apps DIR] [--np N]
+                                [--pairs 5:10,15:20,25:27.5,32.5:35]
+                                [--schemes fixedPoint,movingMesh]
+
+For each pair U_prev:U and each scheme, both from the same start state
+q_n (the consistent state at U_prev of CASE/postProcessing/loop/loop.csv, the
+upward branch; the unloaded state for U_prev = 0): a warm-up step at U_prev
+(untimed: it gives the scheme the previous velocity's solution its loop step
+would start from: fields to map for the fixed point, a mesh to move for the
+moving mesh), then the timed step at U from the warm-up's state. Measured per
+timed step: wall time, flow solves (meshes), flow iterations, remeshes, the
+final coupled residual, converged or not, drag, lift, generalised forces.
+Writes DIR/couplingSchemes.json (every step, resumable: a finished pair is
+not run again) and DIR/couplingSchemes.csv, and prints the table with the
+wall-time ratio and the drag difference. CASE is not modified (the steps run
+in DIR/work)."""
+import argparse
+import csv
+import json
+import os
+import shutil
+import sys
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, "..", "scripts"))
+
+import velocityLoop  # noqa: E402
+from snapfoamloop import coupling  # noqa: E402
+from snapfoamloop.config import LoopConfig  # noqa: E402
+
+
+def loop_states(case):
+    """{U: q} of the upward branch of the case's loop record."""
+    path = os.path.join(case, "postProcessing", "loop", "loop.csv")
+    with open(path) as f:
+        rows = list(csv.DictReader(f))
+    names = [k for k in rows[0] if k.startswith("q") and not k.startswith("q_")]
+    out = {}
+    for r in rows:
+        if r["direction"] == "up":
+            out[float(r["U_m_s"])] = [float(r[n]) for n in names]
+    return out
+
+
+def summary(out, wall):
+    its = sum(s["iterations"] for s in out.solves)
+    return {"wall_s": round(wall, 2), "flowSolves": len(out.solves), "flowIterations": its,
+            "remeshes": out.remeshes if out.remeshes is not None else max(0, len(out.solves) - 1),
+            "freshMeshes": sum(1 for s in out.solves if s.get("mesh", "fresh") == "fresh"),
+            "residual": out.residual, "converged": out.converged, "end": out.coupled_end or out.end,
+            "snapped": out.snapped, "drag": out.flow.drag, "lift": out.flow.lift,
+            "forces": out.flow.forces, "q": out.q}
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("case")
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--apps", default=os.path.join(os.environ.get("SNAPFOAM_BUILD_DIR", "build"), "apps"))
+    ap.add_argument("--np", type=int)
+    ap.add_argument("--pairs", default="5:10,15:20,25:27.5,32.5:35")
+    ap.add_argument("--schemes", default="fixedPoint,movingMesh")
+    a = ap.parse_args(argv)
+    case, out_dir, apps = (os.path.abspath(p) for p in (a.case, a.out, a.apps))
+    os.makedirs(out_dir, exist_ok=True)
+    result_path = os.path.join(out_dir, "couplingSchemes.json")
+    results = json.load(open(result_path)) if os.path.isfile(result_path) else {"steps": []}
+    done = {(s["pair"], s["scheme"]) for s in results["steps"]}
+    states = loop_states(case)
+    pairs = [tuple(float(v) for v in p.split(":")) for p in a.pairs.split(",")]
+
+    def log(msg):
+        print(msg, flush=True)
+
+    for U_prev, U in pairs:
+        for name in a.schemes.split(","):
+            key = f"{U_prev:g}:{U:g}"
+            if (key, name) in done:
+                continue
+            cfg = LoopConfig(case)
+            cfg.scheme = name
+            if a.np:
+                cfg.np = a.np
+            work = os.path.join(out_dir, "work", f"{name}-{key.replace(':', '-')}")
+            shutil.rmtree(work, ignore_errors=True)
+            os.makedirs(work)
+            ctx = velocityLoop.Context(case, work, apps, cfg, log)
+            scheme = coupling.SCHEMES[name](ctx, cfg)
+            q_n = states.get(U_prev) if U_prev > 0 else ctx.shell([0.0] * 3, [0.0] * 3)["q"]
+            if q_n is None:
+                raise SystemExit(f"no consistent state at {U_prev} m/s in {case}/postProcessing/loop/loop.csv")
+            log(f"== {name} {key}: warm-up at {U_prev:g} m/s")
+            t0 = time.time()
+            warm = scheme.advance(U_prev, q_n, "warm")
+            warm_s = summary(warm, time.time() - t0)
+            log(f"== {name} {key}: timed step at {U:g} m/s")
+            t0 = time.time()
+            out = scheme.advance(U, warm.q, "step")
+            s = summary(out, time.time() - t0)
+            s.update(pair=key, scheme=name, U=U, warmUp=warm_s, np=cfg.np)
+            log(f"== {name} {key}: {s['wall_s']} s, {s['flowSolves']} solves, {s['flowIterations']} iterations, "
+                f"residual {s['residual']}, {s['end']}, drag {s['drag']:.4g} N")
+            results["steps"].append(s)
+            tmp = result_path + ".tmp"
+            with open(tmp, "w") as f:
+                json.dump(results, f, indent=1)
+            os.replace(tmp, result_path)
+            shutil.rmtree(work, ignore_errors=True)
+
+    rows = []
+    by = {(s["pair"], s["scheme"]): s for s in results["steps"]}
+    for U_prev, U in pairs:
+        key = f"{U_prev:g}:{U:g}"
+        fp, mm = by.get((key, "fixedPoint")), by.get((key, "movingMesh"))
+        for s in (fp, mm):
+            if s:
+                rows.append({k: s[k] for k in ("U", "scheme", "wall_s", "flowSolves", "flowIterations", "remeshes",
+                                               "residual", "converged", "end", "drag", "lift")})
+        if fp and mm:
+            rows.append({"U": U, "scheme": "ratio fixedPoint/movingMesh",
+                         "wall_s": round(fp["wall_s"] / mm["wall_s"], 2),
+                         "drag": f"{100 * (mm['drag'] - fp['drag']) / fp['drag']:+.2f}%"})
+    with open(os.path.join(out_dir, "couplingSchemes.csv"), "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=["U", "scheme", "wall_s", "flowSolves", "flowIterations", "remeshes",
+                                          "residual", "converged", "end", "drag", "lift"])
+        w.writeheader()
+        w.writerows(rows)
+    for r in rows:
+        print("  ".join(f"{k}={v}" for k, v in r.items()))
+
+
+if __name__ == "__main__":
+    main()
