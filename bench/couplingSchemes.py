@@ -18,7 +18,7 @@ final coupled residual, converged or not, drag, lift, generalised forces.
 Writes DIR/couplingSchemes.json (every step, resumable: a finished pair is
 not run again) and DIR/couplingSchemes.csv, and prints the table with the
 wall-time ratio and the drag difference. CASE is not modified (the steps run
-in DIR/work)."""
+in DIR/work, where their logs and coupling records stay)."""
 import argparse
 import csv
 import json
@@ -111,7 +111,7 @@ def main(argv=None):
             with open(tmp, "w") as f:
                 json.dump(results, f, indent=1)
             os.replace(tmp, result_path)
-            shutil.rmtree(work, ignore_errors=True)
+            velocityLoop.prune(work, set())   # meshes and fields go, logs and records stay
 
     rows = []
     by = {(s["pair"], s["scheme"]): s for s in results["steps"]}

@@ -312,14 +312,15 @@ int main(int argc, char *argv[])
         js::Json m =
         {
             {"iteration", runTime.timeIndex()}, {"why", why}, {"q", js::array(q)},
-            {"ok", r.ok}, {"meshOk", r.meshOk}, {"wrongFaces", r.wrongFaces},
+            {"ok", r.ok}, {"valid", r.valid}, {"meshOk", r.meshOk}, {"wrongFaces", r.wrongFaces},
             {"newWrongFaces", r.newWrongFaces}, {"maxNonOrtho", r.maxNonOrtho}, {"maxDisplacement", r.maxDisplacement},
             {"maxStep", r.maxStep}, {"maxMeshDisplacement", r.maxMeshDisplacement}, {"seconds", r.seconds}
         };
         Info<< "shellSimpleFoam: mesh moved (" << why << "): sheet displacement up to "
             << r.maxDisplacement << " m (" << r.maxStep << " m in this motion; other points up to "
             << r.maxMeshDisplacement << " m), "
-            << (r.meshOk ? "checkMesh OK" : "checkMesh FAILS") << ", non-orthogonality up to "
+            << (r.valid ? "cells valid" : "INVALID cells") << ", "
+            << (r.meshOk ? "checkMesh OK" : "checkMesh fails") << ", non-orthogonality up to "
             << r.maxNonOrtho << " deg, " << r.newWrongFaces
             << " faces newly beyond the quality limits (" << r.wrongFaces << " in all, "
             << motion->referenceWrongFaces() << " in the reference mesh): "

@@ -11,7 +11,7 @@
 #   snapLoop.fixedPoint   the consistent scheme (the default of cases/aileron)
 #   snapLoop.lagged       the paper's scheme (a snap re-solved to the consistent state)
 
-foreach(scheme fixedPoint lagged)
+foreach(scheme fixedPoint lagged movingMesh)
   add_test(NAME foamCoupling.snapLoop.${scheme}
     COMMAND ${SNAPFOAM_LOOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/snapLoopTest.py ${scheme}
             --work ${CMAKE_CURRENT_BINARY_DIR}/snapLoop

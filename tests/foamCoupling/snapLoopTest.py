@@ -174,7 +174,7 @@ def distance(a, b):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("scheme", choices=("fixedPoint", "lagged"))
+    ap.add_argument("scheme", choices=("fixedPoint", "lagged", "movingMesh"))
     ap.add_argument("--work", required=True)
     ap.add_argument("--apps", required=True)
     ap.add_argument("--lib", required=True)

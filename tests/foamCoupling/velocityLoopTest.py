@@ -841,7 +841,8 @@ def do_tools(args):
     """Every tool the coupled checks need is there (a missing one FAILS)."""
     missing = [t for t in ("blockMesh", "snappyHexMesh", "checkMesh", "mapFields", "simpleFoam", "decomposePar",
                            "reconstructPar", "mpirun") if not shutil.which(t)]
-    missing += [t for t in ("shellStep", "shellSurface") if not os.access(os.path.join(args.apps, t), os.X_OK)]
+    missing += [t for t in ("shellStep", "shellSurface", "shellSimpleFoam")
+                if not os.access(os.path.join(args.apps, t), os.X_OK)]
     if not os.path.isfile(os.path.join(args.lib, "libsnapfoamFoamCoupling.so")):
         missing.append(os.path.join(args.lib, "libsnapfoamFoamCoupling.so"))
     try:

@@ -233,6 +233,7 @@ Foam::shellCoupling::shellMeshMotion::moveTo(const Eigen::VectorXd& q)
 
     const report c = check();
     r.ok = c.ok;
+    r.valid = c.valid;
     r.meshOk = c.meshOk;
     r.wrongFaces = c.wrongFaces;
     r.newWrongFaces = c.newWrongFaces;
@@ -258,6 +259,12 @@ Foam::shellCoupling::shellMeshMotion::report
 Foam::shellCoupling::shellMeshMotion::check() const
 {
     report r;
+    r.valid =
+        !mesh_.checkClosedCells(false)
+     && !mesh_.checkFaceAreas(false)
+     && !mesh_.checkCellVolumes(false)
+     && !mesh_.checkFacePyramids(false);
+    reduce(r.valid, andOp<bool>());
     r.meshOk = !mesh_.checkMesh(false);
     reduce(r.meshOk, andOp<bool>());
     if (!r.meshOk)
@@ -290,7 +297,7 @@ Foam::shellCoupling::shellMeshMotion::check() const
     reduce(minCosine, minOp<scalar>());
     r.maxNonOrtho = radToDeg(::acos(min(scalar(1), max(scalar(-1), minCosine))));
     const scalar limit = quality_.get<scalar>("maxNonOrtho");
-    r.ok = r.meshOk && r.maxNonOrtho <= limit;
+    r.ok = r.valid && r.maxNonOrtho <= limit;
     return r;
 }
 

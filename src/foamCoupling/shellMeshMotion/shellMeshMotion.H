@@ -22,18 +22,21 @@ Description
 
     After each motion the mesh is checked, in parallel as well. It is
     accepted when
-    - polyMesh::checkMesh passes: the topology and geometry checks whose
-      failure makes the checkMesh utility say the mesh is not OK (negative
-      volumes or face pyramids, open cells, skewness beyond 4...), and
+    - every cell is valid for a finite-volume solve: closed, of positive
+      volume, with positive face pyramids and face areas (the checks of
+      checkMesh that an inverted or collapsed cell fails), and
     - the largest non-orthogonality stays within maxNonOrtho of the limits
       snappyHexMesh meshed it to (meshQualityControls of
       system/snappyHexMeshDict): checkMesh only warns beyond 70 degrees,
       and the flow solve has no non-orthogonal correctors.
-    The faces beyond snappyHexMesh's other limits (motionSmoother::
-    checkMesh) are counted and reported, against those of the reference
-    mesh, but do not decide: a face sitting at one of those thresholds
-    crosses it with a motion of a tenth of a cell (measured: 1.7 mm on the
-    coarse aileron mesh made one face of 140k newly fail one limit).
+    The verdict of all of checkMesh's checks (polyMesh::checkMesh: also
+    skewness beyond 4, which this case's snappyHexMesh meshes up to) and the
+    faces beyond snappyHexMesh's other limits (motionSmoother::checkMesh,
+    against those of the reference mesh) are reported with every motion,
+    but do not decide: snappyHexMesh leaves faces at those thresholds and a
+    motion of a tenth of a cell takes one across (measured on the coarse
+    aileron mesh: 1.7 mm made one face of 140k newly fail a limit; a motion
+    within the tolerance of the coupling failed checkMesh's skewness 4).
     A rejected motion is undone exactly (points and motion fields as they
     were before it) and reported, so that the caller can remesh.
 
@@ -75,6 +78,7 @@ public:
     struct report
     {
         bool ok = true;            //!< the moved mesh passes the quality limits
+        bool valid = true;         //!< closed cells, positive volumes, pyramids, areas
         bool meshOk = true;        //!< polyMesh::checkMesh (the checkMesh utility's verdict)
         label wrongFaces = 0;      //!< faces beyond the quality limits (global)
         label newWrongFaces = 0;   //!< of them, faces within them in the reference mesh

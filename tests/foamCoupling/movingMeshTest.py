@@ -1,0 +1,210 @@
+#!/usr/bin/python3
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""The moving-mesh coupled solver (apps/shellSimpleFoam and the movingMesh
+scheme of the velocity loop, scripts/snapfoamloop/movingmesh.py) on
+tests/foamCoupling/snapCase (14k cells, laminar; a soft shell whose tip
+moves by several millimetres between 0 and 0.5 m/s), with the coupling
+tolerance tightened to TOLERANCE so that several updates and motions happen.
+
+Usage: movingMeshTest.py <check> --work DIR --apps BUILD/apps --lib BUILD/src/foamCoupling
+
+Checks:
+  agree     at 0.5 m/s from the unloaded state, the coupled state of the moving
+            mesh equals the fixed point's (a fresh mesh per shape) within
+            the fixed point's own tolerance and noise: scaled states within
+            2 x the coupling tolerance (each is within it of the equilibrium
+            under its own forces), drag within DRAG_AGREEMENT; the mesh moved (at least one
+            accepted motion) and the moved mesh of the last solve passes the
+            checkMesh utility ("Mesh OK")
+  parallel  the same coupled solve with -np 2 (decomposePar, mpirun,
+            reconstructPar) ends in the state of the serial one within the
+            coupling tolerance, drag within PARALLEL_AGREEMENT, and its moved
+            mesh passes checkMesh
+  remesh    a start state far from the mesh's shape: the solver ends with
+            "remesh" (exit status 0, not a crash), names that state, leaves
+            the mesh as it was (checkMesh OK, points unchanged); the driver
+            then meshes that state afresh, maps the fields and converges
+"""
+import argparse
+import json
+import math
+import os
+import re
+import shutil
+import subprocess
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+sys.path.insert(0, os.path.join(HERE, "..", "..", "scripts"))
+from velocityLoopTest import tool_environment  # noqa: E402
+
+import velocityLoop  # noqa: E402
+from snapfoamloop import coordinates, coupling, foamrun, movingmesh  # noqa: E402
+from snapfoamloop.config import LoopConfig  # noqa: E402
+
+TEMPLATE = os.path.join(HERE, "snapCase")
+U_TEST = 0.5
+TOLERANCE = 0.01            # scaled |G(q) - q| (the case's own: 0.05)
+DRAG_AGREEMENT = 0.01       # relative (measured: 0.06%; fresh meshes of nearby shapes differ by ~0.1% here)
+PARALLEL_AGREEMENT = 0.01   # relative: the same meshes, another decomposition of the linear solves
+
+
+class Failure(Exception):
+    pass
+
+
+def check(condition, message):
+    if not condition:
+        raise Failure(message)
+
+
+def scaled(a, b, scale):
+    return math.sqrt(sum(((x - y) / s) ** 2 for x, y, s in zip(a, b, scale)))
+
+
+class Setup:
+    def __init__(self, args, name, np_=1, scheme="movingMesh"):
+        self.case = os.path.join(os.path.abspath(args.work), name)
+        if os.path.isdir(self.case):
+            shutil.rmtree(self.case)
+        shutil.copytree(TEMPLATE, self.case)
+        path = os.path.join(self.case, "system", "velocityLoop")
+        with open(path) as f:
+            text = f.read()
+        new, n = re.subn(r"^fixedPointTolerance\s+[^;]*;", f"fixedPointTolerance {TOLERANCE};", text, flags=re.M)
+        check(n == 1, f"{path}: no fixedPointTolerance entry")
+        with open(path, "w") as f:
+            f.write(new)
+        os.environ.update(tool_environment(args.lib))
+        self.apps = os.path.abspath(args.apps)
+        self.cfg = LoopConfig(self.case)
+        self.cfg.scheme, self.cfg.np = scheme, np_
+        self.work = os.path.join(self.case, "loopWork")
+        os.makedirs(self.work)
+        self.ctx = velocityLoop.Context(self.case, self.work, self.apps, self.cfg, print)
+        self.scheme = coupling.SCHEMES[scheme](self.ctx, self.cfg)
+        n = len(coordinates.coordinate_names(self.case))
+        self.q0 = self.ctx.shell([0.0] * n, [0.0] * n)["q"]
+
+    def advance(self, U, q):
+        return self.scheme.advance(U, q, "step")
+
+
+def check_mesh(folder):
+    """The checkMesh utility on the latest time of a solve folder."""
+    p = subprocess.run(["checkMesh", "-latestTime"], cwd=folder, stdout=subprocess.PIPE,
+                       stderr=subprocess.STDOUT, text=True, env=dict(os.environ, PWD=folder))
+    check(p.returncode == 0 and "Mesh OK" in p.stdout,
+          f"checkMesh -latestTime in {folder} does not say 'Mesh OK':\n" + p.stdout[-2000:])
+
+
+def accepted_motions(result_runs):
+    return [m for r in result_runs for m in r["record"].get("motions", []) if m.get("ok")]
+
+
+def do_agree(args):
+    fp = Setup(args, "agree.fixedPoint", scheme="fixedPoint")
+    a = fp.advance(U_TEST, fp.q0)
+    check(a.converged, f"the fixed point did not converge at {U_TEST} m/s ({a.end}, residual {a.residual})")
+    mm = Setup(args, "agree.movingMesh")
+    result = mm.ctx.coupled_flow(mm.q0, U_TEST, "step")
+    check(result.converged, f"the moving mesh did not converge at {U_TEST} m/s ({result.end}, "
+                            f"residual {result.residual})")
+    scale = mm.ctx.scale
+    tol = mm.cfg.tolerance
+    d = scaled(result.q, a.q, scale)
+    print(f"agree: fixed point q {a.q} drag {a.flow.drag:.6g} N ({len(a.solves)} solves); moving mesh q "
+          f"{result.q} drag {result.flow.drag:.6g} N ({len(result.runs)} solves, {len(result.updates)} updates); "
+          f"scaled distance {d:.3g} (bound {2 * tol:.3g}), drag difference "
+          f"{(result.flow.drag - a.flow.drag) / a.flow.drag:+.3%}")
+    # Each state is within the tolerance of the equilibrium under its own forces
+    check(d <= 2 * tol, f"the states differ by {d:.3g} scaled (bound 2 x tolerance {tol})")
+    check(abs(result.flow.drag - a.flow.drag) <= DRAG_AGREEMENT * abs(a.flow.drag),
+          f"drag {result.flow.drag} N (moving mesh) against {a.flow.drag} N (fixed point): more than "
+          f"{DRAG_AGREEMENT:.0%} apart")
+    moved = accepted_motions(result.runs)
+    check(moved and max(m["maxDisplacement"] for m in moved) > 0,
+          "no accepted motion of the mesh: the check would not test the moving mesh")
+    check_mesh(result.runs[-1]["folder"])
+
+
+def do_parallel(args):
+    serial = Setup(args, "parallel.np1")
+    r1 = serial.ctx.coupled_flow(serial.q0, U_TEST, "step")
+    par = Setup(args, "parallel.np2", np_=2)
+    r2 = par.ctx.coupled_flow(par.q0, U_TEST, "step")
+    check(r1.converged and r2.converged, f"not converged: serial {r1.end}, np 2 {r2.end}")
+    check(r2.record.get("processors") == 2, f"the np 2 solve ran on {r2.record.get('processors')} processors")
+    d = scaled(r1.q, r2.q, serial.ctx.scale)
+    print(f"parallel: serial q {r1.q} drag {r1.flow.drag:.6g} N; np 2 q {r2.q} drag {r2.flow.drag:.6g} N; "
+          f"scaled distance {d:.3g}")
+    check(d <= serial.cfg.tolerance, f"serial and np 2 states differ by {d:.3g} scaled "
+                                     f"(tolerance {serial.cfg.tolerance})")
+    check(abs(r1.flow.drag - r2.flow.drag) <= PARALLEL_AGREEMENT * abs(r1.flow.drag),
+          f"drag: serial {r1.flow.drag} N, np 2 {r2.flow.drag} N")
+    check(accepted_motions(r2.runs), "the np 2 solve never moved its mesh")
+    check_mesh(r2.runs[-1]["folder"])
+
+
+def do_remesh(args):
+    s = Setup(args, "remesh")
+    solver = s.ctx.moving
+    folder = os.path.join(s.work, "far")
+    # A mesh of the unloaded shape, a start state whose tip is far from it
+    far = [v * 0.5 for v in s.q0]
+    solver._prepare_folder(folder, s.q0, U_TEST, False)
+    solver._mesh(folder)
+    movingmesh.write_mesh_state(folder, s.q0)
+    foamrun.write_state(folder, far)
+    shutil.copy2(os.path.join(folder, "constant", "polyMesh", "points"), os.path.join(folder, "points.before"))
+    p = subprocess.run([os.path.join(s.apps, "shellSimpleFoam")], cwd=folder, stdout=subprocess.PIPE,
+                       stderr=subprocess.STDOUT, text=True, env=dict(os.environ, PWD=folder))
+    check(p.returncode == 0, f"shellSimpleFoam exit status {p.returncode} (a crash, not a remesh):\n"
+                             + p.stdout[-3000:])
+    with open(os.path.join(folder, movingmesh.COUPLING_JSON)) as f:
+        rec = json.load(f)
+    check(rec["end"] == "remesh", f"end '{rec['end']}', not 'remesh'")
+    check(rec["motions"] and not rec["motions"][0]["ok"], f"the first motion was not rejected: {rec['motions']}")
+    check(scaled(rec["remeshState"], far, s.ctx.scale) < 1e-12, f"remeshState {rec['remeshState']} is not {far}")
+    check(scaled(rec["q"], s.q0, s.ctx.scale) < 1e-12, f"the mesh's state {rec['q']} is not the unloaded one")
+    t = movingmesh.latest_time(folder)
+    moved = os.path.join(folder, t, "polyMesh", "points") if t else None
+    if moved and os.path.isfile(moved):
+        with open(moved, "rb") as f1, open(os.path.join(folder, "points.before"), "rb") as f2:
+            a, b = f1.read(), f2.read()
+        check(a[a.index(b"}"):] == b[b.index(b"}"):], "the points written differ from the reference mesh's")
+    check_mesh(folder)
+    print(f"remesh: the solver asked for a remesh at {rec['remeshState']} (motion of "
+          f"{rec['motions'][0]['maxDisplacement']:.3g} m rejected)")
+    # The driver: remesh at that state, map, converge
+    result = solver.solve_coupled(os.path.join(s.work, "driven"), far, U_TEST, folder, rec)
+    ends = [r["record"]["end"] for r in result.runs]
+    meshes = [r["mesh"] for r in result.runs]
+    print(f"remesh: driver runs {list(zip(meshes, ends))}")
+    check(result.runs[0]["record"]["end"] == "remesh" and result.runs[1]["mesh"] == "fresh",
+          f"the driver did not remesh after the rejected motion: {list(zip(meshes, ends))}")
+    check(result.converged, f"not converged after the remesh: {ends}")
+
+
+CHECKS = {"agree": do_agree, "parallel": do_parallel, "remesh": do_remesh}
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("check", choices=sorted(CHECKS))
+    ap.add_argument("--work", required=True)
+    ap.add_argument("--apps", required=True)
+    ap.add_argument("--lib", required=True)
+    args = ap.parse_args()
+    try:
+        CHECKS[args.check](args)
+    except (Failure, foamrun.StageError, coupling.CouplingError) as e:
+        print(f"FAILED: {e}", flush=True)
+        return 1
+    print(f"movingMesh.{args.check}: passed")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
