@@ -133,6 +133,42 @@ def main(argv=None):
         w.writerows(rows)
     for r in rows:
         print("  ".join(f"{k}={v}" for k, v in r.items()))
+    plot(results["steps"], os.path.join(out_dir, "couplingSchemes.png"), case)
+
+
+def plot(steps, path, case):
+    """Wall time and flow iterations per consistent velocity, each scheme,
+    and the drag of each (the agreement)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.6))
+    for name, colour, dx in (("fixedPoint", "tab:blue", -0.4), ("movingMesh", "tab:orange", 0.4)):
+        ss = sorted((s for s in steps if s["scheme"] == name), key=lambda s: s["U"])
+        if not ss:
+            continue
+        U = [s["U"] for s in ss]
+        axes[0].bar([u + dx for u in U], [s["wall_s"] for s in ss], width=0.8, color=colour, label=name)
+        axes[1].bar([u + dx for u in U], [s["flowIterations"] for s in ss], width=0.8, color=colour, label=name)
+        for s in ss:
+            axes[0].annotate(f"{s['flowSolves']} mesh{'es' if s['flowSolves'] != 1 else ''}",
+                             (s["U"] + dx, s["wall_s"]), ha="center", va="bottom", fontsize=8)
+        axes[2].plot(U, [s["drag"] for s in ss], "o-" if name == "fixedPoint" else "s--", color=colour,
+                     label=name)
+    for ax in axes[:2]:
+        ax.set_ylim(0, 1.25 * ax.get_ylim()[1])   # room for the labels and the legend
+    axes[0].set_ylabel("wall time per consistent velocity (s)")
+    axes[1].set_ylabel("flow iterations per consistent velocity")
+    axes[2].set_ylabel("drag (N)")
+    for ax in axes:
+        ax.set_xlabel("U (m/s)")
+        ax.grid(alpha=0.3)
+        ax.legend()
+    fig.suptitle(f"Fixed point (a fresh mesh per shape) against the moving mesh (shellSimpleFoam): "
+                 f"{os.path.basename(case)}, each step from the same consistent state")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
 
 
 if __name__ == "__main__":
