@@ -4,7 +4,7 @@
 # compares). Included from tests/foamCoupling/CMakeLists.txt after velocityLoop.cmake
 # (its tools fixture: a missing tool fails velocityLoop.tools).
 # SPDX-License-Identifier: GPL-3.0-or-later
-foreach(check agree parallel remesh)
+foreach(check agree parallel remesh inputs)
   add_test(NAME foamCoupling.movingMesh.${check}
     COMMAND ${SNAPFOAM_LOOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/movingMeshTest.py ${check}
             --work ${CMAKE_CURRENT_BINARY_DIR}/movingMesh

@@ -24,6 +24,9 @@ Checks:
             "remesh" (exit status 0, not a crash), names that state, leaves
             the mesh as it was (checkMesh OK, points unchanged); the driver
             then meshes that state afresh, maps the fields and converges
+  inputs    bad settings (an unknown accelerator, a zero interval, a missing
+            entry, a mesh without a displacement motion solver, a sheet whose
+            pointDisplacement is not fixedValue): an error naming each
 """
 import argparse
 import json
@@ -187,7 +190,49 @@ def do_remesh(args):
     check(result.converged, f"not converged after the remesh: {ends}")
 
 
-CHECKS = {"agree": do_agree, "parallel": do_parallel, "remesh": do_remesh}
+# (what is broken, file, regex, replacement, what the error must say)
+BAD_INPUTS = [
+    ("accelerator typo", "system/shellCoupling", r"^accelerator\s+\w+;", "accelerator aitkn;",
+     r"accelerator.*'aitkn' is not one of constant, aitken, IQN-ILS"),
+    ("zero coupling interval", "system/shellCoupling", r"^couplingInterval\s+\w+;", "couplingInterval 0;",
+     r"couplingInterval.*'0' is not positive"),
+    ("missing maxIterations", "system/shellCoupling", r"^maxIterations\s+\w+;", "",
+     r"maxIterations"),
+    ("no displacement motion solver", "constant/dynamicMeshDict", r"^dynamicFvMesh\s+\w+;",
+     "dynamicFvMesh staticFvMesh;", r"does not move with a displacement motion solver"),
+    ("sheet not fixedValue", "0/pointDisplacement", r'^\s*"shell\.\*".*$',
+     '    "shell.*" { type slip; }', r"pointDisplacement on the sheet's patch shell.* is slip, not fixedValue"),
+]
+
+
+def do_inputs(args):
+    """Each bad input of the solver is an error that names it (exit status not 0)."""
+    s = Setup(args, "inputs")
+    solver = s.ctx.moving
+    base = os.path.join(s.work, "base")
+    solver._prepare_folder(base, s.q0, U_TEST, False)
+    solver._mesh(base)
+    movingmesh.write_mesh_state(base, s.q0)
+    for what, rel, pattern, replacement, expect in BAD_INPUTS:
+        folder = os.path.join(s.work, "bad")
+        if os.path.isdir(folder):
+            shutil.rmtree(folder)
+        shutil.copytree(base, folder, symlinks=True)
+        path = os.path.join(folder, rel)
+        with open(path) as f:
+            text = f.read()
+        new, n = re.subn(pattern, replacement, text, flags=re.M)
+        check(n == 1, f"{what}: {pattern!r} matched {n} times in {path}")
+        with open(path, "w") as f:
+            f.write(new)
+        p = subprocess.run([os.path.join(s.apps, "shellSimpleFoam")], cwd=folder, stdout=subprocess.PIPE,
+                           stderr=subprocess.STDOUT, text=True, env=dict(os.environ, PWD=folder))
+        check(p.returncode != 0, f"{what}: shellSimpleFoam ended with status 0:\n{p.stdout[-1500:]}")
+        check(re.search(expect, p.stdout, re.S), f"{what}: the error does not say /{expect}/:\n{p.stdout[-1500:]}")
+        print(f"inputs: {what}: refused, naming it")
+
+
+CHECKS = {"agree": do_agree, "parallel": do_parallel, "remesh": do_remesh, "inputs": do_inputs}
 
 
 def main():
