@@ -7,6 +7,7 @@
 // radius of its iteration matrix I + w (A - I), IQN-ILS against the exact
 // secant property on linear maps (the fixed point in at most n + 1 steps once
 // n independent differences are known).
+#include "ExpectInputError.hpp"
 #include "core/Error.hpp"
 #include "coupling/FixedPointAccelerator.hpp"
 
@@ -18,6 +19,7 @@
 #include <random>
 
 using namespace snapfoam::shell;
+using snapfoam::shell::testing::expectInputError;
 
 namespace {
 
@@ -82,16 +84,6 @@ double spectralRadius(const Eigen::MatrixXd& M)
     return Eigen::EigenSolver<Eigen::MatrixXd>(M, false).eigenvalues().cwiseAbs().maxCoeff();
 }
 
-void expectMessageMentions(const std::function<void()>& f, const std::string& fragment)
-{
-    try {
-        f();
-        ADD_FAILURE() << "no InputError; expected one mentioning '" << fragment << "'";
-    } catch (const InputError& e) {
-        EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos)
-            << "message '" << e.what() << "' does not mention '" << fragment << "'";
-    }
-}
 
 }  // namespace
 
@@ -250,10 +242,10 @@ TEST(FixedPointAccelerator, BadInputIsAnInputErrorNamingTheCulprit)
         Eigen::VectorXd x = Eigen::VectorXd::Ones(4), h = Eigen::VectorXd::Zero(4);
         Eigen::VectorXd bad = x;
         bad[2] = std::nan("");
-        expectMessageMentions([&] { acc->next(bad, h); }, "load x");
-        expectMessageMentions([&] { acc->next(x, bad); }, "image");
+        expectInputError([&] { acc->next(bad, h); }, "load x");
+        expectInputError([&] { acc->next(x, bad); }, "image");
         bad[2] = INFINITY;
-        expectMessageMentions([&] { acc->next(x, bad); }, "entry 2");
+        expectInputError([&] { acc->next(x, bad); }, "entry 2");
         // A dimension change between calls (no restart) is a programmer error.
         acc->next(x, h);
         EXPECT_THROW(acc->next(Eigen::VectorXd::Ones(5), Eigen::VectorXd::Zero(5)), std::logic_error) << method;
@@ -275,14 +267,14 @@ TEST(FixedPointAccelerator, BadInputIsAnInputErrorNamingTheCulprit)
         {withOption([](AcceleratorOptions& o) { o.filter = -1e-3; }), "filter"},
     };
     for (const auto& [o, entry] : badOptions) {
-        expectMessageMentions([&] { o.validate(); }, entry);
+        expectInputError([&] { o.validate(); }, entry);
         for (const std::string method : {"constant", "aitken", "IQN-ILS"})
-            expectMessageMentions([&] { makeAccelerator(method, o); }, entry);
+            expectInputError([&] { makeAccelerator(method, o); }, entry);
     }
     EXPECT_NO_THROW(AcceleratorOptions{}.validate());
     for (const std::string name : {"Aitken", "iqn-ils", "", "broyden"}) {
-        expectMessageMentions([&] { makeAccelerator(name); }, "constant, aitken, IQN-ILS");
-        expectMessageMentions([&] { makeAccelerator(name); }, "'" + name + "'");
+        expectInputError([&] { makeAccelerator(name); }, "constant, aitken, IQN-ILS");
+        expectInputError([&] { makeAccelerator(name); }, "'" + name + "'");
     }
 }
 

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Every bad input of the shell library is rejected with its own message, and
 // lamination theory against a hand-computed laminate.
+#include "ExpectInputError.hpp"
 #include "core/Error.hpp"
 #include "model/Kinematics.hpp"
 #include "model/ShellEnergyModel.hpp"
@@ -14,16 +15,7 @@ using namespace snapfoam::shell;
 
 namespace {
 
-void expectInputError(const std::function<void()>& f, const std::string& fragment)
-{
-    try {
-        f();
-        ADD_FAILURE() << "no InputError; expected one mentioning '" << fragment << "'";
-    } catch (const InputError& e) {
-        EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos)
-            << "message '" << e.what() << "' does not mention '" << fragment << "'";
-    }
-}
+using snapfoam::shell::testing::expectInputError;
 
 ShellParameters with(const std::function<void(ShellParameters&)>& change)
 {

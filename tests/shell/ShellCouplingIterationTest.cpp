@@ -8,6 +8,7 @@
 // central-difference Jacobian of c. The snap check uses the paper's shallow
 // dead tip load beyond its snap-through fold F2 (as QuasiStaticStepTest).
 #include "coupling/ShellCouplingIteration.hpp"
+#include "ExpectInputError.hpp"
 #include "core/Error.hpp"
 #include "equilibria/LoadSweep.hpp"
 #include "equilibria/QuasiStaticStep.hpp"
@@ -343,14 +344,7 @@ TEST_F(ShellCouplingIterationTest, SnapsOnlyWhenTheBranchCannotCarryTheLoad)
 
 TEST_F(ShellCouplingIterationTest, RejectsBadInput)
 {
-    const auto expectInputError = [](const std::function<void()>& f, const std::string& naming) {
-        try {
-            f();
-            ADD_FAILURE() << "no InputError for " << naming;
-        } catch (const InputError& e) {
-            EXPECT_NE(std::string(e.what()).find(naming), std::string::npos) << e.what();
-        }
-    };
+    using snapfoam::shell::testing::expectInputError;
     const auto make = [&](const CouplingOptions& o) {
         ShellCouplingIteration(model, makeAccelerator("aitken"), unloaded, o);
     };
