@@ -89,7 +89,8 @@ class Context:
     def __init__(self, case, work, apps, cfg, log):
         self.case, self.work, self.apps, self.cfg, self.log = case, work, apps, cfg, log
         self.solver = foamrun.FlowSolver(case, apps, cfg.np, cfg.meshLevel, log)
-        self.moving = movingmesh.MovingMeshSolver(case, apps, cfg.np, cfg.meshLevel, cfg.maxRemeshes, log)
+        self.moving = movingmesh.MovingMeshSolver(case, apps, cfg.np, cfg.meshLevel, cfg.maxRemeshes, log) \
+            if cfg.scheme == "movingMesh" else None
         self.previous = None  # folder of the last flow solve: the mapping source
         self.shell_case = os.path.join(work, "shell")
         os.makedirs(os.path.join(self.shell_case, "constant"), exist_ok=True)

@@ -218,12 +218,10 @@ int main(int argc, char *argv[])
     };
 
     // The shell, its start state and the shape the mesh was made for
-    const shellCoupling::shellModelInputs inputs =
-        shellCoupling::readShellModel(shellCoupling::readConstantDictionary(runTime, "shellProperties"));
-    const shellCoupling::shellSurfaceSettings surfaceSettings = shellCoupling::readSurfaceSettings
-    (
-        shellCoupling::readConstantDictionary(runTime, "shellProperties"), inputs.parameters.planform
-    );
+    const IOdictionary shellProperties(shellCoupling::readConstantDictionary(runTime, "shellProperties"));
+    const shellCoupling::shellModelInputs inputs = shellCoupling::readShellModel(shellProperties);
+    const shellCoupling::shellSurfaceSettings surfaceSettings =
+        shellCoupling::readSurfaceSettings(shellProperties, inputs.parameters.planform);
     const label n = inputs.kinematics.size();
     const Eigen::VectorXd qStart = toEigen
     (

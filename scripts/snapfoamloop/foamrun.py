@@ -124,6 +124,8 @@ def mpirun_args(np_):
 
 
 class FlowSolver:
+    template_files = TEMPLATE_FILES   # copied from the case into every solve folder
+
     def __init__(self, template, apps, np_, mesh_level, log=print):
         self.template, self.apps, self.np, self.mesh_level, self.log = template, apps, np_, mesh_level, log
         self.conditions = FlowConditions(template)
@@ -150,7 +152,7 @@ class FlowSolver:
         if os.path.isdir(case):
             shutil.rmtree(case)
         os.makedirs(os.path.join(case, "constant"))
-        for rel in TEMPLATE_FILES:
+        for rel in self.template_files:
             src = os.path.join(self.template, rel)
             if os.path.isdir(src):
                 shutil.copytree(src, os.path.join(case, rel))
@@ -204,28 +206,47 @@ class FlowSolver:
             self.log(f"  ! {reason}")
             return False, reason
 
-    def _solve(self, case):
+    def _run_solver(self, case, stage, solver):
+        """The flow solver (a name on PATH or a path) serial, or decomposed,
+        run with mpirun -parallel and reconstructed (latest time) for np > 1."""
         if self.np > 1:
             self._run(case, "decomposePar", ["decomposePar", "-force"])
-            self._run(case, "simpleFoam", mpirun_args(self.np) + ["simpleFoam", "-parallel"])
+            self._run(case, stage, mpirun_args(self.np) + [solver, "-parallel"])
             self._run(case, "reconstructPar", ["reconstructPar", "-latestTime"])
             for d in os.listdir(case):
                 if d.startswith("processor"):
                     shutil.rmtree(os.path.join(case, d))
         else:
-            self._run(case, "simpleFoam", ["simpleFoam"])
+            self._run(case, stage, [solver])
+
+    def _read_result(self, case, stage):
+        """shellForces' result.json, its forces finite (else: diverged)."""
+        log = os.path.join(case, f"log.{stage}")
         path = os.path.join(case, "postProcessing", "shellForces", "result.json")
         if not os.path.isfile(path):
-            raise StageError("simpleFoam", os.path.join(case, "log.simpleFoam"), f"no {path}")
+            raise StageError(stage, log, f"no {path}")
         try:
             with open(path) as f:
                 data = json.load(f)
         except ValueError as e:
-            raise StageError("simpleFoam", os.path.join(case, "log.simpleFoam"), f"{path} is not JSON: {e}")
+            raise StageError(stage, log, f"{path} is not JSON: {e}")
         values = [data.get("drag"), data.get("lift")] + generalised_forces(data)
         if not all(isinstance(v, (int, float)) and math.isfinite(v) for v in values):
-            raise StageError("simpleFoam", os.path.join(case, "log.simpleFoam"),
-                             "diverged: non-finite forces in result.json")
+            raise StageError(stage, log, "diverged: non-finite forces in result.json")
+        return data
+
+    @staticmethod
+    def _keep_failed(case):
+        """The evidence of a first failure, next to the retry (no meshes)."""
+        keep = case.rstrip("/") + ".failed"
+        if os.path.isdir(keep):
+            shutil.rmtree(keep)
+        if os.path.isdir(case):
+            shutil.copytree(case, keep, ignore=shutil.ignore_patterns("polyMesh", "processor*"))
+
+    def _solve(self, case):
+        self._run_solver(case, "simpleFoam", "simpleFoam")
+        data = self._read_result(case, "simpleFoam")
         if not data.get("converged", False):
             raise StageError("simpleFoam", os.path.join(case, "log.simpleFoam"),
                              f"not converged after {data.get('iterations')} iterations")
@@ -248,10 +269,5 @@ class FlowSolver:
                 errors.append(str(e))
                 self.log(f"  ! attempt {attempt + 1} at U = {U} m/s: {e}")
                 if attempt == 0:
-                    # Keep the evidence of the first failure next to the retry.
-                    keep = case.rstrip("/") + ".failed"
-                    if os.path.isdir(keep):
-                        shutil.rmtree(keep)
-                    if os.path.isdir(case):
-                        shutil.copytree(case, keep, ignore=shutil.ignore_patterns("polyMesh", "processor*"))
+                    self._keep_failed(case)
         raise StageError("flow solve", case, "both attempts failed:\n" + "\n".join(errors))

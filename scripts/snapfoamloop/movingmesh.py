@@ -17,16 +17,13 @@ Results: coupling.json (postProcessing/shellCoupling, the solver's record:
 every update's residual, forces and states, every motion and its mesh
 quality) and shellForces' result.json, read into a CoupledResult."""
 import json
-import math
 import os
 import shutil
 import time
 
-from . import decompose, foamrun
+from . import foamrun
 
 COUPLING_JSON = os.path.join("postProcessing", "shellCoupling", "coupling.json")
-RESULT_JSON = os.path.join("postProcessing", "shellForces", "result.json")
-TEMPLATE_FILES = foamrun.TEMPLATE_FILES + ("constant/dynamicMeshDict",)
 
 
 def write_mesh_state(case, q):
@@ -69,31 +66,11 @@ class CoupledResult:
 
 
 class MovingMeshSolver(foamrun.FlowSolver):
+    template_files = foamrun.TEMPLATE_FILES + ("constant/dynamicMeshDict",)
+
     def __init__(self, template, apps, np_, mesh_level, max_remeshes, log=print):
         super().__init__(template, apps, np_, mesh_level, log)
         self.max_remeshes = max_remeshes
-
-    def _prepare_folder(self, case, q, U, safe):
-        if os.path.isdir(case):
-            shutil.rmtree(case)
-        os.makedirs(os.path.join(case, "constant"))
-        for rel in TEMPLATE_FILES:
-            src = os.path.join(self.template, rel)
-            if os.path.isdir(src):
-                shutil.copytree(src, os.path.join(case, rel))
-            elif os.path.isfile(src):
-                shutil.copy2(src, os.path.join(case, rel))
-        shutil.copytree(os.path.join(case, "0.orig"), os.path.join(case, "0"))
-        with open(os.path.join(case, "system", "meshLevel"), "w") as f:
-            f.write(f'#include "meshLevels/{self.mesh_level}"\n')
-        if safe:
-            for name in ("fvSolution", "fvSchemes", "snappyHexMeshDict"):
-                alt = os.path.join(case, "system", name + ".safe")
-                if os.path.isfile(alt):
-                    shutil.copy2(alt, os.path.join(case, "system", name))
-        foamrun.write_state(case, q)
-        self.conditions.write(case, U)
-        decompose.write(os.path.join(case, "system", "decomposeParDict"), self.np)
 
     def _reuse_mesh(self, case, previous, record):
         """The previous run's mesh as it ended (moved) becomes this case's
@@ -121,28 +98,15 @@ class MovingMeshSolver(foamrun.FlowSolver):
         shutil.copy2(os.path.join(case, "0.orig", "pointDisplacement"), os.path.join(case, "0", "pointDisplacement"))
         return mapped, reason
 
-    def _run_solver(self, case):
-        tool = os.path.join(self.apps, "shellSimpleFoam")
-        if self.np > 1:
-            self._run(case, "decomposePar", ["decomposePar", "-force"])
-            self._run(case, "shellSimpleFoam", foamrun.mpirun_args(self.np) + [tool, "-parallel"])
-            self._run(case, "reconstructPar", ["reconstructPar", "-latestTime"])
-            for d in os.listdir(case):
-                if d.startswith("processor"):
-                    shutil.rmtree(os.path.join(case, d))
-        else:
-            self._run(case, "shellSimpleFoam", [tool])
+    def _run_coupled(self, case):
+        self._run_solver(case, "shellSimpleFoam", os.path.join(self.apps, "shellSimpleFoam"))
         log = os.path.join(case, "log.shellSimpleFoam")
         try:
             with open(os.path.join(case, COUPLING_JSON)) as f:
                 record = json.load(f)
-            with open(os.path.join(case, RESULT_JSON)) as f:
-                data = json.load(f)
         except (OSError, ValueError) as e:
             raise foamrun.StageError("shellSimpleFoam", log, f"no usable record: {e}") from None
-        values = [data.get("drag"), data.get("lift")] + foamrun.generalised_forces(data)
-        if not all(isinstance(v, (int, float)) and math.isfinite(v) for v in values):
-            raise foamrun.StageError("shellSimpleFoam", log, "diverged: non-finite forces in result.json")
+        data = self._read_result(case, "shellSimpleFoam")
         if record.get("end") not in ("converged", "remesh", "capped", "iterationCap"):
             raise foamrun.StageError("shellSimpleFoam", log, f"ended '{record.get('end')}'")
         return record, data
@@ -154,7 +118,7 @@ class MovingMeshSolver(foamrun.FlowSolver):
         for attempt, safe in enumerate((False, True)):
             t0 = time.time()
             try:
-                self._prepare_folder(case, q, U, safe)
+                self._prepare(case, q, U, safe)
                 reuse = (not fresh and not safe and previous is not None
                          and self._reuse_mesh(case, previous, previous_record or {}))
                 cells = None
@@ -162,7 +126,7 @@ class MovingMeshSolver(foamrun.FlowSolver):
                     cells = self._mesh(case)
                     write_mesh_state(case, q)
                 mapped, reason = self._fields(case, previous, safe)
-                record, data = self._run_solver(case)
+                record, data = self._run_coupled(case)
                 data.update(cells=cells or record.get("cells"), attempt=attempt + 1, mapped=mapped,
                             mapReason=reason)
                 flow = foamrun.FlowResult(data, case, time.time() - t0)
@@ -172,11 +136,7 @@ class MovingMeshSolver(foamrun.FlowSolver):
                 errors.append(str(e))
                 self.log(f"  ! attempt {attempt + 1} at U = {U} m/s: {e}")
                 if attempt == 0:
-                    keep = case.rstrip("/") + ".failed"
-                    if os.path.isdir(keep):
-                        shutil.rmtree(keep)
-                    if os.path.isdir(case):
-                        shutil.copytree(case, keep, ignore=shutil.ignore_patterns("polyMesh", "processor*"))
+                    self._keep_failed(case)
         raise foamrun.StageError("coupled solve", case, "both attempts failed:\n" + "\n".join(errors))
 
     def solve_coupled(self, case, q, U, previous=None, previous_record=None):

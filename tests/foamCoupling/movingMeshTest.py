@@ -156,7 +156,7 @@ def do_remesh(args):
     folder = os.path.join(s.work, "far")
     # A mesh of the unloaded shape, a start state whose tip is far from it
     far = [v * 0.5 for v in s.q0]
-    solver._prepare_folder(folder, s.q0, U_TEST, False)
+    solver._prepare(folder, s.q0, U_TEST, False)
     solver._mesh(folder)
     movingmesh.write_mesh_state(folder, s.q0)
     foamrun.write_state(folder, far)
@@ -210,7 +210,7 @@ def do_inputs(args):
     s = Setup(args, "inputs")
     solver = s.ctx.moving
     base = os.path.join(s.work, "base")
-    solver._prepare_folder(base, s.q0, U_TEST, False)
+    solver._prepare(base, s.q0, U_TEST, False)
     solver._mesh(base)
     movingmesh.write_mesh_state(base, s.q0)
     for what, rel, pattern, replacement, expect in BAD_INPUTS:

@@ -87,6 +87,11 @@ Foam::shellCoupling::shellMeshMotion::shellMeshMotion
         }
     }
     sheetPoints_.transfer(sheet);
+    onSheet_.setSize(mesh_.nPoints(), false);
+    for (const label pointi : sheetPoints_)
+    {
+        onSheet_[pointi] = true;
+    }
     if (returnReduce(sheetPoints_.size(), sumOp<label>()) == 0)
     {
         FatalErrorInFunction
@@ -215,14 +220,9 @@ Foam::shellCoupling::shellMeshMotion::moveTo(const Eigen::VectorXd& q)
     {
         const pointField& points0 = displacementSolver(mesh_).points0();
         const pointField& points = mesh_.points();
-        boolList onSheet(points.size(), false);
-        for (const label pointi : sheetPoints_)
-        {
-            onSheet[pointi] = true;
-        }
         forAll(points, pointi)
         {
-            if (!onSheet[pointi])
+            if (!onSheet_[pointi])
             {
                 r.maxMeshDisplacement =
                     max(r.maxMeshDisplacement, mag(points[pointi] - points0[pointi]));

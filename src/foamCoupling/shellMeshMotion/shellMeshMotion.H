@@ -100,6 +100,8 @@ private:
 
     //- Sheet points (mesh point labels, unique over the patches)
     labelList sheetPoints_;
+    //- Whether each mesh point is one of them
+    boolList onSheet_;
     //- Their material points and reference positions S(X, Y; qReference)
     std::vector<Eigen::Vector2d> material_;
     std::vector<Eigen::Vector3d> referenceSurface_;
