@@ -114,9 +114,72 @@ class FlowConditions:
         os.replace(path + ".tmp", path)
 
 
-def mpirun_args(np_):
-    """mpirun for np processes; --oversubscribe when np exceeds the cores
-    (Open MPI refuses more processes than slots otherwise)."""
+HOSTFILE_ENV = "SNAPFOAM_MPI_HOSTFILE"   # an Open MPI hostfile: mpirun --hostfile FILE (docs/benchmarks.md, "Past one machine")
+
+
+class HostfileError(ValueError):
+    """The hostfile named by SNAPFOAM_MPI_HOSTFILE cannot be used; the message names it."""
+
+
+def hostfile_slots(path):
+    """The slots of an Open MPI hostfile: one host per line, `host slots=N`
+    (max_slots=M allowed, not counted), '#' comments, a host listed twice
+    counted twice. A host without slots= is refused: Open MPI would give it
+    that host's core count, which cannot be checked from here."""
+    try:
+        with open(path) as f:
+            lines = f.read().splitlines()
+    except OSError as e:
+        raise HostfileError(f"{HOSTFILE_ENV}={path}: cannot read the hostfile: {e.strerror}") from None
+    except UnicodeDecodeError:
+        raise HostfileError(f"{HOSTFILE_ENV}={path}: the hostfile is not text") from None
+    total, hosts = 0, 0
+    for number, line in enumerate(lines, 1):
+        words = line.split("#", 1)[0].split()
+        if not words:
+            continue
+        slots = None
+        for word in words[1:]:
+            key, _, value = word.partition("=")
+            key = key.replace("-", "_")
+            if key not in ("slots", "max_slots") or not value.isdigit() or int(value) < 1:
+                raise HostfileError(f"{HOSTFILE_ENV}={path}: line {number} '{line.strip()}': '{word}' is not "
+                                    "slots=N or max_slots=N with N >= 1")
+            if key == "slots":
+                slots = int(value)
+        if slots is None:
+            raise HostfileError(f"{HOSTFILE_ENV}={path}: line {number} '{line.strip()}': no slots=N (give every "
+                                "host its slot count: without it Open MPI takes that host's cores, unknown here)")
+        total += slots
+        hosts += 1
+    if not hosts:
+        raise HostfileError(f"{HOSTFILE_ENV}={path}: the hostfile lists no host")
+    return total
+
+
+def hostfile(np_, environ=None):
+    """The absolute path of the hostfile of SNAPFOAM_MPI_HOSTFILE (None when
+    it is unset or empty), checked: readable, every host with its slots,
+    and at least np_ slots in all."""
+    value = (os.environ if environ is None else environ).get(HOSTFILE_ENV, "")
+    if not value:
+        return None
+    path = os.path.abspath(value)
+    slots = hostfile_slots(path)
+    if np_ > slots:
+        raise HostfileError(f"{HOSTFILE_ENV}={path}: {np_} processes asked for (np) but the hostfile has "
+                            f"{slots} slots")
+    return path
+
+
+def mpirun_args(np_, environ=None):
+    """mpirun for np processes. With SNAPFOAM_MPI_HOSTFILE set: --hostfile
+    FILE (np checked against its slots, never oversubscribed); without it,
+    this machine, with --oversubscribe when np exceeds the cores (Open MPI
+    refuses more processes than slots otherwise)."""
+    path = hostfile(np_, environ)
+    if path is not None:
+        return ["mpirun", "--hostfile", path, "-np", str(np_)]
     args = ["mpirun", "-np", str(np_)]
     if np_ > (os.cpu_count() or 1):
         args.append("--oversubscribe")
@@ -210,14 +273,23 @@ class FlowSolver:
         """The flow solver (a name on PATH or a path) serial, or decomposed,
         run with mpirun -parallel and reconstructed (latest time) for np > 1."""
         if self.np > 1:
+            mpirun = self._mpirun(case, stage)
             self._run(case, "decomposePar", ["decomposePar", "-force"])
-            self._run(case, stage, mpirun_args(self.np) + [solver, "-parallel"])
+            self._run(case, stage, mpirun + [solver, "-parallel"])
             self._run(case, "reconstructPar", ["reconstructPar", "-latestTime"])
             for d in os.listdir(case):
                 if d.startswith("processor"):
                     shutil.rmtree(os.path.join(case, d))
         else:
             self._run(case, stage, [solver])
+
+    def _mpirun(self, case, stage):
+        """mpirun_args for this solver's np; a hostfile that cannot be used is
+        a StageError of `stage` naming it (logged as the stage's log)."""
+        try:
+            return mpirun_args(self.np)
+        except HostfileError as e:
+            raise StageError(stage, os.environ.get(HOSTFILE_ENV), str(e)) from None
 
     def _read_result(self, case, stage):
         """shellForces' result.json, its forces finite (else: diverged)."""
@@ -256,6 +328,8 @@ class FlowSolver:
     def solve(self, case, q, U, previous=None):
         """Flow at velocity U around shape q in folder `case`; FlowResult."""
         t0 = time.time()
+        if self.np > 1:
+            self._mpirun(case, "mpirun")   # a bad hostfile: before any meshing, and not retried
         errors = []
         for attempt, safe in enumerate((False, True)):
             try:
