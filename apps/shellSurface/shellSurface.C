@@ -284,6 +284,11 @@ int main(int argc, char *argv[])
         source = shellState.objectPath();
     }
 
+    shellCoupling::requireSymmetricForMirror
+    (
+        in.kinematics, planform, toList(q), surf.mirrorY, std::string(source)
+    );
+
     Info<< "State q (" << source.c_str() << "):";
     for (label j = 0; j < nq; ++j)
     {

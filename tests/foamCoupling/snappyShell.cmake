@@ -50,3 +50,21 @@ snapfoam_foam_test(snappyShell.halfYContradiction failure
   $<TARGET_FILE:shellSurface> -case ${snappy_work}/whole -unloaded -halfY)
 set_tests_properties(foamCoupling.snappyShell.halfYContradiction PROPERTIES
   FIXTURES_REQUIRED snappyShellWholeCase)
+
+# A half case (mirrorY yes) holds only states symmetric in y: a twist term odd in y
+# that is not zero is an error naming it; the same kinematics with the twist at zero
+# meshes (the check is on the state, not on the kinematics).
+add_test(NAME foamCoupling.snappyShell.copyTwist
+  COMMAND ${CMAKE_COMMAND} -DSOURCE=${snappy_source} -DTARGET=${snappy_work}/twist
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/snappyShell/twistCase.cmake)
+set_tests_properties(foamCoupling.snappyShell.copyTwist PROPERTIES
+  FIXTURES_SETUP snappyShellTwistCase)
+snapfoam_foam_test(snappyShell.asymmetricStateOnHalfCase failure
+  "FOAM FATAL ERROR.*State option -q: coordinate t = 0.5 \\(term x\\^2 y\\^1, odd in y\\) makes the shell asymmetric.*mirrorY yes"
+  $<TARGET_FILE:shellSurface> -case ${snappy_work}/twist -q "(10 -20 -10 0.5)")
+snapfoam_foam_test(snappyShell.symmetricStateOnHalfCase success
+  "State q \\(option -q\\): q1 = 10 q3 = -20 q4 = -10 t = 0"
+  $<TARGET_FILE:shellSurface> -case ${snappy_work}/twist -q "(10 -20 -10 0)")
+set_tests_properties(foamCoupling.snappyShell.asymmetricStateOnHalfCase
+  foamCoupling.snappyShell.symmetricStateOnHalfCase PROPERTIES
+  FIXTURES_REQUIRED snappyShellTwistCase)

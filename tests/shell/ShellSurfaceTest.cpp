@@ -212,11 +212,15 @@ TEST(ShellSurface, LargeRotationCentrelineIsInextensible)
 }
 
 // For q = eps q0, the two models differ by O(eps^2) (x-components of the
-// rotation), and dS/dq coincide at q = 0 (both are (0, 0, dw/dq_j)).
+// rotation), and dS/dq coincide at q = 0 (both are (0, 0, dw/dq_j)), for
+// any kinematics: also terms odd in y and of y-power 4.
 TEST(ShellSurface, LargeRotationTendsToShallowForSmallStates)
 {
     for (const auto& [k, q0] : {std::pair{Kinematics::paperAnsatz(), vec({2.0, -3.0, 5.0})},
-                                std::pair{richKinematics(), vec({2.0, -3.0, 5.0, 20.0, -8.0})}}) {
+                                std::pair{richKinematics(), vec({2.0, -3.0, 5.0, 20.0, -8.0})},
+                                // odd in y and y^4: first order only with the offset
+                                // w - w(x, 0) (w_yy y^2/2 drops y^1, counts y^4 6 times)
+                                std::pair{oddKinematics(), vec({2.0, 3.0, 400.0, -90.0, -1.0})}}) {
         const ShellSurface shallow(k, kPlanform, SurfaceModel::Shallow);
         const ShellSurface large(k, kPlanform, SurfaceModel::LargeRotation);
         const auto gap = [&](double eps) {

@@ -152,6 +152,11 @@ void Foam::functionObjects::shellForces::readShell(const dictionary& dict)
     (
         stateDict, stateEntry_, label(in.kinematics.size())
     );
+    shellCoupling::requireSymmetricForMirror
+    (
+        in.kinematics, in.parameters.planform, q_, mirrorY_,
+        std::string(stateDict.name())
+    );
 
     const label n = in.kinematics.size();
     coordinateNames_.setSize(n);

@@ -414,4 +414,32 @@ Foam::shellCoupling::readSurfaceSettings
     return s;
 }
 
+void Foam::shellCoupling::requireSymmetricForMirror
+(
+    const ::snapfoam::shell::Kinematics& kinematics,
+    const ::snapfoam::shell::Planform& planform,
+    const scalarList& q,
+    const bool mirrorY,
+    const std::string& source
+)
+{
+    if (!mirrorY) return;
+    forAll(q, j)
+    {
+        const ::snapfoam::shell::PolynomialTerm& t = kinematics.term(int(j));
+        const scalar amplitude = std::abs(q[j]*t.coefficient)
+            *std::pow(planform.Lx, t.xPower)*std::pow(0.5*planform.Ly, t.yPower);
+        if (t.yPower % 2 == 1 && !(amplitude <= 1e-9*planform.Lx))
+        {
+            FatalErrorInFunction
+                << "State " << source.c_str() << ": coordinate " << t.name.c_str()
+                << " = " << q[j] << " (term x^" << t.xPower << " y^" << t.yPower
+                << ", odd in y) makes the shell asymmetric, but the surface"
+                << " sub-dictionary of shellProperties has mirrorY yes (a half"
+                << " case with a symmetry plane at y = 0): mesh the whole span"
+                << " (mirrorY no) for asymmetric states" << nl << exit(FatalError);
+        }
+    }
+}
+
 // ************************************************************************* //

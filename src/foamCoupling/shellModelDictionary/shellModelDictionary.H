@@ -166,6 +166,22 @@ const dictionary& requireSubDict(const dictionary& dict, const word& key);
 //- the number of coordinates of the kinematics
 scalarList readState(const dictionary& dict, const word& key, label size);
 
+//- A half case (mirrorY yes: the symmetry plane y = 0) holds only states
+//- symmetric in y: FatalError naming the first coordinate of a term odd in y
+//- whose largest displacement over the planform, |q_j c_j| Lx^a (Ly/2)^b,
+//- exceeds 1e-9 Lx (round-off of a symmetric solve stays far below; source:
+//- where q came from, for the message). The generalised forces of such terms
+//- are zero on the half case, which is exact only while the shape is
+//- symmetric.
+void requireSymmetricForMirror
+(
+    const ::snapfoam::shell::Kinematics& kinematics,
+    const ::snapfoam::shell::Planform& planform,
+    const scalarList& q,
+    bool mirrorY,
+    const std::string& source
+);
+
 } // End namespace shellCoupling
 } // End namespace Foam
 

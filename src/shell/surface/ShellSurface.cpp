@@ -37,6 +37,21 @@ double monomialDerivative(const PolynomialTerm& t, int m, int n, double x, doubl
     return r;
 }
 
+// d^m/dx^m d^n/dy^n of one term's part off the centreline, c x^a y^b minus
+// its value at y = 0: the whole term for b >= 1, nothing for b = 0 (those
+// terms live in the centreline). A y^2 term's offset is its w_yy y^2/2, the
+// paper's form (equal to the term; same values to round-off as before the
+// general offset).
+double termOffset(const PolynomialTerm& t, int m, int n, double x, double y)
+{
+    if (t.yPower == 0) return 0.0;
+    if (t.yPower != 2) return monomialDerivative(t, m, n, x, y);
+    const double wyy = monomialDerivative(t, m, 2, x, y);  // constant in y
+    if (n == 0) return wyy * (0.5 * y * y);
+    if (n == 1) return wyy * y;
+    return n == 2 ? wyy : 0.0;
+}
+
 Eigen::Vector3d inPlane(const Eigen::Vector2d& xz) { return {xz[0], 0.0, xz[1]}; }
 
 }  // namespace
@@ -77,6 +92,14 @@ double SurfaceState::wDerivative(int m, int n, double x, double y) const
     double r = 0.0;
     for (int j = 0; j < kinematics_.size(); ++j)
         r += q_[j] * monomialDerivative(kinematics_.term(j), m, n, x, y);
+    return r;
+}
+
+double SurfaceState::offset(int m, int n, double x, double y) const
+{
+    double r = 0.0;
+    for (int j = 0; j < kinematics_.size(); ++j)
+        r += q_[j] * termOffset(kinematics_.term(j), m, n, x, y);
     return r;
 }
 
@@ -160,7 +183,7 @@ Eigen::Vector3d SurfaceState::position(double x, double y) const
     if (model_ == SurfaceModel::Shallow) return {x, y, wDerivative(0, 0, x, y)};
     const double th = theta(x);
     const Eigen::Vector3d m(-std::sin(th), 0.0, std::cos(th));  // centreline normal
-    const double lift = wDerivative(0, 2, x, y) * 0.5 * y * y;  // w_yy y^2 / 2
+    const double lift = offset(0, 0, x, y);  // w(x, y) - w(x, 0)
     return centreline(x) + Eigen::Vector3d(0.0, y, 0.0) + lift * m;
 }
 
@@ -176,12 +199,10 @@ SurfaceFrame SurfaceState::frame(double x, double y) const
         const double th = theta(x), kappa = centrelineCurvature(x);
         const Eigen::Vector3d t(std::cos(th), 0.0, std::sin(th));
         const Eigen::Vector3d m(-std::sin(th), 0.0, std::cos(th));
-        const double k = wDerivative(0, 2, x, y);    // w_yy
-        const double kx = wDerivative(1, 2, x, y);   // d w_yy / dx
-        const double ky = wDerivative(0, 3, x, y);   // d w_yy / dy
-        const double half = 0.5 * y * y;
-        f.gx = t + kx * half * m - k * half * kappa * t;
-        f.gy = Eigen::Vector3d(0.0, 1.0, 0.0) + (ky * half + k * y) * m;
+        // The offset o = w(x, y) - w(x, 0) along m: g_x = t + o_x m - o kappa t,
+        // g_y = e_y + o_y m.
+        f.gx = t + offset(1, 0, x, y) * m - offset(0, 0, x, y) * kappa * t;
+        f.gy = Eigen::Vector3d(0.0, 1.0, 0.0) + offset(0, 1, x, y) * m;
     }
     const Eigen::Vector3d c = f.gx.cross(f.gy);
     const double norm = c.norm();
@@ -206,11 +227,11 @@ Eigen::Matrix3Xd SurfaceState::virtualDisplacements(double x, double y) const
     const double th = theta(x);
     const Eigen::Vector3d t(std::cos(th), 0.0, std::sin(th));
     const Eigen::Vector3d m(-std::sin(th), 0.0, std::cos(th));
-    const double half = 0.5 * y * y, k = wDerivative(0, 2, x, y);
+    const double o = offset(0, 0, x, y);
     const Eigen::VectorXd dTheta = dThetaDq(x);
     for (int j = 0; j < n; ++j) {
-        const double kj = monomialDerivative(kinematics_.term(j), 0, 2, x, y);  // d w_yy / dq_j
-        d.col(j) = inPlane(dp.col(j)) + kj * half * m - k * half * dTheta[j] * t;
+        const double oj = termOffset(kinematics_.term(j), 0, 0, x, y);  // d o / dq_j
+        d.col(j) = inPlane(dp.col(j)) + oj * m - o * dTheta[j] * t;
         d(2, j) += monomialDerivative(kinematics_.term(j), 0, 0, 0.0, 0.0);  // w_j(0, 0): root lift
     }
     return d;

@@ -6,13 +6,17 @@
 //  * LargeRotation: shallow only in the curvatures. The centreline angle is
 //    theta(x) = int_0^x w_xx(s, 0) ds, the (inextensible, s = x) centreline
 //    p(x) = int_0^x (cos theta, 0, sin theta) ds, and
-//    S = p(x) + (0, y, 0) + w_yy(x, y) y^2/2 (-sin theta, 0, cos theta).
+//    S = p(x) + (0, y, 0) + o(x, y) (-sin theta, 0, cos theta), with the
+//    offset o(x, y) = w(x, y) - w(x, 0) laid along the centreline normal.
 //    This stays a valid surface when the shell curls by more than 90 degrees.
 //
-// Note on the LargeRotation formula: it reproduces the shallow surface to
-// first order in q only for terms with y-power 0 or 2 (the paper's ansatz).
-// A term odd in y (twist) has w_yy y^2/2 != its own shape, and a y^4 term
-// is counted 6 times; the formula is kept as the paper states it.
+// For the paper's ansatz (y-powers 0 and 2) o = w_yy y^2/2, the paper's
+// formula. Written as w_yy y^2/2 it reproduces the shallow surface to first
+// order in q only for y-powers 0 and 2: a term odd in y (twist, w_yy = 0)
+// would vanish and a y^4 term would count 6 times. With o every term
+// x^a y^b enters with its own shape, so S = (x, y, w) + O(q^2) for any
+// kinematics the energy accepts (test ShellSurface.LargeRotationTendsTo-
+// ShallowForSmallStates).
 //
 // Root restraints (Kinematics.hpp): theta(x) = w_x(x, 0) includes the slope
 // at the root, so a compliant support's phi x turns the large-rotation
@@ -93,6 +97,8 @@ private:
     void centrelineIntegrals(double x, Eigen::Vector2d& p, Eigen::Matrix2Xd* dp) const;
     // d^m/dx^m d^n/dy^n of w for this q.
     double wDerivative(int m, int n, double x, double y) const;
+    // d^m/dx^m d^n/dy^n of the offset o = w(x, y) - w(x, 0) for this q.
+    double offset(int m, int n, double x, double y) const;
 
     Kinematics kinematics_;
     Planform planform_;
