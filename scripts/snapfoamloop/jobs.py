@@ -360,7 +360,7 @@ def run_task(jobs, index, foam_path=lambda p: p, drop_fields=None, log=print):
     try:
         folder = work_path(jobs, index)
         t0 = time.time()
-        log(f"task {index} of {len(tasks)} on {host}, pid {os.getpid()}, start {time.strftime('%H:%M:%S')}: "
+        log(f"task {index} of {len(tasks)} on {host}, pid {os.getpid()}, start {t0:.3f} (epoch s): "
             f"U {row['U']} m/s, q ({', '.join(f'{v:.6g}' for v in row['q'])}), mesh {row['meshLevel']}, "
             f"np {data['settings']['np']}, folder {folder}")
         template = paths(jobs)["case"]
@@ -384,7 +384,7 @@ def run_task(jobs, index, foam_path=lambda p: p, drop_fields=None, log=print):
             drop_fields(folder)
         out.update(status="ok", sample=sample, wall=round(time.time() - t0, 3))
         record.atomic_write(result_path(jobs, index), json.dumps(out, indent=1))
-        log(f"task {index}: done, end {time.strftime('%H:%M:%S')}, {r.wall:.1f} s: drag {r.drag:.6g} N, lift "
+        log(f"task {index}: done, end {time.time():.3f} (epoch s), {r.wall:.1f} s: drag {r.drag:.6g} N, lift "
             f"{r.lift:.6g} N, {r.iterations} iterations, {r.data.get('cells', '?')} cells ({result_path(jobs, index)})")
         return 0
     finally:
@@ -437,6 +437,15 @@ def run_local(jobs, n_parallel, log=print, poll=0.2):
 
 
 # -- collect -------------------------------------------------------------------------
+def one_line(error, limit=300):
+    """A failed task's error in one line: its first line and each failed
+    stage's first line (the whole text stays in the result and the log)."""
+    lines = [ln.strip() for ln in str(error).splitlines() if ln.strip()]
+    keep = [ln.rstrip(":") for ln in lines[:1]] + [ln for ln in lines[1:] if re.match(r"^[\w.]+ failed: ", ln)]
+    text = "; ".join(dict.fromkeys(keep))
+    return text if len(text) <= limit else text[:limit - 3] + "..."
+
+
 def collect(jobs, log=print):
     """Finished tasks' samples into the case's store (each once); every task
     not finished reported by index with its log. Returns (added, already
@@ -458,7 +467,7 @@ def collect(jobs, log=print):
             if r is None:
                 missing.append((i, "missing (not run, still running, or killed before it ended)", where))
             elif r.get("status") != "ok":
-                missing.append((i, f"FAILED: {r.get('error', '?')}", where))
+                missing.append((i, f"FAILED: {one_line(r.get('error', '?'))}", where))
             else:
                 s = dict(r["sample"])
                 if store.find(s["q"], s["U"], s["meshKey"]) is not None:
