@@ -117,6 +117,9 @@ class FlowConditions:
 HOSTFILE_ENV = "SNAPFOAM_MPI_HOSTFILE"   # an Open MPI hostfile: mpirun --hostfile FILE (docs/benchmarks.md, "Past one machine")
 
 
+FORWARDED_ENV = ("LD_LIBRARY_PATH", "WM_PROJECT_DIR", "PATH")   # mpirun -x, with a hostfile
+
+
 class HostfileError(ValueError):
     """The hostfile named by SNAPFOAM_MPI_HOSTFILE cannot be used; the message names it."""
 
@@ -174,12 +177,18 @@ def hostfile(np_, environ=None):
 
 def mpirun_args(np_, environ=None):
     """mpirun for np processes. With SNAPFOAM_MPI_HOSTFILE set: --hostfile
-    FILE (np checked against its slots, never oversubscribed); without it,
+    FILE and -x for each of FORWARDED_ENV that is set (np checked against
+    the hostfile's slots, never oversubscribed); without it,
     this machine, with --oversubscribe when np exceeds the cores (Open MPI
     refuses more processes than slots otherwise)."""
-    path = hostfile(np_, environ)
+    env = os.environ if environ is None else environ
+    path = hostfile(np_, env)
     if path is not None:
-        return ["mpirun", "--hostfile", path, "-np", str(np_)]
+        # Ranks started on other hosts (ssh) get none of this shell's
+        # environment: pass on what the solvers need (the shellForces library
+        # on LD_LIBRARY_PATH, OpenFOAM's etc/ through WM_PROJECT_DIR, PATH)
+        exported = [a for v in FORWARDED_ENV if v in env for a in ("-x", v)]
+        return ["mpirun", "--hostfile", path] + exported + ["-np", str(np_)]
     args = ["mpirun", "-np", str(np_)]
     if np_ > (os.cpu_count() or 1):
         args.append("--oversubscribe")

@@ -114,6 +114,10 @@ def do_hostfile(args):
                                               "node1 slots=2\n")
     args_ = foamrun.mpirun_args(10, env_of(good))
     check(args_ == ["mpirun", "--hostfile", good, "-np", "10"], f"with a hostfile of 10 slots: {args_}")
+    # the solvers' environment passed on to remote ranks (-x), for each variable that is set
+    args_ = foamrun.mpirun_args(4, dict(env_of(good), LD_LIBRARY_PATH="/lib/x", WM_PROJECT_DIR="/of", HOME="/h"))
+    check(args_ == ["mpirun", "--hostfile", good, "-x", "LD_LIBRARY_PATH", "-x", "WM_PROJECT_DIR", "-np", "4"],
+          f"with LD_LIBRARY_PATH and WM_PROJECT_DIR set: {args_}")
     check(foamrun.hostfile_slots(good) == 10, f"slots {foamrun.hostfile_slots(good)}, expected 4 + 4 + 2")
     # a relative path is made absolute (mpirun runs in the solve folder)
     cwd = os.getcwd()
@@ -144,8 +148,10 @@ def do_hostfile(args):
     os.environ[foamrun.HOSTFILE_ENV] = good
     try:
         solver._run_solver(case, "simpleFoam", "simpleFoam")
+        forwarded = [a for v in ("LD_LIBRARY_PATH", "WM_PROJECT_DIR", "PATH") if v in os.environ for a in ("-x", v)]
         check(issued == [("decomposePar", ["decomposePar", "-force"]),
-                         ("simpleFoam", ["mpirun", "--hostfile", good, "-np", "2", "simpleFoam", "-parallel"]),
+                         ("simpleFoam", ["mpirun", "--hostfile", good] + forwarded
+                          + ["-np", "2", "simpleFoam", "-parallel"]),
                          ("reconstructPar", ["reconstructPar", "-latestTime"])], f"the runner issued {issued}")
         # A bad hostfile: the solve stops before anything is meshed (no folder), naming it
         os.environ[foamrun.HOSTFILE_ENV] = missing
@@ -187,7 +193,8 @@ def do_hostfile_solve(args):
     check(p.returncode == 0, f"the np-2 solve with a hostfile failed (exit {p.returncode})", out)
     with open(record) as f:
         calls = f.read().split("\n")
-    check(any(c.startswith(f"--hostfile {hosts} -np 2 simpleFoam -parallel") for c in calls),
+    check(any(c.startswith(f"--hostfile {hosts} -x LD_LIBRARY_PATH -x WM_PROJECT_DIR -x PATH -np 2 simpleFoam "
+                           "-parallel") for c in calls),
           f"mpirun was called as {calls}")
     with open(os.path.join(folder, "log.simpleFoam")) as f:
         log = f.read()
