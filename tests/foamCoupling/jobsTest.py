@@ -7,7 +7,8 @@ independent solves as a job array (scripts/studyJobs.py, snapfoamloop/jobs.py).
 Usage: jobsTest.py <check> --work DIR --apps BUILD/apps --lib BUILD/src/foamCoupling
 
   hostfile      (no tools, no MPI) the generated command lines: without the
-                variable as before; with it `mpirun --hostfile ABS -np N`, the
+                variable as before; with it `mpirun --hostfile ABS -x VAR.. -np N`
+                (-x for each of LD_LIBRARY_PATH, WM_PROJECT_DIR, PATH that is set), the
                 slots of every host summed (comments, max_slots, a host twice);
                 np above the slots, a missing file, a folder, a host without
                 slots=, a bad token, a hostfile with no host: each an error
