@@ -221,6 +221,8 @@ class FlowSolver:
         return text
 
     def _prepare(self, case, q, U, safe):
+        if self.np > 1:
+            self._mpirun(case, "mpirun")   # a bad hostfile: before any meshing (the moving mesh's solver too)
         if os.path.isdir(case):
             shutil.rmtree(case)
         os.makedirs(os.path.join(case, "constant"))

@@ -14,7 +14,8 @@ Usage: jobsTest.py <check> --work DIR --apps BUILD/apps --lib BUILD/src/foamCoup
                 slots=, a bad token, a hostfile with no host: each an error
                 naming the file (and np and the slots); the flow solver's
                 runner issues decomposePar / mpirun --hostfile ... -parallel /
-                reconstructPar; a bad hostfile stops a solve before any meshing
+                reconstructPar; a bad hostfile stops a solve (simpleFoam's and the
+                moving mesh's) before any meshing
   hostfileSolve a real np-2 flow solve of loopCase with SNAPFOAM_MPI_HOSTFILE
                 (localhost slots=2) through a recording mpirun on PATH: the
                 recorded command has --hostfile FILE -np 2, the solve ends with
@@ -55,7 +56,7 @@ SCRIPTS = os.path.join(HERE, "..", "..", "scripts")
 sys.path.insert(0, HERE)
 sys.path.insert(0, SCRIPTS)
 from velocityLoopTest import tool_environment  # noqa: E402
-from snapfoamloop import aerostore, foamrun, jobs  # noqa: E402
+from snapfoamloop import aerostore, foamrun, jobs, movingmesh  # noqa: E402
 
 STUDY_JOBS = os.path.abspath(os.path.join(SCRIPTS, "studyJobs.py"))
 PYTHON = "/usr/bin/python3"
@@ -160,6 +161,9 @@ def do_hostfile(args):
         real = foamrun.FlowSolver(case, "/nonexistent-apps", 2, "coarse", print)
         expect_error(lambda: real.solve(folder, [0.0, 0.0, 0.0], 1.0), missing, "mpirun failed")
         check(not os.path.exists(folder), "a solve with a bad hostfile made its folder (meshing started)")
+        moving = movingmesh.MovingMeshSolver(case, "/nonexistent-apps", 2, "coarse", 1, print)
+        expect_error(lambda: moving.solve_coupled(folder, [0.0, 0.0, 0.0], 1.0), missing, "mpirun failed")
+        check(not os.path.exists(folder), "a moving-mesh solve with a bad hostfile made its folder")
         # Serial solves never use it
         issued.clear()
         solver.np = 1
@@ -167,7 +171,7 @@ def do_hostfile(args):
         check(issued == [("simpleFoam", ["simpleFoam"])], f"serial: {issued}")
     finally:
         os.environ.pop(foamrun.HOSTFILE_ENV, None)
-    print("hostfile: command lines with and without a hostfile, 7 refusals naming the file, the runner's commands")
+    print("hostfile: command lines with and without a hostfile, 8 refusals naming the file, the runner's commands")
 
 
 def do_hostfile_solve(args):
