@@ -247,6 +247,69 @@ def richardson(h, f):
     return out
 
 
+def record_forces(record):
+    """{U: {drag, lift, F_q1, F_q3, F_q4}} of the record's upward branch (the
+    loop's coarse consistent state, reached from the previous velocity)."""
+    import csv
+    out = {}
+    with open(record) as f:
+        for r in csv.DictReader(f):
+            if r["direction"] == "up":
+                out[float(r["U_m_s"])] = {"drag": float(r["drag_N"]), "lift": float(r["lift_N"]),
+                                          **{k: float(r[k]) for k in ("F_q1", "F_q3", "F_q4")}}
+    return out
+
+
+def reproducibility(results, record, np_, variant="kEpsilon"):
+    """The coarse solve of this study (fresh mesh, uniform start) against the
+    loop record's coarse state at the same U (mesh moved from the previous
+    velocity, mapped start): the same level and equations, another history.
+    Their difference is the floor below which level-to-level differences
+    are not resolved (the coupling tolerance, the forces' settling rule)."""
+    rec = record_forces(record)
+    out = []
+    for s in results["solves"]:
+        if s["variant"] == variant and s["np"] == np_ and s["level"] == "coarse" and "error" not in s \
+                and s["U"] in rec:
+            out.append({"U": s["U"], **{f"{k}_relDiff": (value(s, k) - v) / v for k, v in rec[s["U"]].items()},
+                        "record": rec[s["U"]]})
+    return sorted(out, key=lambda d: d["U"])
+
+
+def comparisons(results, np_):
+    """Other variants (e.g. kOmegaSST) against kEpsilon at the same level, U
+    and np; and np 1 against np (the same level and U): the speed-up
+    S = T_1 / T_n and Amdahl's serial fraction f from S = 1 / (f + (1 - f)/n),
+    f = (n/S - 1)/(n - 1), a model of the measured pair."""
+    ok = {key_of(s): s for s in results["solves"] if "error" not in s}
+    out = {"variants": [], "parallel": []}
+    for s in ok.values():
+        base = ok.get(f"kEpsilon|{s['level']}|{s['U']:g}|np{s['np']}")
+        if s["variant"] != "kEpsilon" and base:
+            out["variants"].append({
+                "variant": s["variant"], "level": s["level"], "U": s["U"], "np": s["np"],
+                "converged": s["converged"], "baseConverged": base["converged"],
+                **{f"{k}_relDiff": (value(s, k) - value(base, k)) / value(base, k) for k in ("drag", "lift", "F_q1")},
+                "wall_s": s["wall_s"], "baseWall_s": base["wall_s"], "flowIterations": s["flowIterations"],
+                "baseFlowIterations": base["flowIterations"]})
+        if s["variant"] == "kEpsilon" and s["np"] == 1:
+            for n_s in ok.values():
+                if n_s["variant"] == "kEpsilon" and n_s["np"] > 1 and n_s["level"] == s["level"] and n_s["U"] == s["U"]:
+                    n = n_s["np"]
+                    S = s["wall_s"] / n_s["wall_s"]
+                    per_it = (s["wall_s"] / s["flowIterations"]) / (n_s["wall_s"] / n_s["flowIterations"])
+                    out["parallel"].append({
+                        "level": s["level"], "U": s["U"], "np": n, "wall1_s": s["wall_s"], "walln_s": n_s["wall_s"],
+                        "iterations1": s["flowIterations"], "iterationsn": n_s["flowIterations"],
+                        "speedup": S, "speedupPerIteration": per_it,
+                        "serialFractionAmdahl": (n / S - 1) / (n - 1),
+                        "serialFractionAmdahlPerIteration": (n / per_it - 1) / (n - 1),
+                        "peakRSSPerRank1_MiB": s["peakRSSPerRank_MiB"], "peakRSSPerRankn_MiB": n_s["peakRSSPerRank_MiB"],
+                        "peakRSSAllRanksn_MiB": n_s["peakRSSAllRanks_MiB"],
+                        "drag_relDiff": (n_s["drag"] - s["drag"]) / s["drag"]})
+    return out
+
+
 def analyse(case, results, np_, variant="kEpsilon"):
     """Per U and quantity: the levels, their values, and the Richardson
     analysis of the three finest converged ones."""
@@ -291,25 +354,38 @@ def plot(rows, summary, path, case):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     plt.rcParams.update({"font.size": 11})
-    fig, axes = plt.subplots(1, 4, figsize=(21, 5.4))
+    fig, axes = plt.subplots(2, 2, figsize=(15, 11))
+    axes = axes.ravel()
     Us = sorted({r["U"] for r in rows})
     colours = dict(zip(Us, ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple")))
     for ax, name, label in zip(axes[:3], ("drag", "lift", "F_q1"), ("drag", "lift", "F_q1")):
+        named = set()
         for U in Us:
-            rs = [r for r in rows if r["U"] == U and r["quantity"] == name and r["converged"]
-                  and r["relErrorVsExtrapolated"] != ""]
+            rs = sorted((r for r in rows if r["U"] == U and r["quantity"] == name and r["converged"]),
+                        key=lambda r: r["wall_s"])
             if not rs:
                 continue
-            rs.sort(key=lambda r: r["wall_s"])
-            ax.loglog([r["wall_s"] for r in rs], [max(abs(r["relErrorVsExtrapolated"]) * 100, 1e-3) for r in rs],
-                      "o-", color=colours[U], label=f"U = {U:g} m/s")
-            for r in rs:
-                ax.annotate(r["level"], (r["wall_s"], max(abs(r["relErrorVsExtrapolated"]) * 100, 1e-3)),
-                            textcoords="offset points", xytext=(4, 4), fontsize=8)
+            if rs[0]["relErrorVsExtrapolated"] != "":
+                pts = [(r["wall_s"], abs(r["relErrorVsExtrapolated"]) * 100, r["level"]) for r in rs]
+                style, lab = "o-", f"U = {U:g} m/s"
+            else:
+                # no extrapolation (oscillatory, divergent, too few levels): against the finest level
+                finest = min(rs, key=lambda r: r["h_over_hcoarse"])
+                pts = [(r["wall_s"], abs(r["value"] - finest["value"]) / abs(finest["value"]) * 100, r["level"])
+                       for r in rs if r is not finest]
+                style, lab = "s--", f"U = {U:g} m/s: vs {finest['level']} ({rs[0]['convergence']})"
+            pts = [(w, max(e, 1e-3), lv) for w, e, lv in pts]
+            if not pts:
+                continue
+            ax.loglog([p[0] for p in pts], [p[1] for p in pts], style, color=colours[U], label=lab)
+            for w, e, lv in pts:
+                if lv not in named:   # each level named once per panel
+                    named.add(lv)
+                    ax.annotate(lv, (w, e), textcoords="offset points", xytext=(4, 4), fontsize=9)
         ax.axhline(2.0, color="grey", ls=":", lw=1)
-        ax.set_xlabel("wall time per consistent solve (s, np 2)")
-        ax.set_ylabel(f"|{label} - Richardson extrapolation| / |extrapolation| (%)")
-        ax.set_title(f"{label}: error against cost", fontsize=11)
+        ax.set_xlabel("wall time per consistent solve (s, np 2, incl. meshing)")
+        ax.set_ylabel(f"|{label} error| / |Richardson extrapolation| (%)")
+        ax.set_title(f"{label}: relative error against cost (dotted: 2%)")
         ax.grid(alpha=0.3, which="both")
         if ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=9)
@@ -336,11 +412,12 @@ def plot(rows, summary, path, case):
     ax.set_xlim(-0.03, 1.05)
     ax.set_xlabel("cell size h / h_coarse")
     ax.set_ylabel("drag of the consistent state (N)")
-    ax.set_title("drag against cell size; * Richardson extrapolation", fontsize=11)
+    ax.set_title("drag against cell size (*: Richardson extrapolation, dashed: f_ext + C h^p)")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=9)
     fig.suptitle(f"Mesh convergence of the consistent coupled state: {os.path.basename(case)}, scheme movingMesh "
-                 "(shellSimpleFoam), kEpsilon; coarse/medium/fine/xfine = h_coarse / 1, 1.5, 2, 3", fontsize=12)
+                 "(shellSimpleFoam), kEpsilon\nlevels coarse/medium/fine/xfine: h_coarse / 1, 1.5, 2, 3; each level its own "
+                 "consistent state", fontsize=13)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -437,7 +514,21 @@ def main(argv=None):
             write_csv(os.path.join(out_dir, "meshStudy.csv"), rows)
     rows, summary = analyse(case, results, a.np)
     results["analysis"] = summary
+    results["coarseAgainstLoopRecord"] = reproducibility(results, a.record, a.np)
+    results["comparisons"] = comparisons(results, a.np)
     save(result_path, results)
+    for d in results["comparisons"]["variants"]:
+        log(f"  {d['variant']} against kEpsilon, {d['level']} at {d['U']:g} m/s: drag {100 * d['drag_relDiff']:+.2f}%, "
+            f"lift {100 * d['lift_relDiff']:+.2f}%, F_q1 {100 * d['F_q1_relDiff']:+.2f}%, wall {d['wall_s']:.0f} s against "
+            f"{d['baseWall_s']:.0f} s, converged {d['converged']}")
+    for d in results["comparisons"]["parallel"]:
+        log(f"  np 1 against np {d['np']}, {d['level']} at {d['U']:g} m/s: {d['wall1_s']:.0f} s / {d['walln_s']:.0f} s, "
+            f"speed-up {d['speedup']:.2f} (per iteration {d['speedupPerIteration']:.2f}), Amdahl serial fraction "
+            f"{d['serialFractionAmdahl']:.2f} (per iteration {d['serialFractionAmdahlPerIteration']:.2f}), peak RSS per "
+            f"rank {d['peakRSSPerRank1_MiB']} / {d['peakRSSPerRankn_MiB']} MiB")
+    for d in results["coarseAgainstLoopRecord"]:
+        log(f"  coarse at {d['U']:g} m/s against the loop record (same level, another history): drag "
+            f"{100 * d['drag_relDiff']:+.2f}%, lift {100 * d['lift_relDiff']:+.2f}%, F_q1 {100 * d['F_q1_relDiff']:+.2f}%")
     write_csv(os.path.join(out_dir, "meshStudy.csv"), rows)
     if rows:
         plot(rows, summary, os.path.join(out_dir, "meshStudy.png"), case)
