@@ -179,7 +179,37 @@ def run_one(case, out_dir, apps, level, U, q0, np_, variant, log):
              date=time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()))
     s["F_q"] = s.pop("forces")
     velocityLoop.prune(work, set())   # meshes and fields go, logs and records stay
+    s.update(stage_times(work) or {})
     return s
+
+
+def work_dir(out_dir, s):
+    return os.path.join(out_dir, "work", f"{s['variant']}-{s['level']}-U{s['U']:g}-np{s['np']}")
+
+
+def stage_times(work):
+    """From the logs the pruned work folder keeps, summed over the solve's
+    runs (solve, solve.r1, ...): the coupled solver's last ClockTime and
+    ExecutionTime (CPU of rank 0) and snappyHexMesh's meshing time, s."""
+    out = {"solverClock_s": 0.0, "solverCPU_s": 0.0, "snappyHexMesh_s": 0.0}
+    if not os.path.isdir(work):
+        return None
+    for d in sorted(os.listdir(work)):
+        if not d.startswith("solve") or d.endswith(".failed"):
+            continue
+        try:
+            with open(os.path.join(work, d, "log.shellSimpleFoam"), errors="replace") as f:
+                m = re.findall(r"ExecutionTime = ([\d.eE+-]+) s\s+ClockTime = ([\d.eE+-]+) s", f.read())
+            if m:
+                out["solverCPU_s"] += float(m[-1][0])
+                out["solverClock_s"] += float(m[-1][1])
+            with open(os.path.join(work, d, "log.snappyHexMesh"), errors="replace") as f:
+                m = re.findall(r"Finished meshing in = ([\d.eE+-]+) s", f.read())
+            if m:
+                out["snappyHexMesh_s"] += float(m[-1])
+        except OSError:
+            continue
+    return out
 
 
 def save(path, results):
@@ -328,7 +358,8 @@ def analyse(case, results, np_, variant="kEpsilon"):
                 v = value(s, name)
                 rows.append({"U": U, "quantity": name, "level": s["level"], "h_over_hcoarse": round(s["h"], 4),
                              "cells": s["cells"], "value": v, "converged": int(bool(s["converged"])),
-                             "wall_s": s["wall_s"], "flowIterations": s["flowIterations"],
+                             "wall_s": s["wall_s"], "solverClock_s": s.get("solverClock_s", ""),
+                             "snappyHexMesh_s": s.get("snappyHexMesh_s", ""), "flowIterations": s["flowIterations"],
                              "peakRSSPerRank_MiB": s["peakRSSPerRank_MiB"],
                              "relErrorVsExtrapolated": (v - ext) / ext if ext else "",
                              "observedOrder": rich.get("p") if rich.get("p") is not None else "",
@@ -340,7 +371,8 @@ def analyse(case, results, np_, variant="kEpsilon"):
 
 def write_csv(path, rows):
     import csv
-    fields = ["U", "quantity", "level", "h_over_hcoarse", "cells", "value", "converged", "wall_s",
+    fields = ["U", "quantity", "level", "h_over_hcoarse", "cells", "value", "converged", "wall_s", "solverClock_s",
+              "snappyHexMesh_s",
               "flowIterations", "peakRSSPerRank_MiB", "relErrorVsExtrapolated", "observedOrder", "convergence",
               "extrapolated", "GCI_fine", "relDiffFinestTwo"]
     with open(path, "w", newline="") as f:
@@ -512,6 +544,11 @@ def main(argv=None):
                     f"{s['peakRSSPerRank_MiB']} MiB")
             rows, summary = analyse(case, results, a.np)
             write_csv(os.path.join(out_dir, "meshStudy.csv"), rows)
+    for s in results["solves"]:
+        if "error" not in s and "solverClock_s" not in s:
+            st = stage_times(work_dir(out_dir, s))
+            if st:
+                s.update(st)
     rows, summary = analyse(case, results, a.np)
     results["analysis"] = summary
     results["coarseAgainstLoopRecord"] = reproducibility(results, a.record, a.np)
