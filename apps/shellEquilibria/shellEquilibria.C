@@ -47,10 +47,18 @@ Description
     in src/shell/equilibria/FrozenLoadStudy.cpp); the equilibria {}
     sub-dictionary is not needed then.
 
+    With -allEquilibria '(0 20)' it lists every equilibrium at those shallow
+    tip loads (N) for any kinematics, by total-degree homotopy
+    (src/shell/homotopy: 3^N paths, each accounted for; an incomplete
+    accounting is a FatalError after the file is written) and writes
+    postProcessing/shellEquilibria/allEquilibria.json, including the
+    polynomial system solved, for an independent solver.
+
 Usage
     shellEquilibria [-case DIR] [-printEnergy] [-noPlot]
     shellEquilibria [-case DIR] -loadDirection '(c1 c3 c4)' -lambdaMax L
                     [-lambdaMin L0] [-nLoads N] [-lambda value]
+    shellEquilibria [-case DIR] -allEquilibria '(F1 F2 ...)'
 
 \*---------------------------------------------------------------------------*/
 
@@ -66,6 +74,7 @@ Usage
 #include "equilibria/FrozenLoadStudy.hpp"
 #include "equilibria/UnloadedStates.hpp"
 #include "equilibria/LocalMinimiser.hpp"
+#include "homotopy/AllEquilibriaReport.hpp"
 #include "core/Error.hpp"
 #include "core/Json.hpp"
 
@@ -332,6 +341,8 @@ int main(int argc, char* argv[])
     argList::addOption("lambdaMax", "value", "with -loadDirection: largest lambda (required)");
     argList::addOption("nLoads", "N", "with -loadDirection: sweep points (default 401)");
     argList::addOption("lambda", "value", "with -loadDirection: also list the equilibria at this lambda");
+    argList::addOption("allEquilibria", "(F1 F2 ...)",
+        "every equilibrium at these tip loads (N) by homotopy, any kinematics (allEquilibria.json)");
 
     #include "setRootCase.H"
     #include "createTime.H"
@@ -378,6 +389,41 @@ int main(int argc, char* argv[])
         catch (const sh::ConvergenceError& e)
         {
             FatalErrorInFunction << "Did not converge: " << e.what() << exit(FatalError);
+        }
+        return 0;
+    }
+
+    if (args.found("allEquilibria"))
+    {
+        const scalarList loads(args.lookup("allEquilibria")());
+        if (loads.empty())
+        {
+            FatalErrorInFunction << "-allEquilibria needs at least one load" << exit(FatalError);
+        }
+        try
+        {
+            const sh::ShellEnergyModel model(inputs.parameters, inputs.kinematics, inputs.airyOrder);
+            const std::vector<sh::LoadedEquilibria> result =
+                sh::allEquilibriaUnderTipLoads(model, std::vector<double>(loads.begin(), loads.end()));
+            mkDir(outDir);
+            sh::writeAllEquilibriaJson(outDir/"allEquilibria.json", model, result);
+            Info<< sh::summariseAllEquilibria(model, result).c_str()
+                << "Wrote " << outDir/"allEquilibria.json" << nl;
+            for (const sh::LoadedEquilibria& l : result)
+            {
+                if (!l.result.complete())
+                {
+                    FatalErrorInFunction
+                        << "The homotopy at F = " << l.load << " N did not account for every path ("
+                        << l.result.homotopy.summary().c_str() << "): the list is not every equilibrium"
+                        << " (allEquilibria.json has what was found)" << exit(FatalError);
+                }
+            }
+            Info<< "End" << endl;
+        }
+        catch (const sh::InputError& e)
+        {
+            FatalErrorInFunction << "Invalid input: " << e.what() << exit(FatalError);
         }
         return 0;
     }

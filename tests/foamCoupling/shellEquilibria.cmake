@@ -84,3 +84,15 @@ snapfoam_foam_test(shellEquilibria.frozenLoadWrongSize failure "-loadDirection h
   $<TARGET_FILE:shellEquilibria> -case ${cases}/step -loadDirection "(1 2)" -lambdaMax 40)
 snapfoam_foam_test(shellEquilibria.frozenLoadZeroDirection failure "load direction must be finite and non-zero"
   $<TARGET_FILE:shellEquilibria> -case ${cases}/step -loadDirection "(0 0 0)" -lambdaMax 40)
+
+# Every equilibrium for any kinematics (-allEquilibria, total-degree homotopy) against
+# PHCpack on the same polynomial systems: the paper's ansatz, five even terms, four +
+# a twist odd in y, at 0 and 20 N (tests/foamCoupling/homotopyCheck.py, about 40 s).
+add_test(NAME foamCoupling.shellEquilibria.homotopyAgainstPHCpack
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/homotopyCheck.py ${app}
+          ${CMAKE_CURRENT_SOURCE_DIR}/shellEquilibriaCase ${CMAKE_CURRENT_BINARY_DIR}/homotopyCheck)
+set_tests_properties(foamCoupling.shellEquilibria.homotopyAgainstPHCpack PROPERTIES
+  ENVIRONMENT "${SNAPFOAM_FOAM_TEST_ENVIRONMENT};PWD=${CMAKE_CURRENT_BINARY_DIR}"
+  PASS_REGULAR_EXPRESSION "homotopyCheck: OK"
+  FAIL_REGULAR_EXPRESSION "homotopyCheck: FAILED|Traceback"
+  TIMEOUT 300)

@@ -19,6 +19,8 @@
 
 #include <cmath>
 #include <complex>
+#include <cstdint>
+#include <iostream>
 
 using namespace snapfoam::shell;
 using cd = std::complex<double>;
@@ -265,4 +267,71 @@ TEST(AllEquilibria, PaperShellWithinAMicronewtonOfTheFolds)
     for (double F : {t.snapThrough->load - 1e-6, t.snapThrough->load + 1e-6, t.snapBack->load - 1e-6,
                      t.snapBack->load + 1e-6})
         expectSameEquilibria(model, finder, F);
+}
+
+namespace {
+
+// The paper's terms plus the next ones of a polynomial ansatz (clamped:
+// powers of x >= 2), even in y and, with `odd`, a twist odd in y.
+Kinematics richerAnsatz(int n, bool odd)
+{
+    std::vector<PolynomialTerm> t = {{"q1", 2, 0, 0.5}, {"q3", 3, 0, 1.0 / 6}, {"q4", 2, 2, 0.5},
+                                     {"q5", 4, 0, 1.0 / 24}, {"q6", 3, 2, 1.0 / 6}, {"q7", 2, 4, 1.0 / 24}};
+    t.resize(static_cast<std::size_t>(n - (odd ? 1 : 0)));
+    if (odd) t.push_back({"t", 2, 1, 0.5});
+    return Kinematics(t);
+}
+
+}  // namespace
+
+// No exact method to compare with beyond three coordinates: every equilibrium
+// that plain Newton reaches from 300 random starts must be one the homotopy
+// found (a miss fails), and the unloaded shell keeps its single stable state.
+// The independent solver PHCpack checks the counts (tests/shell/phcpackCheck.py).
+TEST(AllEquilibria, RicherAnsatzContainsEveryEquilibriumNewtonReaches)
+{
+    for (auto [n, odd] : {std::pair{5, false}, std::pair{5, true}}) {
+        const ShellEnergyModel model(ShellParameters::paper(), richerAnsatz(n, odd));
+        const Eigen::VectorXd Q = 20.0 * shallowTipLoadDirection(model);
+        const AllEquilibria all = findAllEquilibria(model, Q);
+        ASSERT_TRUE(all.complete()) << all.homotopy.summary();
+        EXPECT_EQ(all.homotopy.totalDegree, std::pow(3.0, n));
+        const Eigen::VectorXd scale = model.coordinateScale();
+        const EnergyPolynomial e = model.total().scaled(scale);
+        const Eigen::VectorXd Qs = Q.cwiseProduct(scale);
+        int reached = 0;
+        std::uint64_t state = 12345;
+        const auto uniform = [&] {
+            state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+            return double(state >> 11) / double(1ULL << 53) * 2.0 - 1.0;
+        };
+        for (int start = 0; start < 300; ++start) {
+            Eigen::VectorXd x(n);
+            for (int j = 0; j < n; ++j) x[j] = 3.0 * uniform();
+            bool converged = false;
+            for (int it = 0; it < 60 && !converged; ++it) {
+                const Eigen::VectorXd step = e.hessian(x).fullPivLu().solve(e.gradient(x) - Qs);
+                if (!step.allFinite()) break;
+                x -= step;
+                converged = step.norm() < 1e-12 * (1 + x.norm());
+            }
+            if (!converged || x.norm() > 1e3) continue;
+            ++reached;
+            bool found = false;
+            for (const Equilibrium& eq : all.equilibria)
+                found = found || (eq.q.cwiseQuotient(scale) - x).norm() < 1e-6 * (1 + x.norm());
+            EXPECT_TRUE(found) << "n = " << n << ": Newton reached x = " << x.transpose()
+                               << ", not among the homotopy's " << all.equilibria.size() << " ("
+                               << all.homotopy.summary() << ")";
+        }
+        EXPECT_GT(reached, 30) << n;
+        const AllEquilibria unloaded = findAllEquilibria(model, Eigen::VectorXd::Zero(n));
+        ASSERT_TRUE(unloaded.complete()) << unloaded.homotopy.summary();
+        int stable = 0;
+        for (const auto& eq : unloaded.equilibria) stable += eq.stable ? 1 : 0;
+        EXPECT_GE(stable, 1);
+        std::cout << "n = " << n << (odd ? " (with twist)" : "") << ": loaded " << all.homotopy.summary()
+                  << ", " << all.homotopy.seconds << " s; unloaded " << stable << " stable of "
+                  << unloaded.equilibria.size() << " real\n";
+    }
 }

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <string>
 
 namespace snapfoam::shell {
@@ -55,6 +56,40 @@ GradientSystem::GradientSystem(const EnergyPolynomial& energy,
             throw InputError("homotopy: equilibrium equation " + std::to_string(i)
                              + " does not depend on the coordinates (a coordinate without stiffness)");
     }
+}
+
+std::vector<std::vector<Monomial>> GradientSystem::monomials() const
+{
+    const std::size_t n = static_cast<std::size_t>(n_);
+    std::vector<std::vector<Monomial>> out(n);
+    for (int i = 0; i < n_; ++i) {
+        std::map<std::vector<int>, double> terms;
+        std::vector<int> p(n, 0);
+        terms[p] += p0_[i];
+        for (int j = 0; j < n_; ++j) {
+            p.assign(n, 0);
+            ++p[j];
+            terms[p] += c2_(i, j);
+            for (int k = 0; k < n_; ++k) {
+                p.assign(n, 0);
+                ++p[j];
+                ++p[k];
+                terms[p] += 0.5 * c3_[(static_cast<std::size_t>(i) * n + j) * n + k];
+                for (int l = 0; l < n_; ++l) {
+                    std::vector<int> q = p;
+                    ++q[l];
+                    terms[q] += c4_[((static_cast<std::size_t>(i) * n + j) * n + k) * n + l] / 6.0;
+                }
+            }
+        }
+        for (const auto& [powers, c] : terms) {
+            int degree = 0;
+            for (int e : powers) degree += e;
+            if (c != 0.0 && degree <= degree_[static_cast<std::size_t>(i)])
+                out[static_cast<std::size_t>(i)].push_back({powers, c});
+        }
+    }
+    return out;
 }
 
 double GradientSystem::totalDegree() const

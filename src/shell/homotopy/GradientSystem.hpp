@@ -37,6 +37,9 @@ public:
     /// prod d_i: the number of paths of a total-degree homotopy.
     double totalDegree() const;
 
+    /// Equation i as monomials (coefficient, powers of x_0..x_N-1), zero
+    /// coefficients dropped: the system as another solver reads it.
+    std::vector<std::vector<Monomial>> monomials() const;
     /// F(x) and, if J is given, dF/dx (N x N: the Hessian of E).
     void evaluate(const Eigen::Ref<const Eigen::VectorXcd>& x, Eigen::VectorXcd& F,
                   Eigen::MatrixXcd* J) const;

@@ -48,6 +48,7 @@ std::string HomotopyResult::summary() const
        << singularPaths << " to singular roots, " << infinitePaths << " to infinity, "
        << failedPaths << " failed";
     if (retrackedPaths) os << " (" << retrackedPaths << " tracked again)";
+    if (completedByConjugation) os << " (" << completedByConjugation << " roots completed by conjugation)";
     os << "; " << (complete() ? "complete" : "INCOMPLETE");
     return os.str();
 }
@@ -222,6 +223,10 @@ HomotopyRoot refine(const GradientSystem& f, Eigen::VectorXcd x, const HomotopyO
         }
         converged = dx.norm() <= 1e-13 * (1.0 + x.norm());
     }
+    // At rounding level the step may not shrink below 1e-13 (a condition of
+    // 1e4 amplifies the residual's round-off): a residual at rounding level
+    // is convergence too; singularity is then the condition number's call.
+    converged = converged || best <= 1e-13;
     f.evaluate(bestX, F, &J);
     r.x = bestX;
     r.residual = best;
@@ -396,6 +401,28 @@ HomotopyResult solveByTotalDegreeHomotopy(const GradientSystem& system, const Ho
             ++result.singularPaths;
         else
             ++result.nonsingularPaths;
+    }
+    // Conjugate completion (the system has real coefficients).
+    const std::size_t found = result.roots.size();
+    for (std::size_t i = 0; i < found; ++i) {
+        const HomotopyRoot& r = result.roots[i];
+        if (r.real) continue;
+        const Eigen::VectorXcd conjugate = r.x.conjugate();
+        bool present = false;
+        for (const auto& other : result.roots)
+            present = present || sameRoot(other.x, conjugate, r.singular ? 1e-4 : 1e-8);
+        if (present) continue;
+        HomotopyRoot c = refine(system, conjugate, options);
+        c.multiplicity = r.multiplicity;
+        result.roots.push_back(c);
+        ++result.completedByConjugation;
+        if (result.infinitePaths >= c.multiplicity) {
+            result.infinitePaths -= c.multiplicity;
+            (c.singular ? result.singularPaths : result.nonsingularPaths) += c.multiplicity;
+        } else {
+            result.failures.push_back("a root completed by conjugation has no path to account for it");
+            ++result.failedPaths;
+        }
     }
     result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return result;

@@ -64,6 +64,12 @@ struct HomotopyResult {
     double totalDegree = 0;           ///< paths started
     int nonsingularPaths = 0, singularPaths = 0, infinitePaths = 0, failedPaths = 0;
     int retrackedPaths = 0;           ///< tracked again (path jumping or a failed step)
+    /// Non-real roots whose complex conjugate no path reached: the system is
+    /// real, so the conjugate is a root too; it is added (Newton-polished) and
+    /// one path counted at infinity is taken to have been lost to it. A path
+    /// lost to a real root cannot be detected this way (tests compare the
+    /// real roots with PHCpack's).
+    int completedByConjugation = 0;
     std::vector<HomotopyRoot> roots;  ///< distinct finite roots
     std::vector<std::string> failures;  ///< why each failed path failed
     double seconds = 0;
