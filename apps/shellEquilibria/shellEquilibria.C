@@ -138,7 +138,8 @@ void continuationStudy
     // clamp's: equilibria/UnloadedStates); the path is traced from the most
     // curled (largest tip rotation w_x(Lx, 0)), the one the paper loads.
     const double Lx = model.parameters().planform.Lx;
-    const std::vector<Eigen::VectorXd> minima = sh::findStableUnloadedStates(model).states;
+    const sh::UnloadedStates unloaded = sh::findStableUnloadedStates(model);
+    const std::vector<Eigen::VectorXd>& minima = unloaded.states;
     const auto tipRotation = [&](const Eigen::VectorXd& q)
     {
         double t = 0;
@@ -269,17 +270,21 @@ void continuationStudy
                     {"stopReason", lr.stopReason}};
     };
     const std::string note =
-        "the energy is not quadratic in all coordinates but one (an imperfect clamp), so the exhaustive "
-        "search does not apply: the path of the unloaded state was traced by continuation, and "
-        "equilibria off that path were not searched for";
+        "the energy is not quadratic in all coordinates but one (an imperfect clamp or a richer ansatz), so "
+        "the univariate elimination does not apply: the path of the unloaded state was traced by "
+        "continuation; the unloaded states were found by " + unloaded.method + "; equilibria off the "
+        "traced path at other loads are listed by shellEquilibria -allEquilibria";
     Json t;
     t["description"] = "tip dead load at (Lx, 0), F > 0 opens the shell; loads in N, q in SI units";
     t["F1"] = F1 ? number(F1->load) : Json(nullptr);
     t["F2"] = F2 ? number(F2->load) : Json(nullptr);
     t["unloaded"] = stateJson(k, q0);
-    // Found from the starts, not searched exhaustively: a lower bound.
+    // Exhaustive by the homotopy (N <= 8, every path accounted for), else
+    // found from Newton's starts: a lower bound, and "monostable" not claimed.
     t["unloadedStableEquilibria"] = int(minima.size());
-    t["monostableUnloaded"] = minima.size() > 1 ? Json(false) : Json(nullptr);
+    t["unloadedStatesMethod"] = unloaded.method;
+    t["monostableUnloaded"] = minima.size() > 1 ? Json(false)
+                            : unloaded.exhaustive ? Json(true) : Json(nullptr);
     {
         Json all = Json::array();
         for (const Eigen::VectorXd& q : minima) all.push_back(stateJson(k, q));
@@ -300,8 +305,8 @@ void continuationStudy
     sh::json::writeFile(outDir/"thresholds.json", t);
 
     std::ostringstream os;
-    os << minima.size() << " stable unloaded state(s) found (Newton from q = 0 and from the perfect clamp's;"
-       << " not an exhaustive search); traced from q = (";
+    os << minima.size() << " stable unloaded state(s) found (" << unloaded.method << ")"
+       << (unloaded.exhaustive && minima.size() == 1 ? ": monostable" : "") << "; traced from q = (";
     for (int j = 0; j < k.size(); ++j) os << (j ? ", " : "") << k.term(j).name << " " << q0[j];
     os << ")\nShallow tip dead load (continuation, " << shallow.points.size() << " points):\n"
        << "  F2 (snap-through, curled branch ends) = " << (F2 ? std::to_string(F2->load) + " N" : "none") << '\n'
@@ -476,7 +481,8 @@ int main(int argc, char* argv[])
         if (!exhaustiveApplies(model))
         {
             Info<< "The energy is not quadratic in all coordinates but one (an"
-                << " imperfect clamp): tracing the load path by continuation" << endl;
+                << " imperfect clamp or a richer ansatz): tracing the load path by"
+                << " continuation" << endl;
             continuationStudy(model, options, outDir);
             if (!args.found("noPlot"))
             {

@@ -41,7 +41,10 @@ TEST(UnloadedStates, SoftRootHasTheCurledAndTheStraightState)
     r.rootDisplacementStiffness = 1e5;  // Pa: the soft root of RootRestraintsTest
     const ShellEnergyModel soft(ShellParameters::paper(), Kinematics::withRoot(Kinematics::paperAnsatz().terms(), r));
     const UnloadedStates u = findStableUnloadedStates(soft);
-    EXPECT_FALSE(u.exhaustive);
+    // No univariate elimination for the clamp's energy: every equilibrium by
+    // the homotopy (4 coordinates, 81 paths), which confirms the two minima.
+    EXPECT_TRUE(u.exhaustive) << u.method;
+    EXPECT_NE(u.method.find("homotopy"), std::string::npos) << u.method;
     ASSERT_EQ(u.states.size(), 2u) << u.method;
     double lo = 1e300, hi = -1e300;
     for (const auto& q : u.states) {
@@ -61,6 +64,7 @@ TEST(UnloadedStates, StiffRootKeepsOnlyTheCurledState)
     r.rootSlopeStiffness = 2.25e4;      // N/rad
     const ShellEnergyModel stiff(ShellParameters::paper(), Kinematics::withRoot(Kinematics::paperAnsatz().terms(), r));
     const UnloadedStates u = findStableUnloadedStates(stiff);
+    EXPECT_TRUE(u.exhaustive) << u.method;  // so the shell is monostable unloaded
     ASSERT_EQ(u.states.size(), 1u);
     EXPECT_GT(tipRotation(stiff.kinematics(), u.states[0]), 2.0);
 }

@@ -4,6 +4,7 @@
 #include "core/Error.hpp"
 #include "equilibria/Equilibria.hpp"
 #include "equilibria/LocalMinimiser.hpp"
+#include "homotopy/AllEquilibria.hpp"
 
 namespace snapfoam::shell {
 
@@ -50,6 +51,20 @@ UnloadedStates findStableUnloadedStates(const ShellEnergyModel& model)
         out.exhaustive = true;
         out.method = "exhaustive (univariate elimination)";
     } catch (const InputError&) {
+        // Every equilibrium by the total-degree homotopy when its 3^N paths
+        // are affordable (N <= homotopyMaxCoordinates) and all are accounted for.
+        if (model.size() <= homotopyMaxCoordinates) {
+            const AllEquilibria all = findAllEquilibria(model, Eigen::VectorXd::Zero(n));
+            if (all.complete()) {
+                for (const auto& e : all.equilibria)
+                    if (e.stable) out.states.push_back(e.q);
+                out.exhaustive = true;
+                out.method = "exhaustive (total-degree homotopy: " + all.homotopy.summary() + ")";
+                if (!out.states.empty()) return out;
+            }
+        }
+        out.exhaustive = false;
+        out.states.clear();
         const Eigen::VectorXd scale = model.coordinateScale();
         const EnergyPolynomial scaled = model.total().scaled(scale);
         std::vector<Eigen::VectorXd> starts{Eigen::VectorXd::Zero(n)};

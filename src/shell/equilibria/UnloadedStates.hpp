@@ -1,7 +1,10 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The stable equilibria of the shell without load, for any kinematics: every
-// one of them (the exhaustive search) where the energy has the structure it
-// needs, else Newton minimisation from q = 0 and from the stable states of the
+// one of them where the energy has the structure the exhaustive search needs,
+// or else, up to homotopyMaxCoordinates coordinates, by the total-degree
+// homotopy (src/shell/homotopy: 3^N paths, 6561 for N = 8, every one
+// accounted for); beyond that, or when a path is not accounted for, Newton
+// minimisation from q = 0 and from the stable states of the
 // same shell perfectly clamped (the terms with a power of x >= 2, the root's
 // coordinates at 0): an imperfect clamp keeps the perfect clamp's states
 // nearby, and adds the straight one a soft root can hold.
@@ -14,6 +17,9 @@
 #include <vector>
 
 namespace snapfoam::shell {
+
+/// Largest N for which the unloaded states are found by homotopy.
+constexpr int homotopyMaxCoordinates = 8;
 
 struct UnloadedStates {
     std::vector<Eigen::VectorXd> states;  ///< distinct, stable; physical coordinates
