@@ -53,6 +53,7 @@ from snapfoamloop.config import LoopConfig  # noqa: E402
 
 QUANTITIES = ("drag", "lift", "F_q1", "F_q3", "F_q4", "q1", "q3", "q4")
 FS = 1.25                # Roache's safety factor for three or more grids
+P_FORMAL = 2.0           # formal order of the discretisation (linearUpwind / limitedLinear, Gauss linear)
 DEFAULT_RECORD = os.path.join(HERE, "..", "docs", "benchmarks", "loops", "loop-movingMesh.csv")
 
 
@@ -271,6 +272,12 @@ def richardson(h, f):
     out.update(kind="monotone", ratio=ratio, p=p, extrapolated=ext,
                gciFine=FS * ea21 / (r21 ** p - 1),
                gciMedium=FS * abs((f2 - f3) / f2) / (r32 ** p - 1) if f2 else None)
+    # An observed order above the formal one is not asymptotic convergence
+    # (noise of the solves, or cancelling errors): the conservative GCI and
+    # extrapolation with p limited to the formal order (Roache)
+    pl = min(p, P_FORMAL)
+    out.update(pLimited=pl, extrapolatedLimited=f1 + (f1 - f2) / (r21 ** pl - 1),
+               gciFineLimited=FS * ea21 / (r21 ** pl - 1), aboveFormalOrder=p > P_FORMAL)
     # the asymptotic-range check of Roache: GCI_32 / (r21^p GCI_21) ~ 1
     if out["gciMedium"] is not None and out["gciFine"]:
         out["asymptoticRatio"] = out["gciMedium"] / (r21 ** p * out["gciFine"])
@@ -358,23 +365,25 @@ def analyse(case, results, np_, variant="kEpsilon"):
                 v = value(s, name)
                 rows.append({"U": U, "quantity": name, "level": s["level"], "h_over_hcoarse": round(s["h"], 4),
                              "cells": s["cells"], "value": v, "converged": int(bool(s["converged"])),
-                             "wall_s": s["wall_s"], "solverClock_s": s.get("solverClock_s", ""),
+                             "wall_s": s["wall_s"], "solverClock_s": s.get("solverClock_s", ""), "solverCPU_s": s.get("solverCPU_s", ""),
                              "snappyHexMesh_s": s.get("snappyHexMesh_s", ""), "flowIterations": s["flowIterations"],
                              "peakRSSPerRank_MiB": s["peakRSSPerRank_MiB"],
                              "relErrorVsExtrapolated": (v - ext) / ext if ext else "",
                              "observedOrder": rich.get("p") if rich.get("p") is not None else "",
                              "convergence": rich["kind"], "extrapolated": ext if ext is not None else "",
                              "GCI_fine": rich.get("gciFine", ""),
+                             "GCI_fine_pLimited2": rich.get("gciFineLimited", ""),
+                             "extrapolated_pLimited2": rich.get("extrapolatedLimited", ""),
                              "relDiffFinestTwo": rich.get("relDiffFinestTwo", "")})
     return rows, summary
 
 
 def write_csv(path, rows):
     import csv
-    fields = ["U", "quantity", "level", "h_over_hcoarse", "cells", "value", "converged", "wall_s", "solverClock_s",
+    fields = ["U", "quantity", "level", "h_over_hcoarse", "cells", "value", "converged", "wall_s", "solverClock_s", "solverCPU_s",
               "snappyHexMesh_s",
               "flowIterations", "peakRSSPerRank_MiB", "relErrorVsExtrapolated", "observedOrder", "convergence",
-              "extrapolated", "GCI_fine", "relDiffFinestTwo"]
+              "extrapolated", "GCI_fine", "GCI_fine_pLimited2", "extrapolated_pLimited2", "relDiffFinestTwo"]
     with open(path, "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=fields)
         w.writeheader()
@@ -461,8 +470,11 @@ def print_summary(summary, log):
             continue
         if s.get("p") is not None:
             log(f"  U {s['U']:g} {s['quantity']:>5} ({s['levels']}): order {s['p']:.2f}, extrapolated "
-                f"{s['extrapolated']:.5g}, GCI_fine {100 * s['gciFine']:.2f}%, finest two differ "
-                f"{100 * s['relDiffFinestTwo']:+.2f}%")
+                f"{s['extrapolated']:.5g}, GCI_fine {100 * s['gciFine']:.2f}%"
+                + (f" (p above the formal {P_FORMAL:g}: with p = {P_FORMAL:g} extrapolated "
+                   f"{s['extrapolatedLimited']:.5g}, GCI_fine {100 * s['gciFineLimited']:.2f}%)"
+                   if s["aboveFormalOrder"] else "")
+                + f", finest two differ {100 * s['relDiffFinestTwo']:+.2f}%")
         else:
             rd = s.get("relDiffFinestTwo")
             log(f"  U {s['U']:g} {s['quantity']:>5} ({s['levels']}): {s['kind']}"
