@@ -359,6 +359,9 @@ def analyse(case, results, np_, variant="kEpsilon"):
         for name in QUANTITIES:
             rich = richardson([s["h"] for s in three], [value(s, name) for s in three]) if len(three) == 3 else \
                 {"kind": f"only {len(three)} converged levels"}
+            if len(three) == 2:
+                f1, f2 = value(three[0], name), value(three[1], name)
+                rich["relDiffFinestTwo"] = (f1 - f2) / f1 if f1 else None
             ext = rich.get("extrapolated")
             summary.append(dict(U=U, quantity=name, levels="/".join(s["level"] for s in three), **rich))
             for s in at:
