@@ -66,10 +66,12 @@ def main(directory):
         if fold:
             F = fold["load"]
             ax.axvline(F, color="0.5", ls=":", lw=1)
-            # Tip deflection at the fold from its q (w = q1 Lx^2/2 + q3 Lx^3/6 at y = 0).
+            # Tip deflection at the fold: that of the branch point nearest the fold's q
+            # (any kinematics: branches.csv has one column per coordinate).
             q = fold["q"]
-            Lx = 0.33
-            w = q.get("q1", 0.0) * Lx ** 2 / 2 + q.get("q3", 0.0) * Lx ** 3 / 6
+            nearest = min(rows, key=lambda r: sum(((float(r[k]) - v) / (abs(v) + 1.0)) ** 2
+                                                  for k, v in q.items() if k in r))
+            w = float(nearest["tipDeflection_m"])
             ax.plot([F], [1e3 * w], marker, color="k", ms=9)
             ax.annotate(f"{name} = {F:.2f} N", (F, 1e3 * w), textcoords="offset points", xytext=(6, 6))
     ax.set_xlabel("tip dead load F (N), shallow description")

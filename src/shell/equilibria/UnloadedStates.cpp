@@ -6,6 +6,8 @@
 #include "equilibria/LocalMinimiser.hpp"
 #include "homotopy/AllEquilibria.hpp"
 
+#include <Eigen/Eigenvalues>
+
 namespace snapfoam::shell {
 
 namespace {
@@ -34,6 +36,48 @@ std::vector<Eigen::VectorXd> perfectClampStates(const ShellEnergyModel& model)
         }
     } catch (const InputError&) {
         // the clamped part alone lacks the structure too: q = 0 is the only start
+    }
+    return out;
+}
+
+// Embeds the states of the sub-ansatz `sub` (a subset of the terms, matched
+// by their monomial) into the coordinates of `full` (other terms at 0).
+Eigen::VectorXd embed(const Kinematics& full, const Kinematics& sub, const Eigen::VectorXd& qSub)
+{
+    Eigen::VectorXd q = Eigen::VectorXd::Zero(full.size());
+    for (int i = 0; i < sub.size(); ++i)
+        for (int j = 0; j < full.size(); ++j)
+            if (full.term(j).xPower == sub.term(i).xPower && full.term(j).yPower == sub.term(i).yPower)
+                q[j] = qSub[i];
+    return q;
+}
+
+// Starts from a smaller ansatz whose states are found exhaustively or from
+// its own starts (recursively): the terms even in y when there are odd ones
+// (the symmetric states are equilibria of the full ansatz too, stable or
+// not), else the first homotopyMaxCoordinates terms (the list is ordered by
+// degree in practice, so these are its low-order part).
+std::vector<Eigen::VectorXd> subAnsatzStates(const ShellEnergyModel& model)
+{
+    const Kinematics& k = model.kinematics();
+    std::vector<PolynomialTerm> terms;
+    bool odd = false;
+    for (const auto& t : k.terms()) odd = odd || t.yPower % 2 == 1;
+    if (odd) {
+        for (const auto& t : k.terms())
+            if (t.yPower % 2 == 0) terms.push_back(t);
+    } else if (k.size() > homotopyMaxCoordinates) {
+        terms.assign(k.terms().begin(), k.terms().begin() + homotopyMaxCoordinates);
+    }
+    std::vector<Eigen::VectorXd> out;
+    if (terms.empty() || static_cast<int>(terms.size()) == k.size()) return out;
+    try {
+        // the plain terms: withRoot would add the root's coordinates again
+        const Kinematics sub(terms, k.restraints());
+        const ShellEnergyModel m(model.parameters(), sub, model.airyOrder());
+        for (const auto& q : findStableUnloadedStates(m).states) out.push_back(embed(k, sub, q));
+    } catch (const std::exception&) {
+        // no valid or solvable sub-ansatz: the other starts remain
     }
     return out;
 }
@@ -69,17 +113,35 @@ UnloadedStates findStableUnloadedStates(const ShellEnergyModel& model)
         const EnergyPolynomial scaled = model.total().scaled(scale);
         std::vector<Eigen::VectorXd> starts{Eigen::VectorXd::Zero(n)};
         for (const auto& q : perfectClampStates(model)) starts.push_back(q);
+        for (const auto& q : subAnsatzStates(model)) starts.push_back(q);
+        const auto minimise = [&](const Eigen::VectorXd& startScaled) {
+            MinimiserResult m =
+                minimiseLoadedEnergy(scaled, Eigen::VectorXd::Zero(n), startScaled, MinimiserOptions{});
+            if (m.converged || !(m.residual < 1e-8) || !(m.smallestEigenvalue < 0)) return m;
+            // Stopped at a saddle (e.g. a symmetric state unstable to a twist
+            // term): leave it both ways along the most negative mode.
+            const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(scaled.hessian(m.x));
+            const Eigen::VectorXd mode = eig.eigenvectors().col(0);
+            for (double sign : {1.0, -1.0}) {
+                const MinimiserResult e = minimiseLoadedEnergy(scaled, Eigen::VectorXd::Zero(n),
+                                                               m.x + sign * 0.05 * (1 + m.x.norm()) * mode,
+                                                               MinimiserOptions{});
+                if (e.converged) return e;
+            }
+            return m;
+        };
         for (const auto& start : starts) {
-            const MinimiserResult m =
-                minimiseLoadedEnergy(scaled, Eigen::VectorXd::Zero(n), start.cwiseQuotient(scale), MinimiserOptions{});
+            const MinimiserResult m = minimise(start.cwiseQuotient(scale));
             if (!m.converged) continue;
             const Eigen::VectorXd q = scale.asDiagonal() * m.x;
             bool known = false;
             for (const auto& o : out.states)
-                known = known || (o - q).cwiseQuotient(scale).norm() < 1e-4 * (1 + q.cwiseQuotient(scale).norm());
+                // 1e-3: a flat minimum (richer ansaetze) is met to a gradient
+                // tolerance from different starts at slightly different points
+                known = known || (o - q).cwiseQuotient(scale).norm() < 1e-3 * (1 + q.cwiseQuotient(scale).norm());
             if (!known) out.states.push_back(q);
         }
-        out.method = "Newton from q = 0 and from the perfect clamp's stable states (not exhaustive)";
+        out.method = "Newton from q = 0, the perfect clamp's and a sub-ansatz's stable states (not exhaustive)";
     }
     if (out.states.empty())
         throw ConvergenceError("no stable unloaded equilibrium found (" + out.method + ")");

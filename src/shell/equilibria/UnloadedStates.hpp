@@ -4,7 +4,9 @@
 // or else, up to homotopyMaxCoordinates coordinates, by the total-degree
 // homotopy (src/shell/homotopy: 3^N paths, 6561 for N = 8, every one
 // accounted for); beyond that, or when a path is not accounted for, Newton
-// minimisation from q = 0 and from the stable states of the
+// minimisation from q = 0, from the stable states of a smaller ansatz (its
+// terms even in y, or its first 8 terms; found the same way) and from the
+// stable states of the
 // same shell perfectly clamped (the terms with a power of x >= 2, the root's
 // coordinates at 0): an imperfect clamp keeps the perfect clamp's states
 // nearby, and adds the straight one a soft root can hold.
