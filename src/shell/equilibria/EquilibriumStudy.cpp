@@ -71,7 +71,7 @@ EquilibriumStudyResult runEquilibriumStudy(const ShellEnergyModel& model, const 
     r.sweepSeconds = secondsSince(t0);
 
     t0 = std::chrono::steady_clock::now();
-    r.shallow = findBistabilityThresholds(model, finder, tip, options.thresholdMaxLoad, options.thresholdSweepCount);
+    r.shallow = locateBistabilityThresholds(model, finder, tip, options.thresholdMaxLoad, options.thresholdSweepCount);
     r.thresholdSeconds = secondsSince(t0);
 
     t0 = std::chrono::steady_clock::now();
@@ -158,7 +158,7 @@ void writeThresholdsJson(const std::string& path, const ShellEnergyModel& model,
     t["unloaded"] = stateJson(k, s.unloaded.q);
     t["unloadedStableEquilibria"] = s.unloadedStableCount;
     t["monostableUnloaded"] = s.unloadedStableCount == 1;
-    t["shallowDeadLoad"] = Json{{"method", "exhaustive (univariate elimination) sweep, folds by Newton"},
+    t["shallowDeadLoad"] = Json{{"method", "stable branches followed to their ends (Newton), folds by Newton on the extended system, landing exhaustive"},
                                 {"F1", F(s.snapBack)},
                                 {"F2", F(s.snapThrough)},
                                 {"snapBackFold", foldJson(k, s.snapBack)},

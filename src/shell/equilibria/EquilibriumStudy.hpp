@@ -20,6 +20,8 @@ struct EquilibriumStudyOptions {
     double lastLoad = 40.0;    ///< N
     int loadCount = 601;
     double thresholdMaxLoad = 60.0;  ///< search range for F1, F2 (N)
+    /// F1, F2 by following the branches (locateBistabilityThresholds); this
+    /// many loads for the sweep it falls back to where following fails.
     int thresholdSweepCount = 601;
     double largeRotationMaxLoad = 60.0;  ///< continuation range (N)
     void validate() const;

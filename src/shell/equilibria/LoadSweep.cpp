@@ -4,7 +4,9 @@
 #include "core/Error.hpp"
 #include "loads/LoadModel.hpp"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 namespace snapfoam::shell {
@@ -95,21 +97,29 @@ FoldPoint locateFoldAtBranchEnd(const FoldLocator& folds, const EquilibriumFinde
     return folds.locateFromPair(finder, end.state.q, partner->state.q, end.load);
 }
 
-BistabilityThresholds findBistabilityThresholds(const ShellEnergyModel& model, const EquilibriumFinder& finder,
-                                                const Eigen::Ref<const Eigen::VectorXd>& direction,
-                                                double maxLoad, int count)
+namespace {
+
+// The unloaded stable state (the start of the loading path).
+void findUnloaded(const EquilibriumFinder& finder, int n, BistabilityThresholds& out)
 {
-    requirePositive(maxLoad, "maximum load of the threshold search");
-    BistabilityThresholds out;
-    const EquilibriumSet unloaded = finder.solve(Eigen::VectorXd::Zero(model.size()));
+    const EquilibriumSet unloaded = finder.solve(Eigen::VectorXd::Zero(n));
     for (const auto& e : unloaded.equilibria)
         if (e.stable) {
             if (out.unloadedStableCount == 0) out.unloaded = e;
             ++out.unloadedStableCount;
         }
     if (out.unloadedStableCount == 0) throw ConvergenceError("the unloaded shell has no stable equilibrium");
+}
 
-    const LoadSweepResult sweep = sweepLoad(finder, direction, 0.0, maxLoad, count);
+// The thresholds read off `sweep` (loads 0 .. maxLoad, `count` of them):
+// the branch of the unloaded state, its end, the landing branch and its end,
+// each end's fold by Newton. With `brackets`, each fold must lie between
+// its branch end and the next load of the sweep; the first that does not is
+// described in *why (and the thresholds are incomplete).
+void thresholdsFromSweep(const ShellEnergyModel& model, const EquilibriumFinder& finder,
+                         const Eigen::Ref<const Eigen::VectorXd>& direction, const LoadSweepResult& sweep,
+                         double maxLoad, int count, BistabilityThresholds& out, std::string* why)
+{
     int first = -1;
     double bestDistance = std::numeric_limits<double>::infinity();
     for (const auto& p : sweep.points)
@@ -122,13 +132,26 @@ BistabilityThresholds findBistabilityThresholds(const ShellEnergyModel& model, c
     if (!top || top->load >= maxLoad) {
         out.note = "the branch of the unloaded shell is still stable at the largest load searched ("
                    + std::to_string(maxLoad) + "): no snap-through below it";
-        return out;
+        return;
     }
+    const double step = maxLoad / (count - 1);
+    // A fold belongs between the end of its branch and the next load; a
+    // relative slack of 1e-9 of the step for Newton's last digits.
+    auto inBracket = [&](double F, double from, double to) {
+        const double slack = 1e-9 * step;
+        return F >= std::min(from, to) - slack && F <= std::max(from, to) + slack;
+    };
     out.snapThrough = locateFoldAtBranchEnd(folds, finder, sweep, *top);
+    if (why && !inBracket(out.snapThrough->load, top->load, top->load + step)) {
+        *why = "the snap-through fold located at F = " + std::to_string(out.snapThrough->load)
+               + " is not between the end of its branch on the sweep (" + std::to_string(top->load)
+               + ") and the next load";
+        out.snapThrough.reset();
+        return;
+    }
 
     // Where the shell lands: the stable equilibrium at the first load past the
     // fold (lowest energy if there are several).
-    const double step = maxLoad / (count - 1);
     const SweepPoint* landing = nullptr;
     for (const auto& p : sweep.points)
         if (p.load > top->load && p.load <= top->load + 1.5 * step && p.state.stable
@@ -136,15 +159,183 @@ BistabilityThresholds findBistabilityThresholds(const ShellEnergyModel& model, c
             landing = &p;
     if (!landing) {
         out.note = "no stable equilibrium just past the snap-through load";
-        return out;
+        return;
     }
     const SweepPoint* bottom = branchEnd(sweep, landing->branch, false);
     if (bottom->load <= 0.0) {
         out.note = "the snapped branch stays stable down to zero load: no snap-back";
-        return out;
+        return;
     }
     out.snapBack = locateFoldAtBranchEnd(folds, finder, sweep, *bottom);
+    if (why && !inBracket(out.snapBack->load, bottom->load - step, bottom->load)) {
+        *why = "the snap-back fold located at F = " + std::to_string(out.snapBack->load)
+               + " is not between the end of its branch on the sweep (" + std::to_string(bottom->load)
+               + ") and the load before it";
+        out.snapBack.reset();
+    }
+}
+
+}  // namespace
+
+BistabilityThresholds findBistabilityThresholds(const ShellEnergyModel& model, const EquilibriumFinder& finder,
+                                                const Eigen::Ref<const Eigen::VectorXd>& direction,
+                                                double maxLoad, int count)
+{
+    requirePositive(maxLoad, "maximum load of the threshold search");
+    BistabilityThresholds out;
+    findUnloaded(finder, model.size(), out);
+    const LoadSweepResult sweep = sweepLoad(finder, direction, 0.0, maxLoad, count);
+    thresholdsFromSweep(model, finder, direction, sweep, maxLoad, count, out, nullptr);
     return out;
+}
+
+namespace {
+
+// Natural-parameter continuation of a stable equilibrium of E(q) - F g.q (scaled
+// coordinates) from (q, F) towards `end`: Euler predictor along dq/dF = H^-1 g,
+// Newton corrector, and a step accepted only if Newton converged close to the
+// prediction (within half the predicted move: no jump to another branch) at a
+// positive definite Hessian (still the stable branch). Rejected steps halve;
+// the branch is taken to end (at a fold) when the step falls below minStep.
+struct BranchEnd {
+    Eigen::VectorXd q;       // scaled, last accepted state
+    double load = 0;         // its load
+    double failedStep = 0;   // the last step that failed (the fold lies within it)
+    bool reachedEnd = false;
+    int steps = 0;
+};
+
+BranchEnd followStableBranch(const EnergyPolynomial& E, const Eigen::VectorXd& gs, Eigen::VectorXd q, double F,
+                             double end, double initialStep, double minStep)
+{
+    const int n = E.size();
+    const double direction = end > F ? 1.0 : -1.0;
+    double e;
+    Eigen::VectorXd grad(n), t(n), x(n), dx(n);
+    Eigen::MatrixXd H(n, n);
+    Eigen::LLT<Eigen::MatrixXd> llt(n);
+    double h = initialStep;
+    BranchEnd out;
+    E.evaluate(q, e, grad, H);
+    llt.compute(H);
+    if (llt.info() != Eigen::Success) throw ConvergenceError("branch following: the start is not a stable equilibrium");
+    double c1 = 0.0;
+    for (int i = 0; i < n; ++i) c1 += E.linear(i) * E.linear(i);
+    c1 = std::sqrt(c1);
+    while (true) {
+        if (direction * (end - F) <= 0.0) {
+            out.reachedEnd = true;
+            break;
+        }
+        const double step = std::min(h, std::abs(end - F));
+        const double F1 = F + direction * step;
+        t = llt.solve(gs);  // dq/dF at (q, F), H from the accepted state
+        const Eigen::VectorXd predicted = q + (direction * step) * t;
+        x = predicted;
+        bool converged = false;
+        for (int it = 0; it < 12; ++it) {
+            E.evaluate(x, e, grad, H);
+            const Eigen::VectorXd r = grad - F1 * gs;
+            const double size = H.norm() * x.norm() + std::abs(F1) * gs.norm() + c1 + 1e-300;
+            if (r.norm() <= 1e-12 * size) { converged = true; break; }
+            llt.compute(H);
+            if (llt.info() != Eigen::Success) break;  // left the stable region
+            dx = llt.solve(r);
+            x -= dx;
+        }
+        bool accept = converged && (x - predicted).norm() <= 0.5 * (predicted - q).norm() + 1e-12 * (1.0 + q.norm());
+        if (accept) {
+            E.evaluate(x, e, grad, H);
+            llt.compute(H);
+            accept = llt.info() == Eigen::Success;
+        }
+        if (accept) {
+            q = x;
+            F = F1;
+            ++out.steps;
+            h = std::min(2.0 * step, initialStep);
+            continue;
+        }
+        // Restore the factor of the accepted state for the next predictor.
+        E.evaluate(q, e, grad, H);
+        llt.compute(H);
+        out.failedStep = step;
+        if (step <= minStep) break;
+        h = 0.5 * step;
+    }
+    out.q = q;
+    out.load = F;
+    return out;
+}
+
+}  // namespace
+
+BistabilityThresholds locateBistabilityThresholds(const ShellEnergyModel& model, const EquilibriumFinder& finder,
+                                                  const Eigen::Ref<const Eigen::VectorXd>& direction,
+                                                  double maxLoad, int fallbackCount)
+{
+    requirePositive(maxLoad, "maximum load of the threshold search");
+    if (fallbackCount < 2)
+        throw InputError("the fallback sweep of the thresholds needs at least 2 loads, got "
+                         + std::to_string(fallbackCount));
+    if (direction.size() != model.size()) throw InputError("load direction has the wrong number of coordinates");
+    BistabilityThresholds out;
+    findUnloaded(finder, model.size(), out);
+    const Eigen::VectorXd& scale = finder.scale();
+    const EnergyPolynomial& E = finder.scaledEnergy();
+    const Eigen::VectorXd gs = direction.cwiseProduct(scale);
+    const FoldLocator folds(model, direction);
+    const double initialStep = maxLoad / 30.0, minStep = 1e-6 * maxLoad;
+    std::string failure;
+    try {
+        // Up the branch of the unloaded state to its end (F2) or maxLoad.
+        const BranchEnd up = followStableBranch(E, gs, out.unloaded.q.cwiseQuotient(scale), 0.0, maxLoad,
+                                                initialStep, minStep);
+        if (up.reachedEnd) {
+            out.note = "the branch of the unloaded shell is still stable at the largest load searched ("
+                       + std::to_string(maxLoad) + "): no snap-through below it";
+            return out;
+        }
+        const FoldPoint F2 = folds.locate(up.q.cwiseProduct(scale), up.load);
+        if (!(F2.load >= up.load - minStep && F2.load <= up.load + 2.0 * up.failedStep))
+            throw ConvergenceError("the snap-through fold located at F = " + std::to_string(F2.load)
+                                   + " is not where the branch of the unloaded shell ends (F = "
+                                   + std::to_string(up.load) + ")");
+        out.snapThrough = F2;
+
+        // Where the shell lands: the stable equilibrium of lowest energy just past the fold.
+        const double past = F2.load + 10.0 * minStep;
+        const EquilibriumSet landingSet = finder.solve(past * direction);
+        const Equilibrium* landing = nullptr;
+        for (const auto& eq : landingSet.equilibria)
+            if (eq.stable && (eq.q - F2.q).cwiseQuotient(scale).norm() > 1e-3 * (1.0 + F2.q.cwiseQuotient(scale).norm())
+                && (!landing || eq.energy < landing->energy))
+                landing = &eq;
+        if (!landing) {
+            out.note = "no stable equilibrium just past the snap-through load";
+            return out;
+        }
+        // Down the branch it lands on, to its end (F1) or zero load.
+        const BranchEnd down = followStableBranch(E, gs, landing->q.cwiseQuotient(scale), past, 0.0,
+                                                  initialStep, minStep);
+        if (down.reachedEnd) {
+            out.note = "the snapped branch stays stable down to zero load: no snap-back";
+            return out;
+        }
+        const FoldPoint F1 = folds.locate(down.q.cwiseProduct(scale), down.load);
+        if (!(F1.load <= down.load + minStep && F1.load >= down.load - 2.0 * down.failedStep))
+            throw ConvergenceError("the snap-back fold located at F = " + std::to_string(F1.load)
+                                   + " is not where the snapped branch ends (F = " + std::to_string(down.load) + ")");
+        out.snapBack = F1;
+        return out;
+    } catch (const ConvergenceError& e) {
+        failure = e.what();
+    }
+    // Following a branch failed: the dense sweep decides, and the note says why.
+    BistabilityThresholds dense = findBistabilityThresholds(model, finder, direction, maxLoad, fallbackCount);
+    dense.note = (dense.note.empty() ? "" : dense.note + "; ") + "thresholds from a sweep of "
+                 + std::to_string(fallbackCount) + " loads (following the branch failed: " + failure + ")";
+    return dense;
 }
 
 }  // namespace snapfoam::shell

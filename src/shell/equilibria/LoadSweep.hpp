@@ -44,6 +44,21 @@ BistabilityThresholds findBistabilityThresholds(const ShellEnergyModel& model, c
                                                 const Eigen::Ref<const Eigen::VectorXd>& direction,
                                                 double maxLoad, int count = 401);
 
+/// The same thresholds without a sweep: the stable branch of the unloaded
+/// state is followed up (Euler predictor along dq/dF, Newton corrector,
+/// steps halved where Newton fails, leaves the stable region or jumps away
+/// from the prediction) until it ends, the fold there is located by Newton on
+/// the extended system (FoldLocator) and checked to lie within the last
+/// failed step; the shell lands on the stable equilibrium of lowest energy
+/// just past it (exhaustive solve), whose branch is followed down to its
+/// fold the same way. Same F1, F2 as findBistabilityThresholds to Newton's
+/// tolerance, at a fraction of the cost. Where following or a check fails,
+/// the thresholds come from findBistabilityThresholds with `fallbackCount`
+/// loads and the note says why.
+BistabilityThresholds locateBistabilityThresholds(const ShellEnergyModel& model, const EquilibriumFinder& finder,
+                                                  const Eigen::Ref<const Eigen::VectorXd>& direction,
+                                                  double maxLoad, int fallbackCount = 601);
+
 /// Generalised forces per newton of a dead tip force at (Lx, 0) along -z in
 /// the shallow description (F > 0 opens the shell): g_j = -dw(Lx, 0)/dq_j.
 /// The fold at which the sweep's branch ends at `end`: from the pair of

@@ -19,6 +19,7 @@ EnergyPolynomial::EnergyPolynomial(int numberOfCoordinates)
     c2_.assign(n * n, 0.0);
     c3_.assign(n * n * n, 0.0);
     c4_.assign(n * n * n * n, 0.0);
+    pack();
 }
 
 void EnergyPolynomial::addQuadraticForm(const Eigen::Ref<const Eigen::MatrixXd>& M)
@@ -26,6 +27,7 @@ void EnergyPolynomial::addQuadraticForm(const Eigen::Ref<const Eigen::MatrixXd>&
     SNAPFOAM_ASSERT(M.rows() == n_ && M.cols() == n_, "quadratic form has the wrong size");
     for (int i = 0; i < n_; ++i)
         for (int j = 0; j < n_; ++j) c2_[idx(i, j)] += 0.5 * (M(i, j) + M(j, i));
+    pack();
 }
 
 void EnergyPolynomial::addLinear(const Eigen::Ref<const Eigen::VectorXd>& a)
@@ -48,6 +50,7 @@ void EnergyPolynomial::addHalfSquareOfQuadratic(double alpha, const Eigen::Ref<c
                 for (int l = 0; l < n_; ++l)
                     c4_[idx(i, j, k, l)] += 4.0 * (R(i, j) * R(k, l) + R(i, k) * R(j, l) + R(i, l) * R(j, k));
     hasQuartic_ = true;
+    pack();
 }
 
 EnergyPolynomial& EnergyPolynomial::operator+=(const EnergyPolynomial& other)
@@ -60,7 +63,164 @@ EnergyPolynomial& EnergyPolynomial::operator+=(const EnergyPolynomial& other)
     for (std::size_t i = 0; i < c4_.size(); ++i) c4_[i] += other.c4_[i];
     hasCubic_ = hasCubic_ || other.hasCubic_;
     hasQuartic_ = hasQuartic_ || other.hasQuartic_;
+    pack();
     return *this;
+}
+
+void EnergyPolynomial::pack()
+{
+    const int n = n_;
+    const int pairs = n * (n + 1) / 2;
+    const bool small = n <= maxSmall;
+    const auto P = static_cast<std::size_t>(pairs);
+    c2Packed_.assign(P, 0.0);
+    c3Packed_.assign(small && hasCubic_ ? P * static_cast<std::size_t>(n) : 0, 0.0);
+    c4Packed_.assign(small && hasQuartic_ ? P * P : 0, 0.0);
+    rowStart_.assign(small ? 0 : P + 1, 0);
+    cubicEnd_.assign(small ? 0 : P, 0);
+    column_.clear();
+    value_.clear();
+    std::size_t p = 0;
+    for (int i = 0; i < n; ++i)
+        for (int j = i; j < n; ++j, ++p) {
+            c2Packed_[p] = c2_[idx(i, j)];
+            if (!small) rowStart_[p] = static_cast<int>(column_.size());
+            for (int k = 0; k < n && hasCubic_; ++k) {
+                const double c = c3_[idx(i, j, k)];
+                if (small) c3Packed_[p * static_cast<std::size_t>(n) + static_cast<std::size_t>(k)] = c;
+                else if (c != 0.0) { column_.push_back(k); value_.push_back(c); }
+            }
+            if (!small) cubicEnd_[p] = static_cast<int>(column_.size());
+            if (!hasQuartic_) continue;
+            std::size_t r = 0;
+            for (int k = 0; k < n; ++k)
+                for (int l = k; l < n; ++l, ++r) {
+                    // Both orderings (k, l) and (l, k) of the dense sum, as
+                    // stored (a tensor symmetric only to rounding stays so).
+                    const double c = k == l ? c4_[idx(i, j, k, l)] : c4_[idx(i, j, k, l)] + c4_[idx(i, j, l, k)];
+                    if (small) c4Packed_[p * P + r] = c;
+                    else if (c != 0.0) { column_.push_back(static_cast<int>(r)); value_.push_back(c); }
+                }
+        }
+    if (!small) rowStart_[P] = static_cast<int>(column_.size());
+}
+
+namespace {
+
+constexpr double sixth = 1.0 / 6.0, twelfth = 1.0 / 12.0;
+
+}  // namespace
+
+// Per pair (i <= j), with C3q = C3_ijk q_k and C4qq = C4_ijkl q_k q_l, the
+// three homogeneous parts of degree d = 2, 3, 4 have Hessians h2 = C2,
+// h3 = C3q, h4 = C4qq/2, gradients h_d q/(d - 1) and values g_d.q/d:
+//   H = h2 + h3 + h4,  g = c1 + (h2 + h3/2 + h4/3) q,
+//   E = c0 + c1.q + q.(h2/2 + h3/6 + h4/12).q.
+// Fixed size N: every loop bound is a constant (unrolled, in registers).
+template <int N>
+void EnergyPolynomial::evaluateSmall(const double* q, double& energy, double* g, double* H,
+                                     Eigen::Index hStride) const
+{
+    constexpr int P = N * (N + 1) / 2;
+    double qq[P], h[P], gc[P], ec[P];
+    int p = 0;
+    for (int k = 0; k < N; ++k)
+        for (int l = k; l < N; ++l) qq[p++] = q[k] * q[l];
+    const double* c2 = c2Packed_.data();
+    for (p = 0; p < P; ++p) {
+        h[p] = c2[p];
+        gc[p] = c2[p];
+        ec[p] = 0.5 * c2[p];
+    }
+    if (hasCubic_) {
+        const double* c3 = c3Packed_.data();
+        for (p = 0; p < P; ++p) {
+            double s = 0.0;
+            for (int k = 0; k < N; ++k) s += c3[p * N + k] * q[k];
+            h[p] += s;
+            gc[p] += 0.5 * s;
+            ec[p] += sixth * s;
+        }
+    }
+    if (hasQuartic_) {
+        const double* c4 = c4Packed_.data();
+        for (p = 0; p < P; ++p) {
+            double s = 0.0;
+            for (int r = 0; r < P; ++r) s += c4[p * P + r] * qq[r];
+            const double h4 = 0.5 * s;
+            h[p] += h4;
+            gc[p] += h4 * (1.0 / 3.0);
+            ec[p] += h4 * twelfth;
+        }
+    }
+    double gl[N];
+    double e = c0_;
+    for (int i = 0; i < N; ++i) {
+        gl[i] = c1_[static_cast<std::size_t>(i)];
+        e += gl[i] * q[i];
+    }
+    p = 0;
+    for (int i = 0; i < N; ++i)
+        for (int j = i; j < N; ++j, ++p) {
+            H[i + j * hStride] = h[p];
+            H[j + i * hStride] = h[p];
+            if (i == j) {
+                gl[i] += gc[p] * q[i];
+                e += ec[p] * qq[p];
+            } else {
+                gl[i] += gc[p] * q[j];
+                gl[j] += gc[p] * q[i];
+                e += 2.0 * ec[p] * qq[p];
+            }
+        }
+    for (int i = 0; i < N; ++i) g[i] = gl[i];
+    energy = e;
+}
+
+// Any size, the non-zero entries only; work holds 2 n (n + 1)/2 + n doubles.
+void EnergyPolynomial::evaluateSparse(const double* q, double& energy, double* g, double* H, Eigen::Index hStride,
+                                      double* work) const
+{
+    const int n = n_;
+    const int pairs = n * (n + 1) / 2;
+    double* qq = work;
+    double* gl = work + pairs;
+    int p = 0;
+    for (int k = 0; k < n; ++k)
+        for (int l = k; l < n; ++l) qq[p++] = q[k] * q[l];
+    double e = c0_;
+    for (int i = 0; i < n; ++i) {
+        gl[i] = c1_[static_cast<std::size_t>(i)];
+        e += gl[i] * q[i];
+    }
+    const double* c2 = c2Packed_.data();
+    const int* start = rowStart_.data();
+    const int* cubicEnd = cubicEnd_.data();
+    const int* column = column_.data();
+    const double* value = value_.data();
+    p = 0;
+    for (int i = 0; i < n; ++i)
+        for (int j = i; j < n; ++j, ++p) {
+            double c3q = 0.0, c4qq = 0.0;
+            for (int t = start[p]; t < cubicEnd[p]; ++t) c3q += value[t] * q[column[t]];
+            for (int t = cubicEnd[p]; t < start[p + 1]; ++t) c4qq += value[t] * qq[column[t]];
+            const double h4 = 0.5 * c4qq;
+            const double hp = c2[p] + c3q + h4;
+            const double gc = c2[p] + 0.5 * c3q + h4 * (1.0 / 3.0);
+            const double ec = 0.5 * c2[p] + sixth * c3q + twelfth * h4;
+            H[i + j * hStride] = hp;
+            H[j + i * hStride] = hp;
+            if (i == j) {
+                gl[i] += gc * q[i];
+                e += ec * qq[p];
+            } else {
+                gl[i] += gc * q[j];
+                gl[j] += gc * q[i];
+                e += 2.0 * ec * qq[p];
+            }
+        }
+    for (int i = 0; i < n; ++i) g[i] = gl[i];
+    energy = e;
 }
 
 void EnergyPolynomial::evaluate(const Eigen::Ref<const Eigen::VectorXd>& q, double& energy,
@@ -68,33 +228,34 @@ void EnergyPolynomial::evaluate(const Eigen::Ref<const Eigen::VectorXd>& q, doub
 {
     SNAPFOAM_ASSERT(q.size() == n_ && g.size() == n_ && H.rows() == n_ && H.cols() == n_,
                     "evaluate: argument sizes do not match the polynomial");
-    const int n = n_;
-    // Contract the tensors with q from the last index inwards:
-    // A_ij = 1/2 C4_ijkl q_k q_l + C3_ijk q_k gives the Hessian's nonlinear part.
-    double e = c0_;
-    for (int i = 0; i < n; ++i) {
-        double gi = c1_[idx(i)];
-        e += c1_[idx(i)] * q[i];
-        for (int j = 0; j < n; ++j) {
-            double c4qq = 0.0, c3q = 0.0;
-            if (hasQuartic_) {
-                for (int k = 0; k < n; ++k) {
-                    const double* row = &c4_[idx(i, j, k, 0)];
-                    double s = 0.0;
-                    for (int l = 0; l < n; ++l) s += row[l] * q[l];
-                    c4qq += s * q[k];
-                }
-            }
-            if (hasCubic_)
-                for (int k = 0; k < n; ++k) c3q += c3_[idx(i, j, k)] * q[k];
-            const double c2 = c2_[idx(i, j)];
-            H(i, j) = c2 + c3q + 0.5 * c4qq;
-            gi += (c2 + 0.5 * c3q + c4qq / 6.0) * q[j];
-            e += (0.5 * c2 + c3q / 6.0 + c4qq / 24.0) * q[i] * q[j];
-        }
-        g[i] = gi;
+    const double* x = q.data();
+    double* gd = g.data();
+    double* Hd = H.data();
+    const Eigen::Index s = H.outerStride();
+    switch (n_) {
+    case 0: energy = c0_; return;
+    case 1: evaluateSmall<1>(x, energy, gd, Hd, s); return;
+    case 2: evaluateSmall<2>(x, energy, gd, Hd, s); return;
+    case 3: evaluateSmall<3>(x, energy, gd, Hd, s); return;
+    case 4: evaluateSmall<4>(x, energy, gd, Hd, s); return;
+    case 5: evaluateSmall<5>(x, energy, gd, Hd, s); return;
+    case 6: evaluateSmall<6>(x, energy, gd, Hd, s); return;
+    case 7: evaluateSmall<7>(x, energy, gd, Hd, s); return;
+    case 8: evaluateSmall<8>(x, energy, gd, Hd, s); return;
+    default: break;
     }
-    energy = e;
+    static_assert(maxSmall == 8, "one case per fixed size");
+    // Scratch on the stack up to N = 32, on the heap above (where the O(N^4)
+    // work dwarfs one allocation).
+    constexpr int stackN = 32;
+    double stackWork[stackN * (stackN + 1) + stackN];
+    std::vector<double> heapWork;
+    double* work = stackWork;
+    if (n_ > stackN) {
+        heapWork.resize(static_cast<std::size_t>(n_ * (n_ + 1) + n_));
+        work = heapWork.data();
+    }
+    evaluateSparse(x, energy, gd, Hd, s, work);
 }
 
 double EnergyPolynomial::value(const Eigen::Ref<const Eigen::VectorXd>& q) const
@@ -156,6 +317,7 @@ EnergyPolynomial EnergyPolynomial::scaled(const Eigen::Ref<const Eigen::VectorXd
             }
         }
     }
+    p.pack();
     return p;
 }
 

@@ -6,8 +6,16 @@
 //
 // The reduced shell energy is exactly such a polynomial (bending quadratic,
 // membrane quartic), so energy, gradient, Hessian and the third derivative
-// needed by fold solvers are all exact. Dense tensors: N is small (3 for the
-// paper's ansatz) and dense loops beat any sparse bookkeeping there.
+// needed by fold solvers are all exact.
+//
+// Storage: the dense symmetric tensors are the reference (accessors,
+// monomials, scaling, the structure checks of the solvers read them), and a
+// compact copy is rebuilt from them by every mutating member for the hot
+// path evaluate(): the tensors' symmetry is used (only index pairs i <= j of
+// the Hessian, k <= l of the contraction) and exact zeros are skipped, so the
+// paper's energy (6 distinct quartic monomials of 15, no cubic) costs 15
+// multiply-adds for its quartic part instead of 81. Sizes up to 8 have a
+// fixed-size code path; no evaluation allocates on the heap for N <= 32.
 #pragma once
 
 #include <Eigen/Core>
@@ -78,10 +86,29 @@ private:
         return static_cast<std::size_t>(((i * n_ + j) * n_ + k) * n_ + l);
     }
 
+    /// Rebuilds the compact form below from the dense tensors (every member
+    /// that changes c2_, c3_ or c4_ calls it; c0_ and c1_ are read directly).
+    void pack();
+    template <int N>
+    void evaluateSmall(const double* q, double& energy, double* g, double* H, Eigen::Index hStride) const;
+    void evaluateSparse(const double* q, double& energy, double* g, double* H, Eigen::Index hStride,
+                        double* work) const;
+
     int n_;
     double c0_ = 0.0;
     std::vector<double> c1_, c2_, c3_, c4_;
     bool hasCubic_ = false, hasQuartic_ = false;
+
+    // Compact form, over index pairs p = (i <= j) in row order. c2Packed_[p]
+    // = C2_ij. For N <= maxSmall, dense: c3Packed_[p N + k] = C3_ijk and
+    // c4Packed_[p P + r] = C4_ijkl (+ C4_ijlk for k < l) over pairs r = (k <= l).
+    // Above, the non-zero entries of the same rows, compressed: row p spans
+    // rowStart_[p] .. rowStart_[p + 1] of column_/value_, its cubic entries
+    // (column k) before cubicEnd_[p], its quartic ones (column r) after.
+    static constexpr int maxSmall = 8;
+    std::vector<double> c2Packed_, c3Packed_, c4Packed_;
+    std::vector<int> rowStart_, cubicEnd_, column_;
+    std::vector<double> value_;
 };
 
 }  // namespace snapfoam::shell
