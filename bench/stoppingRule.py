@@ -40,7 +40,7 @@ CASE_RULE = {"window": 30, "tolerance": 2e-3, "minIterations": 40, "cap": 400}
 def rules(n_its):
     out = []
     for w in (30, 60):
-        for tol in (1e-2, 2e-3, 1e-3, 1e-4):
+        for tol in (1e-2, 5e-3, 2e-3, 1e-3, 1e-4):
             name = f"window {w}, tol {tol:g}"
             out.append({"name": name, "kind": "window", "window": w, "tolerance": tol, "minIterations": 40,
                         "cap": None})
@@ -213,7 +213,7 @@ def plot(runs, rows, settled, path, case):
     fig.suptitle(f"Stopping rule of the steady solve: {os.path.basename(case)}, coarse, simpleFoam kEpsilon, "
                  f"fixed consistent shapes at {Us} m/s (loop-movingMesh), uniform start, np 2")
     fig.tight_layout()
-    fig.savefig(path, dpi=100)
+    fig.savefig(path, dpi=80)
     plt.close(fig)
 
 
