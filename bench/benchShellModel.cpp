@@ -2,35 +2,169 @@
 // Speed of the reduced shell model (a benchmark, not a test): one energy +
 // gradient + Hessian evaluation, the full tip-load sweep with every
 // equilibrium (601 loads), and locating F1/F2 at the folds, on the paper's
-// shell and on hard cases. Each timing is the median of repeats. With an
+// shell and on hard cases; before and after side by side in one run:
+//
+//  * evaluation: EnergyPolynomial::evaluate (symmetric packed tensors, exact
+//    zeros skipped, fixed-size code up to 8 coordinates) against a copy of
+//    the former dense kernel (all N^4 entries of the quartic, run-time loops)
+//    on the same coefficients;
+//  * thresholds: locateBistabilityThresholds (the stable branches followed to
+//    their folds, Newton at each fold, no sweep) against
+//    findBistabilityThresholds with the former dense 601-load sweep; both
+//    must give the same F1, F2.
+//
+// Then the growth with the number of coordinates N (3, 5, 8, 12; the paper's
+// terms plus x^4, x^3 y^2, x^2 y^4, x^5, ... with coefficients 1/(a! b!)):
+// model build, one evaluation (both kernels), F2 by following the stable
+// branch of the unloaded state to its fold (followStableBranchToFold, which
+// needs no exhaustive solve: beyond 3 coordinates EquilibriumFinder does not
+// apply) and one Newton solve of the fold system alone (FoldLocator, from
+// the exact fold with q and F both perturbed by 1%).
+//
+// Every timing is the median of repeats of the thread's CPU time (the
+// machine may be shared: wall time would count other jobs' slices). With an
 // argument DIR it also writes DIR/energy.json (the coefficient tensors) and
 // DIR/cpp.json (these timings) for bench/numpyReference.py, which times a
 // plain numpy implementation of the same model on the same coefficients.
+#include "core/Error.hpp"
 #include "equilibria/EquilibriumStudy.hpp"
 #include "equilibria/LoadSweep.hpp"
+#include "equilibria/LocalMinimiser.hpp"
 
 #include <algorithm>
-#include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <fstream>
 #include <functional>
+#include <optional>
 #include <vector>
 
 using namespace snapfoam::shell;
-using Clock = std::chrono::steady_clock;
 
 namespace {
+
+double threadSeconds()
+{
+    timespec t{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
 
 double medianSeconds(const std::function<void()>& f, int repeats)
 {
     std::vector<double> t;
     for (int r = 0; r < repeats; ++r) {
-        const auto t0 = Clock::now();
+        const double t0 = threadSeconds();
         f();
-        t.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
+        t.push_back(threadSeconds() - t0);
     }
     std::sort(t.begin(), t.end());
     return t[t.size() / 2];
+}
+
+// The evaluation kernel as it was before the packed form (commit 21ae525,
+// EnergyPolynomial::evaluate): dense tensors, run-time loops over all
+// indices. Same coefficients, read through the public accessors.
+class DenseReference {
+public:
+    explicit DenseReference(const EnergyPolynomial& p)
+        : n_(p.size()), c0_(p.constant()), hasCubic_(p.hasCubicTerms()), hasQuartic_(p.hasQuarticTerms())
+    {
+        const int n = n_;
+        for (int i = 0; i < n; ++i) {
+            c1_.push_back(p.linear(i));
+            for (int j = 0; j < n; ++j) {
+                c2_.push_back(p.quadratic(i, j));
+                for (int k = 0; k < n; ++k) {
+                    c3_.push_back(p.cubic(i, j, k));
+                    for (int l = 0; l < n; ++l) c4_.push_back(p.quartic(i, j, k, l));
+                }
+            }
+        }
+    }
+
+    __attribute__((noinline)) void evaluate(const Eigen::Ref<const Eigen::VectorXd>& q, double& energy,
+                                            Eigen::Ref<Eigen::VectorXd> g, Eigen::Ref<Eigen::MatrixXd> H) const
+    {
+        SNAPFOAM_ASSERT(q.size() == n_ && g.size() == n_ && H.rows() == n_ && H.cols() == n_,
+                        "evaluate: argument sizes do not match the polynomial");
+        const int n = n_;
+        double e = c0_;
+        for (int i = 0; i < n; ++i) {
+            double gi = c1_[idx(i)];
+            e += c1_[idx(i)] * q[i];
+            for (int j = 0; j < n; ++j) {
+                double c4qq = 0.0, c3q = 0.0;
+                if (hasQuartic_) {
+                    for (int k = 0; k < n; ++k) {
+                        const double* row = &c4_[idx(i, j, k, 0)];
+                        double s = 0.0;
+                        for (int l = 0; l < n; ++l) s += row[l] * q[l];
+                        c4qq += s * q[k];
+                    }
+                }
+                if (hasCubic_)
+                    for (int k = 0; k < n; ++k) c3q += c3_[idx(i, j, k)] * q[k];
+                const double c2 = c2_[idx(i, j)];
+                H(i, j) = c2 + c3q + 0.5 * c4qq;
+                gi += (c2 + 0.5 * c3q + c4qq / 6.0) * q[j];
+                e += (0.5 * c2 + c3q / 6.0 + c4qq / 24.0) * q[i] * q[j];
+            }
+            g[i] = gi;
+        }
+        energy = e;
+    }
+
+private:
+    std::size_t idx(int i) const { return static_cast<std::size_t>(i); }
+    std::size_t idx(int i, int j) const { return static_cast<std::size_t>(i * n_ + j); }
+    std::size_t idx(int i, int j, int k) const { return static_cast<std::size_t>((i * n_ + j) * n_ + k); }
+    std::size_t idx(int i, int j, int k, int l) const
+    {
+        return static_cast<std::size_t>(((i * n_ + j) * n_ + k) * n_ + l);
+    }
+
+    int n_;
+    double c0_;
+    std::vector<double> c1_, c2_, c3_, c4_;
+    bool hasCubic_, hasQuartic_;
+};
+
+// Seconds per evaluation of both kernels at q (q[0] varies so nothing is hoisted);
+// also the largest relative difference between them.
+struct EvalTiming {
+    double packed, dense, difference;
+};
+
+EvalTiming timeEvaluation(const EnergyPolynomial& p, Eigen::VectorXd q, int evals)
+{
+    const int n = p.size();
+    const DenseReference dense(p);
+    Eigen::VectorXd g(n), g2(n);
+    Eigen::MatrixXd H(n, n), H2(n, n);
+    double e = 0, e2 = 0, sink = 0;
+    p.evaluate(q, e, g, H);
+    dense.evaluate(q, e2, g2, H2);
+    EvalTiming t{0, 0, 0};
+    t.difference = std::max({std::abs(e - e2) / std::max(std::abs(e2), 1e-300), (g - g2).norm() / g2.norm(),
+                             (H - H2).norm() / H2.norm()});
+    t.packed = medianSeconds([&] {
+                   for (int k = 0; k < evals; ++k) {
+                       q[0] += 1e-12;
+                       p.evaluate(q, e, g, H);
+                       sink += e + g[0] + H(n - 1, n - 1);
+                   }
+               }, 7) / evals;
+    t.dense = medianSeconds([&] {
+                  for (int k = 0; k < evals; ++k) {
+                      q[0] += 1e-12;
+                      dense.evaluate(q, e, g, H);
+                      sink += e + g[0] + H(n - 1, n - 1);
+                  }
+              }, 7) / evals;
+    if (sink == 42.0) std::printf(" ");
+    return t;
 }
 
 void writeEnergyJson(const std::string& path, const ShellEnergyModel& m, const Eigen::VectorXd& tip)
@@ -58,40 +192,53 @@ void writeEnergyJson(const std::string& path, const ShellEnergyModel& m, const E
 
 struct CaseTiming {
     std::string name;
-    double build, eval, sweep, thresholds, F1, F2;
-    int equilibria;
+    double build = 0, sweep = 0, denseThresholds = 0, fastThresholds = 0;
+    EvalTiming eval{0, 0, 0};
+    double F1 = -1, F2 = -1, fastF1 = -1, fastF2 = -1;
+    int equilibria = 0;
 };
 
 CaseTiming timeCase(const std::string& name, const ShellParameters& p, int order, double maxLoad)
 {
-    CaseTiming c{name, 0, 0, 0, 0, -1, -1, 0};
+    CaseTiming c;
+    c.name = name;
     c.build = medianSeconds([&] { ShellEnergyModel m(p, Kinematics::paperAnsatz(), order); }, 5);
     const ShellEnergyModel model(p, Kinematics::paperAnsatz(), order);
     const EquilibriumFinder finder(model);
     const Eigen::VectorXd tip = shallowTipLoadDirection(model);
-
-    // Energy + gradient + Hessian, q varying so nothing is hoisted.
-    const int evals = 2000000;
-    Eigen::VectorXd q = Eigen::Vector3d(13.3, -39.3, -10.4), g(3);
-    Eigen::MatrixXd H(3, 3);
-    double sink = 0, e = 0;
-    c.eval = medianSeconds([&] {
-                 for (int k = 0; k < evals; ++k) {
-                     q[0] += 1e-9;
-                     model.total().evaluate(q, e, g, H);
-                     sink += e + g[0] + H(2, 2);
-                 }
-             }, 5) / evals;
-    if (sink == 42.0) std::printf(" ");
+    c.eval = timeEvaluation(model.total(), Eigen::Vector3d(13.3, -39.3, -10.4), 1000000);
 
     LoadSweepResult sweep;
     c.sweep = medianSeconds([&] { sweep = sweepLoad(finder, tip, 0.0, maxLoad, 601); }, 9);
     c.equilibria = static_cast<int>(sweep.points.size());
-    BistabilityThresholds t;
-    c.thresholds = medianSeconds([&] { t = findBistabilityThresholds(model, finder, tip, 60.0, 601); }, 9);
+    BistabilityThresholds t, f;
+    c.denseThresholds = medianSeconds([&] { t = findBistabilityThresholds(model, finder, tip, 60.0, 601); }, 9);
+    c.fastThresholds = medianSeconds([&] { f = locateBistabilityThresholds(model, finder, tip, 60.0); }, 31);
     if (t.snapBack) c.F1 = t.snapBack->load;
     if (t.snapThrough) c.F2 = t.snapThrough->load;
+    if (f.snapBack) c.fastF1 = f.snapBack->load;
+    if (f.snapThrough) c.fastF2 = f.snapThrough->load;
     return c;
+}
+
+// The paper's three terms, then x^4, x^3 y^2, x^2 y^4, x^5, x^4 y^2, x^3 y^4,
+// x^2 y^6, x^6, x^5 y^2, ... with coefficients 1/(a! b!).
+Kinematics richerAnsatz(int n)
+{
+    std::vector<PolynomialTerm> terms = Kinematics::paperAnsatz().terms();
+    const int extra[][2] = {{4, 0}, {3, 2}, {2, 4}, {5, 0}, {4, 2}, {3, 4}, {2, 6}, {6, 0}, {5, 2}};
+    const auto factorial = [](int k) {
+        double f = 1;
+        for (int i = 2; i <= k; ++i) f *= i;
+        return f;
+    };
+    for (const auto& ab : extra) {
+        if (static_cast<int>(terms.size()) >= n) break;
+        terms.push_back({"x" + std::to_string(ab[0]) + "y" + std::to_string(ab[1]), ab[0], ab[1],
+                         1.0 / (factorial(ab[0]) * factorial(ab[1]))});
+    }
+    SNAPFOAM_ASSERT(static_cast<int>(terms.size()) == n, "richer ansatz: too many coordinates asked");
+    return Kinematics(terms);
 }
 
 }  // namespace
@@ -105,20 +252,87 @@ int main(int argc, char** argv)
                                   timeCase("paper, Airy order 20", paper, 20, 40.0),
                                   timeCase("flat plate (h1 -> 0)", flat, 8, 40.0),
                                   timeCase("paper, loads to 1e5 N", paper, 8, 1e5)};
-    std::printf("%-24s %10s %12s %12s %12s %8s %10s %10s\n", "case", "build ms", "eval ns", "sweep ms",
-                "F1/F2 ms", "equil.", "F1 N", "F2 N");
-    for (const auto& c : cases)
-        std::printf("%-24s %10.3f %12.1f %12.3f %12.3f %8d %10.5f %10.5f\n", c.name.c_str(), 1e3 * c.build,
-                    1e9 * c.eval, 1e3 * c.sweep, 1e3 * c.thresholds, c.equilibria, c.F1, c.F2);
+    std::printf("Thread CPU time, median of repeats. eval: one energy + gradient + Hessian (3 coordinates);\n"
+                "F1/F2: both thresholds, before = dense 601-load sweep + Newton at the folds, after = branches "
+                "followed to the folds + Newton (no sweep).\n\n");
+    std::printf("%-22s %9s %10s %10s %9s %10s %10s %7s %7s %12s %12s %9s\n", "case", "build ms", "eval ns",
+                "eval ns", "sweep ms", "F1/F2 ms", "F1/F2 ms", "ratio", "equil.", "F1 N", "F2 N", "|dF| N");
+    std::printf("%-22s %9s %10s %10s %9s %10s %10s %7s %7s %12s %12s %9s\n", "", "", "before", "after", "601",
+                "before", "after", "", "", "", "", "");
+    for (const auto& c : cases) {
+        const double dF = std::max(std::abs(c.F1 - c.fastF1), std::abs(c.F2 - c.fastF2));
+        std::printf("%-22s %9.3f %10.1f %10.1f %9.3f %10.3f %10.3f %6.1fx %7d %12.8f %12.8f %9.1e\n",
+                    c.name.c_str(), 1e3 * c.build, 1e9 * c.eval.dense, 1e9 * c.eval.packed, 1e3 * c.sweep,
+                    1e3 * c.denseThresholds, 1e3 * c.fastThresholds, c.denseThresholds / c.fastThresholds,
+                    c.equilibria, c.F1, c.F2, dF);
+    }
+    std::printf("(F1, F2 = -1: absent, the flat plate is not bistable; |dF|: largest difference between the "
+                "two threshold paths;\n eval before/after relative difference at most %.1e)\n\n",
+                std::max({cases[0].eval.difference, cases[1].eval.difference, cases[2].eval.difference}));
+
+    // Growth with the number of coordinates.
+    std::printf("Growth with N (paper shell, Airy order 8, richer ansatz):\n");
+    std::printf("%4s %9s %11s %11s %7s %10s %6s %10s %6s %12s\n", "N", "build ms", "eval ns", "eval ns", "ratio",
+                "F2 ms", "steps", "fold us", "iter.", "F2 N");
+    std::printf("%4s %9s %11s %11s %7s %10s %6s %10s %6s %12s\n", "", "", "before", "after", "", "follow",
+                "", "Newton", "", "");
+    Eigen::VectorXd unloaded3;
+    {
+        const ShellEnergyModel m(paper, Kinematics::paperAnsatz(), 8);
+        unloaded3 = locateBistabilityThresholds(m, EquilibriumFinder(m), shallowTipLoadDirection(m), 60.0).unloaded.q;
+    }
+    for (int n : {3, 5, 8, 12}) {
+        const Kinematics k = richerAnsatz(n);
+        const double build = medianSeconds([&] { ShellEnergyModel m(paper, k, 8); }, 3);
+        const ShellEnergyModel m(paper, k, 8);
+        const Eigen::VectorXd tip = shallowTipLoadDirection(m), scale = m.coordinateScale();
+        // The unloaded state: Newton from the paper's, padded with zeros.
+        Eigen::VectorXd start = Eigen::VectorXd::Zero(n);
+        start.head(3) = unloaded3;
+        const MinimiserResult u = minimiseLoadedEnergy(m.total().scaled(scale), Eigen::VectorXd::Zero(n),
+                                                       start.cwiseQuotient(scale), MinimiserOptions{});
+        const Eigen::VectorXd q0 = u.x.cwiseProduct(scale);
+        const EvalTiming ev = timeEvaluation(m.total(), q0, n <= 5 ? 500000 : (n <= 8 ? 100000 : 20000));
+        std::optional<FoldPoint> F2;
+        int steps = 0;
+        std::string failure;
+        double followSeconds = 0, newtonSeconds = 0;
+        try {
+            if (!u.converged) throw ConvergenceError("no unloaded minimum: " + u.message);
+            followSeconds = medianSeconds([&] { F2 = followStableBranchToFold(m, tip, q0, 0.0, 60.0, &steps); }, 9);
+            if (!F2) throw ConvergenceError("no fold below 60 N");
+            const FoldLocator locator(m, tip);
+            const Eigen::VectorXd qp = 1.01 * F2->q;
+            FoldPoint f;
+            newtonSeconds = medianSeconds([&] { f = locator.locate(qp, 0.99 * F2->load); }, 9);
+            if (std::abs(f.load - F2->load) > 1e-8 * F2->load)
+                throw ConvergenceError("the perturbed Newton found another fold, F = " + std::to_string(f.load));
+            F2->iterations = f.iterations;
+        } catch (const std::exception& e) {
+            failure = e.what();
+        }
+        if (failure.empty())
+            std::printf("%4d %9.2f %11.1f %11.1f %6.1fx %10.3f %6d %10.1f %6d %12.6f\n", n, 1e3 * build,
+                        1e9 * ev.dense, 1e9 * ev.packed, ev.dense / ev.packed, 1e3 * followSeconds, steps,
+                        1e6 * newtonSeconds, F2->iterations, F2->load);
+        else
+            std::printf("%4d %9.2f %11.1f %11.1f %6.1fx   failed: %.90s\n", n, 1e3 * build, 1e9 * ev.dense,
+                        1e9 * ev.packed, ev.dense / ev.packed, failure.c_str());
+    }
+    std::printf("(F2 follow: the stable branch of the unloaded state followed to its fold and the fold located;\n"
+                " fold Newton: the extended system grad E = F g, H v = 0, l.v = 1 alone, from q and F 1%% off)\n");
+
     if (argc > 1) {
         const std::string dir = argv[1];
         const ShellEnergyModel model(paper, Kinematics::paperAnsatz(), 8);
         writeEnergyJson(dir + "/energy.json", model, shallowTipLoadDirection(model));
         std::ofstream os(dir + "/cpp.json");
         os.precision(10);
-        os << "{\"eval_s\": " << cases[0].eval << ", \"sweep_s\": " << cases[0].sweep
-           << ", \"thresholds_s\": " << cases[0].thresholds << ", \"equilibria\": " << cases[0].equilibria
-           << ", \"F1\": " << cases[0].F1 << ", \"F2\": " << cases[0].F2 << "}\n";
+        os << "{\"eval_s\": " << cases[0].eval.packed << ", \"eval_dense_s\": " << cases[0].eval.dense
+           << ", \"sweep_s\": " << cases[0].sweep << ", \"thresholds_s\": " << cases[0].fastThresholds
+           << ", \"thresholds_dense_s\": " << cases[0].denseThresholds
+           << ", \"equilibria\": " << cases[0].equilibria << ", \"F1\": " << cases[0].F1
+           << ", \"F2\": " << cases[0].F2 << "}\n";
     }
     return 0;
 }

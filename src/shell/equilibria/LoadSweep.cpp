@@ -2,12 +2,14 @@
 #include "equilibria/LoadSweep.hpp"
 
 #include "core/Error.hpp"
+#include "equilibria/LocalMinimiser.hpp"
 #include "loads/LoadModel.hpp"
 
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <sstream>
 
 namespace snapfoam::shell {
 
@@ -100,6 +102,10 @@ FoldPoint locateFoldAtBranchEnd(const FoldLocator& folds, const EquilibriumFinde
 namespace {
 
 // The unloaded stable state (the start of the loading path).
+// Checked against a local minimisation from q = 0: the energy is bounded
+// below, so a minimum exists, and the one Newton reaches must be among the
+// exhaustive search's equilibria (a very wide planform once lost its stable
+// roots in the elimination: a ConvergenceError saying so, not a wrong answer).
 void findUnloaded(const EquilibriumFinder& finder, int n, BistabilityThresholds& out)
 {
     const EquilibriumSet unloaded = finder.solve(Eigen::VectorXd::Zero(n));
@@ -108,6 +114,25 @@ void findUnloaded(const EquilibriumFinder& finder, int n, BistabilityThresholds&
             if (out.unloadedStableCount == 0) out.unloaded = e;
             ++out.unloadedStableCount;
         }
+    const Eigen::VectorXd& scale = finder.scale();
+    const MinimiserResult m = minimiseLoadedEnergy(finder.scaledEnergy(), Eigen::VectorXd::Zero(n),
+                                                   Eigen::VectorXd::Zero(n), MinimiserOptions{});
+    // The minimiser's own tolerance is loose on badly scaled energies (a stiff
+    // support spring): polish its state as the search does before comparing.
+    Eigen::VectorXd qm = m.x.cwiseProduct(scale);
+    if (m.converged && finder.polish(qm, Eigen::VectorXd::Zero(n)) <= EquilibriumFinder::residualTolerance) {
+        bool found = false;
+        for (const auto& e : unloaded.equilibria)
+            if ((e.q - qm).cwiseQuotient(scale).norm() <= 1e-6 * (1.0 + qm.cwiseQuotient(scale).norm())) found = true;
+        if (!found) {
+            std::ostringstream q;
+            q << qm.transpose();
+            throw ConvergenceError("the exhaustive equilibrium search missed a stable equilibrium of the unloaded "
+                                   "shell that a local minimisation from q = 0 converged to (q = " + q.str() + "; "
+                                   + std::to_string(unloaded.candidates) + " real roots of the elimination "
+                                   "polynomial): its roots are lost for this shell, so the thresholds are not computed");
+        }
+    }
     if (out.unloadedStableCount == 0) throw ConvergenceError("the unloaded shell has no stable equilibrium");
 }
 
@@ -211,17 +236,31 @@ BranchEnd followStableBranch(const EnergyPolynomial& E, const Eigen::VectorXd& g
     const int n = E.size();
     const double direction = end > F ? 1.0 : -1.0;
     double e;
-    Eigen::VectorXd grad(n), t(n), x(n), dx(n);
+    Eigen::VectorXd grad(n), t(n), x(n);
     Eigen::MatrixXd H(n, n);
     Eigen::LLT<Eigen::MatrixXd> llt(n);
-    double h = initialStep;
-    BranchEnd out;
-    E.evaluate(q, e, grad, H);
-    llt.compute(H);
-    if (llt.info() != Eigen::Success) throw ConvergenceError("branch following: the start is not a stable equilibrium");
     double c1 = 0.0;
     for (int i = 0; i < n; ++i) c1 += E.linear(i) * E.linear(i);
     c1 = std::sqrt(c1);
+    // Newton at load L from x; true when converged (relative residual 1e-12)
+    // at a positive definite Hessian, whose factor llt then holds.
+    auto correct = [&](Eigen::VectorXd& y, double L) {
+        for (int it = 0; it < 12; ++it) {
+            E.evaluate(y, e, grad, H);
+            llt.compute(H);
+            if (llt.info() != Eigen::Success) return false;  // left the stable region
+            const Eigen::VectorXd r = grad - L * gs;
+            const double size = H.norm() * y.norm() + std::abs(L) * gs.norm() + c1 + 1e-300;
+            if (r.norm() <= 1e-12 * size) return true;
+            y -= llt.solve(r);
+        }
+        return false;
+    };
+    if (!correct(q, F))
+        throw ConvergenceError("branch following: no stable equilibrium near the start at F = " + std::to_string(F)
+                               + " (Newton did not converge to a state with a positive definite Hessian)");
+    double h = initialStep;
+    BranchEnd out;
     while (true) {
         if (direction * (end - F) <= 0.0) {
             out.reachedEnd = true;
@@ -229,26 +268,11 @@ BranchEnd followStableBranch(const EnergyPolynomial& E, const Eigen::VectorXd& g
         }
         const double step = std::min(h, std::abs(end - F));
         const double F1 = F + direction * step;
-        t = llt.solve(gs);  // dq/dF at (q, F), H from the accepted state
+        t = llt.solve(gs);  // dq/dF at the accepted state
         const Eigen::VectorXd predicted = q + (direction * step) * t;
         x = predicted;
-        bool converged = false;
-        for (int it = 0; it < 12; ++it) {
-            E.evaluate(x, e, grad, H);
-            const Eigen::VectorXd r = grad - F1 * gs;
-            const double size = H.norm() * x.norm() + std::abs(F1) * gs.norm() + c1 + 1e-300;
-            if (r.norm() <= 1e-12 * size) { converged = true; break; }
-            llt.compute(H);
-            if (llt.info() != Eigen::Success) break;  // left the stable region
-            dx = llt.solve(r);
-            x -= dx;
-        }
-        bool accept = converged && (x - predicted).norm() <= 0.5 * (predicted - q).norm() + 1e-12 * (1.0 + q.norm());
-        if (accept) {
-            E.evaluate(x, e, grad, H);
-            llt.compute(H);
-            accept = llt.info() == Eigen::Success;
-        }
+        const bool accept = correct(x, F1)
+                            && (x - predicted).norm() <= 0.5 * (predicted - q).norm() + 1e-12 * (1.0 + q.norm());
         if (accept) {
             q = x;
             F = F1;
@@ -266,6 +290,20 @@ BranchEnd followStableBranch(const EnergyPolynomial& E, const Eigen::VectorXd& g
     out.q = q;
     out.load = F;
     return out;
+}
+
+// The fold at the end of a followed branch, checked to lie within the last
+// failed step (beyond the last accepted state).
+FoldPoint foldAtEnd(const FoldLocator& folds, const BranchEnd& b, const Eigen::VectorXd& scale, double direction,
+                    double minStep, const std::string& what)
+{
+    const FoldPoint f = folds.locate(b.q.cwiseProduct(scale), b.load);
+    const double beyond = direction * (f.load - b.load);
+    if (!(beyond >= -minStep && beyond <= 2.0 * b.failedStep + minStep))
+        throw ConvergenceError("the " + what + " fold located at F = " + std::to_string(f.load)
+                               + " is not where the followed branch ends (F = " + std::to_string(b.load)
+                               + ", last failed step " + std::to_string(b.failedStep) + ")");
+    return f;
 }
 
 }  // namespace
@@ -296,11 +334,7 @@ BistabilityThresholds locateBistabilityThresholds(const ShellEnergyModel& model,
                        + std::to_string(maxLoad) + "): no snap-through below it";
             return out;
         }
-        const FoldPoint F2 = folds.locate(up.q.cwiseProduct(scale), up.load);
-        if (!(F2.load >= up.load - minStep && F2.load <= up.load + 2.0 * up.failedStep))
-            throw ConvergenceError("the snap-through fold located at F = " + std::to_string(F2.load)
-                                   + " is not where the branch of the unloaded shell ends (F = "
-                                   + std::to_string(up.load) + ")");
+        const FoldPoint F2 = foldAtEnd(folds, up, scale, 1.0, minStep, "snap-through");
         out.snapThrough = F2;
 
         // Where the shell lands: the stable equilibrium of lowest energy just past the fold.
@@ -322,11 +356,7 @@ BistabilityThresholds locateBistabilityThresholds(const ShellEnergyModel& model,
             out.note = "the snapped branch stays stable down to zero load: no snap-back";
             return out;
         }
-        const FoldPoint F1 = folds.locate(down.q.cwiseProduct(scale), down.load);
-        if (!(F1.load <= down.load + minStep && F1.load >= down.load - 2.0 * down.failedStep))
-            throw ConvergenceError("the snap-back fold located at F = " + std::to_string(F1.load)
-                                   + " is not where the snapped branch ends (F = " + std::to_string(down.load) + ")");
-        out.snapBack = F1;
+        out.snapBack = foldAtEnd(folds, down, scale, -1.0, minStep, "snap-back");
         return out;
     } catch (const ConvergenceError& e) {
         failure = e.what();
@@ -336,6 +366,26 @@ BistabilityThresholds locateBistabilityThresholds(const ShellEnergyModel& model,
     dense.note = (dense.note.empty() ? "" : dense.note + "; ") + "thresholds from a sweep of "
                  + std::to_string(fallbackCount) + " loads (following the branch failed: " + failure + ")";
     return dense;
+}
+
+std::optional<FoldPoint> followStableBranchToFold(const ShellEnergyModel& model,
+                                                  const Eigen::Ref<const Eigen::VectorXd>& direction,
+                                                  const Eigen::Ref<const Eigen::VectorXd>& q0, double load0,
+                                                  double end, int* steps)
+{
+    if (direction.size() != model.size() || q0.size() != model.size())
+        throw InputError("branch following: the load direction and the state need one entry per coordinate");
+    requireFinite(load0, "start load of the branch");
+    requireFinite(end, "end load of the branch");
+    if (end == load0) throw InputError("branch following: the end load equals the start load");
+    const Eigen::VectorXd scale = model.coordinateScale();
+    const EnergyPolynomial E = model.total().scaled(scale);
+    const double range = std::abs(end - load0);
+    const BranchEnd b = followStableBranch(E, direction.cwiseProduct(scale), q0.cwiseQuotient(scale), load0, end,
+                                           range / 30.0, 1e-6 * range);
+    if (steps) *steps = b.steps;
+    if (b.reachedEnd) return std::nullopt;
+    return foldAtEnd(FoldLocator(model, direction), b, scale, end > load0 ? 1.0 : -1.0, 1e-6 * range, "branch-end");
 }
 
 }  // namespace snapfoam::shell

@@ -59,6 +59,18 @@ BistabilityThresholds locateBistabilityThresholds(const ShellEnergyModel& model,
                                                   const Eigen::Ref<const Eigen::VectorXd>& direction,
                                                   double maxLoad, int fallbackCount = 601);
 
+/// Any number of coordinates (no exhaustive solve): follows the stable
+/// equilibrium q0 (physical) at load0 along F g towards `end` as
+/// locateBistabilityThresholds does, and returns the fold where the branch
+/// ends, or none if it is still stable at `end`. Throws InputError for a
+/// start that is not a stable equilibrium's neighbourhood or bad sizes,
+/// ConvergenceError when the fold does not converge or is not where the
+/// branch ends. `steps`: accepted continuation steps.
+std::optional<FoldPoint> followStableBranchToFold(const ShellEnergyModel& model,
+                                                  const Eigen::Ref<const Eigen::VectorXd>& direction,
+                                                  const Eigen::Ref<const Eigen::VectorXd>& q0, double load0,
+                                                  double end, int* steps = nullptr);
+
 /// Generalised forces per newton of a dead tip force at (Lx, 0) along -z in
 /// the shallow description (F > 0 opens the shell): g_j = -dw(Lx, 0)/dq_j.
 /// The fold at which the sweep's branch ends at `end`: from the pair of
