@@ -88,6 +88,14 @@ def main(argv=None):
                 src = fk.load_json(a.reuse, {"runs": []})
                 run = next((r for r in src["runs"] if r["U"] == a.U and r["np"] == a.np), None)
                 if run and len(run["history"]["iteration"]) >= a.iterations:
+                    if not run["history"].get("maxDistance"):
+                        # an older record without the column: from that solve's kept .dat
+                        import glob
+                        dats = glob.glob(os.path.join(os.path.dirname(os.path.abspath(a.reuse)), "work",
+                                                      f"U{a.U:g}", "postProcessing", "shellForces", "*",
+                                                      "shellForces*.dat"))
+                        if dats:
+                            run["history"]["maxDistance"] = fk.read_dat(dats[0]).get("maxDistance")
                     rec = record_of(run["history"], {"mapping": {"outsidePlanform": run.get("outsidePlanform"),
                                                                  "farFromSurface": run.get("farFromSurface")}},
                                     a.iterations,
@@ -168,15 +176,15 @@ def plot(rows, runs, names, finest, path, case, U):
     plt.rcParams.update({"font.size": 11})
     fig, axes = plt.subplots(1, 2, figsize=(14, 5.5))
     ax = axes[0]
-    cost = [(r.get("snappyHexMesh_s") or 0) + (r.get("solverClockToEnd_s") or 0) for r in rows]
+    cost = [r.get("snappyHexMesh_s") or 0 for r in rows]   # the grid's own cost; the solver clock is the same work
     for c, m in zip(names, "osv^D"):
         err = [max(abs(r[f"err_{c}_pct_vs_{finest['grid']}"]), 1e-4) for r in rows[:-1]]
         ax.semilogy(cost[:-1], err, marker=m, label=c)
         for x, y, r in zip(cost[:-1], err, rows[:-1]):
             ax.annotate(r["grid"], (x, y), fontsize=8, xytext=(3, 3), textcoords="offset points")
-    ax.set_xlabel("cost: snappyHexMesh + solver clock to the same iteration (s, shared machine)")
+    ax.set_xlabel("cost that depends on the grid: snappyHexMesh time (s, shared machine)")
     ax.set_ylabel(f"|error| against the {finest['grid']} grid (%)")
-    ax.set_title("Error against cost")
+    ax.set_title("Error against cost (the same 300 solver iterations on each grid)")
     ax.grid(alpha=0.3, which="both")
     ax.legend()
     ax = axes[1]
@@ -185,8 +193,8 @@ def plot(rows, runs, names, finest, path, case, U):
         ax.semilogx(ntri, [r["values"][c] / finest["values"][c] for r in runs], marker=m, label=c)
     ax.set_xlabel("surface grid cells nx x ny (whole span)")
     ax.set_ylabel(f"value / value on the {finest['grid']} grid")
-    ax.set_title(f"Forces at {runs[0]['iterationsCompared']} iterations; unmapped faces: " +
-                 ", ".join(f"{r['grid']} {r.get('outsidePlanform')}/{r.get('farFromSurface')}" for r in runs),
+    ax.set_title(f"Forces at {runs[0]['iterationsCompared']} iterations; unmapped faces (outside/far): " +
+                 ", ".join(f"{r['grid']} {r.get('outsidePlanform'):g}/{r.get('farFromSurface'):g}" for r in runs),
                  fontsize=9)
     ax.grid(alpha=0.3, which="both")
     ax.legend()
