@@ -98,7 +98,7 @@ void EnergyPolynomial::pack()
                     // Both orderings (k, l) and (l, k) of the dense sum, as
                     // stored (a tensor symmetric only to rounding stays so).
                     const double c = k == l ? c4_[idx(i, j, k, l)] : c4_[idx(i, j, k, l)] + c4_[idx(i, j, l, k)];
-                    if (small) c4Packed_[p * P + r] = c;
+                    if (small) c4Packed_[r * P + p] = c;  // by columns r: the pairs p contiguous
                     else if (c != 0.0) { column_.push_back(static_cast<int>(r)); value_.push_back(c); }
                 }
         }
@@ -127,30 +127,46 @@ void EnergyPolynomial::evaluateSmall(const double* q, double& energy, double* g,
     for (int k = 0; k < N; ++k)
         for (int l = k; l < N; ++l) qq[p++] = q[k] * q[l];
     const double* c2 = c2Packed_.data();
-    for (p = 0; p < P; ++p) {
-        h[p] = c2[p];
-        gc[p] = c2[p];
-        ec[p] = 0.5 * c2[p];
-    }
-    if (hasCubic_) {
-        const double* c3 = c3Packed_.data();
-        for (p = 0; p < P; ++p) {
-            double s = 0.0;
-            for (int k = 0; k < N; ++k) s += c3[p * N + k] * q[k];
-            h[p] += s;
-            gc[p] += 0.5 * s;
-            ec[p] += sixth * s;
-        }
-    }
-    if (hasQuartic_) {
+    if (hasQuartic_ && !hasCubic_) {
+        // The shell's energy: y = C4qq over all pairs at once, by columns
+        // (independent sums, vectorised), then h = C2 + y/2, and the
+        // gradient and energy weights C2 + y/6 and C2/2 + y/24.
         const double* c4 = c4Packed_.data();
+        double y[P];
+        for (p = 0; p < P; ++p) y[p] = c4[p] * qq[0];
+        for (int r = 1; r < P; ++r)
+            for (p = 0; p < P; ++p) y[p] += c4[r * P + p] * qq[r];
         for (p = 0; p < P; ++p) {
-            double s = 0.0;
-            for (int r = 0; r < P; ++r) s += c4[p * P + r] * qq[r];
-            const double h4 = 0.5 * s;
-            h[p] += h4;
-            gc[p] += h4 * (1.0 / 3.0);
-            ec[p] += h4 * twelfth;
+            h[p] = c2[p] + 0.5 * y[p];
+            gc[p] = c2[p] + sixth * y[p];
+            ec[p] = 0.5 * c2[p] + (1.0 / 24.0) * y[p];
+        }
+    } else {
+        for (p = 0; p < P; ++p) {
+            h[p] = c2[p];
+            gc[p] = c2[p];
+            ec[p] = 0.5 * c2[p];
+        }
+        if (hasCubic_) {
+            const double* c3 = c3Packed_.data();
+            for (p = 0; p < P; ++p) {
+                double s = 0.0;
+                for (int k = 0; k < N; ++k) s += c3[p * N + k] * q[k];
+                h[p] += s;
+                gc[p] += 0.5 * s;
+                ec[p] += sixth * s;
+            }
+        }
+        if (hasQuartic_) {
+            const double* c4 = c4Packed_.data();
+            for (p = 0; p < P; ++p) {
+                double s = 0.0;
+                for (int r = 0; r < P; ++r) s += c4[r * P + p] * qq[r];
+                const double h4 = 0.5 * s;
+                h[p] += h4;
+                gc[p] += h4 * (1.0 / 3.0);
+                ec[p] += h4 * twelfth;
+            }
         }
     }
     double gl[N];

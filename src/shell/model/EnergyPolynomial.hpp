@@ -101,7 +101,8 @@ private:
 
     // Compact form, over index pairs p = (i <= j) in row order. c2Packed_[p]
     // = C2_ij. For N <= maxSmall, dense: c3Packed_[p N + k] = C3_ijk and
-    // c4Packed_[p P + r] = C4_ijkl (+ C4_ijlk for k < l) over pairs r = (k <= l).
+    // c4Packed_[r P + p] = C4_ijkl (+ C4_ijlk for k < l) over pairs r = (k <= l)
+    // (stored by columns r, so that all pairs p are summed at once).
     // Above, the non-zero entries of the same rows, compressed: row p spans
     // rowStart_[p] .. rowStart_[p + 1] of column_/value_, its cubic entries
     // (column k) before cubicEnd_[p], its quartic ones (column r) after.
