@@ -184,18 +184,28 @@ def main(argv=None):
                 run = solver._one(folder, q, U, warm, {"q": q_prev}, False)
                 wall = time.time() - t0
                 rec = run["record"]
-                h = fk.history(folder, "log.shellSimpleFoam")
-                i = len(h["iteration"]) - 1
                 motions = rec.get("motions", [])
-                store(dict(base, start="moved", **entry(h, i), end=rec.get("end"), mesh=run["mesh"],
-                           replayedStop=h["iteration"][min(fk.window_stop(h, 30, 2e-3, 40) or i, i)],
-                           firstMotion={k: motions[0].get(k) for k in ("ok", "maxDisplacement", "maxNonOrtho",
-                                                                      "newWrongFaces", "seconds")} if motions else None,
+                first = {k: motions[0].get(k) for k in ("ok", "maxDisplacement", "maxNonOrtho", "newWrongFaces",
+                                                         "wrongFaces", "meshOk", "valid", "seconds")} if motions else None
+                try:
+                    h = fk.history(folder, "log.shellSimpleFoam")
+                except RuntimeError:
+                    h = None   # the first motion was rejected: no iteration was run
+                if h and h["iteration"]:
+                    i = len(h["iteration"]) - 1
+                    vals = entry(h, i)
+                    replayed = h["iteration"][min(fk.window_stop(h, 30, 2e-3, 40) or i, i)]
+                else:
+                    vals = {"iterations": 0, "solverClock_s": None, "solverCPU_s": None, "drag": None,
+                            "lift": None}
+                    replayed = None
+                store(dict(base, start="moved", **vals, end=rec.get("end"), mesh=run["mesh"],
+                           replayedStop=replayed, firstMotion=first,
                            wall_s=round(wall, 1), mapped=run["flow"].mapped, mapReason=run["flow"].map_reason,
                            source="run here", date=time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())))
                 fk.prune_fields(folder)
-                fk.log_print(f"{key} moved: {rec.get('end')} after {h['iteration'][i]} iterations, {wall:.0f} s, "
-                             f"{run['mesh']} mesh")
+                fk.log_print(f"{key} moved: {rec.get('end')} after {vals['iterations']} iterations, {wall:.0f} s, "
+                             f"{run['mesh']} mesh, first motion {first}")
             if all(done(key, s) for s in starts) and os.path.isdir(warm):
                 fk.prune_fields(warm)
     analyse(results, out_dir, case, pairs)
@@ -218,7 +228,7 @@ def analyse(results, out_dir, case, pairs):
                    "drag": r["drag"], "lift": r["lift"]}
             for c in ("F_q1", "F_q3", "F_q4"):
                 row[c] = r.get(c)
-            if uni and start != "uniform":
+            if uni and start != "uniform" and r.get("drag") is not None:
                 row["iterationRatio_vs_uniform"] = round(r["iterations"] / uni["iterations"], 3)
                 row["clockRatio_vs_uniform"] = round(r["solverClock_s"] / uni["solverClock_s"], 3) \
                     if uni["solverClock_s"] else None
@@ -262,8 +272,11 @@ def plot(rows, path, case):
                 clk.append(r["solverClock_s"] or 0)
         axes[0].bar(xs, its, width=0.26, color=colours[start], label=labels[start])
         axes[1].bar(xs, clk, width=0.26, color=colours[start], label=labels[start])
-        for x, v in zip(xs, its):
-            axes[0].annotate(str(v), (x, v), ha="center", va="bottom", fontsize=8)
+        ends = [next(x for x in rows if x["pair"] == p and x["start"] == start)["end"] for p in pairs
+                if any(x["pair"] == p and x["start"] == start for x in rows)]
+        for x, v, e in zip(xs, its, ends):
+            axes[0].annotate(str(v) if e != "remesh" else "first motion\nrejected:\nremesh", (x, v), ha="center",
+                             va="bottom", fontsize=8)
     for ax in axes:
         ax.set_xticks(range(len(pairs)))
         ax.set_xticklabels([p.replace(":", " -> ") + " m/s" for p in pairs])
