@@ -100,6 +100,9 @@ def main(argv=None):
     ap.add_argument("--pairs", default="10:15,20:25,30:35")
     ap.add_argument("--starts", default="uniform,mapped,moved")
     ap.add_argument("--reuse")
+    ap.add_argument("--long", type=int, default=0,
+                    help="also run the mapped start to exactly this many iterations (start 'mappedLong'): "
+                         "the stop error of a warm start against its own settled value")
     ap.add_argument("--analyse", action="store_true")
     a = ap.parse_args(argv)
     case, out_dir, apps = (os.path.abspath(p) for p in (a.case, a.out, a.apps))
@@ -176,6 +179,36 @@ def main(argv=None):
                            source="run here", date=time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())))
                 fk.prune_fields(folder)
                 fk.log_print(f"{key} mapped: {h['iteration'][i]} iterations, {wall:.0f} s, mapped {res.mapped}")
+            if a.long and not done(key, "mappedLong"):
+                if not (os.path.isdir(warm) and movingmesh.latest_time(warm)):
+                    solver = fk.StudySolver(case, apps, a.np, "coarse", require_converged=False)
+                    fk.log_print(f"{key} warm-up (again, for mappedLong): {U_prev:g} m/s on q({U_prev:g})")
+                    solver.solve(warm, q_prev, U_prev)
+                solver = fk.StudySolver(case, apps, a.np, "coarse", end_time=a.long,
+                                        shell_forces={"stopOnConvergence": "no"}, require_converged=False)
+                folder = os.path.join(work, "mappedLong")
+                fk.log_print(f"{key} mappedLong: {U:g} m/s on q({U:g}), mapped, {a.long} iterations")
+                t0 = time.time()
+                res = solver.solve(folder, q, U, previous=warm)
+                h = fk.history(folder)
+                n = len(h["iteration"])
+                settled = fk.values_at(h, n - 1)
+                stops = {}
+                for w, tol in ((30, 5e-3), (30, 2e-3), (30, 1e-3), (30, 1e-4), (60, 2e-3), (60, 1e-3)):
+                    i = fk.window_stop(h, w, tol, 40)
+                    if i is None:
+                        stops[f"window {w}, tol {tol:g}"] = None
+                        continue
+                    v = fk.values_at(h, i)
+                    stops[f"window {w}, tol {tol:g}"] = {
+                        "iterations": h["iteration"][i],
+                        "maxErr_pct": max(abs(100 * (v[c] - settled[c]) / settled[c]) for c in v),
+                        "dragErr_pct": 100 * (v["drag"] - settled["drag"]) / settled["drag"]}
+                store(dict(base, start="mappedLong", **entry(h, n - 1), end=f"fixed {a.long}", settled=settled,
+                           stops=stops, wall_s=round(time.time() - t0, 1), mapped=res.mapped, source="run here",
+                           history=h, date=time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())))
+                fk.prune_fields(folder)
+                fk.log_print(f"{key} mappedLong: settled drag {settled['drag']:.5g} N; stops {stops}")
             if "moved" in starts and not done(key, "moved"):
                 solver = FrozenShellSolver(case, apps, a.np, "coarse", 0, log=fk.log_print)
                 folder = os.path.join(work, "moved")
@@ -246,7 +279,13 @@ def analyse(results, out_dir, case, pairs):
         w = csv.DictWriter(f, fieldnames=fields)
         w.writeheader()
         w.writerows(rows)
-    fk.save_json(os.path.join(out_dir, "warmStart-summary.json"), {"rows": rows})
+    longs = [{k: r[k] for k in ("pair", "iterations", "settled", "stops", "end")}
+             for r in results["runs"] if r["start"] == "mappedLong"]
+    fk.save_json(os.path.join(out_dir, "warmStart-summary.json"), {"rows": rows, "mappedLong": longs})
+    for r in longs:
+        print(f"mappedLong {r['pair']} ({r['end']}): settled {r['settled']}")
+        for name, st in r["stops"].items():
+            print(f"   {name}: {st}")
     for r in rows:
         print("  ".join(f"{k}={v}" for k, v in r.items() if k != "source"))
     plot(rows, os.path.join(out_dir, "warmStart.png"), case)
