@@ -288,15 +288,15 @@ def analyse(results, out_dir, case, pairs):
             print(f"   {name}: {st}")
     for r in rows:
         print("  ".join(f"{k}={v}" for k, v in r.items() if k != "source"))
-    plot(rows, os.path.join(out_dir, "warmStart.png"), case)
+    plot(rows, os.path.join(out_dir, "warmStart.png"), case, longs)
 
 
-def plot(rows, path, case):
+def plot(rows, path, case, longs=()):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     plt.rcParams.update({"font.size": 11})
-    fig, axes = plt.subplots(1, 2, figsize=(14, 5.5))
+    fig, axes = plt.subplots(1, 3, figsize=(20, 5.8))
     pairs = list(dict.fromkeys(r["pair"] for r in rows))
     colours = {"uniform": "tab:gray", "mapped": "tab:blue", "moved": "tab:orange"}
     labels = {"uniform": "uniform start", "mapped": "mapped (mapFields, fixedPoint's start)",
@@ -316,7 +316,30 @@ def plot(rows, path, case):
         for x, v, e in zip(xs, its, ends):
             axes[0].annotate(str(v) if e != "remesh" else "first motion\nrejected:\nremesh", (x, v), ha="center",
                              va="bottom", fontsize=8)
-    for ax in axes:
+    ax = axes[2]
+    for start, m in (("mapped", "s"), ("moved", "^")):
+        for r in rows:
+            if r["start"] == start and r.get("dragDiff_vs_uniform_pct") is not None:
+                ax.semilogy(r["iterations"], max(abs(r["dragDiff_vs_uniform_pct"]), 1e-3), marker=m, ls="none",
+                            color=colours[start], markersize=9)
+                ax.annotate(r["pair"].replace(":", "->"), (r["iterations"], abs(r["dragDiff_vs_uniform_pct"])),
+                            fontsize=8, xytext=(4, 2), textcoords="offset points")
+        ax.plot([], [], marker=m, ls="none", color=colours[start],
+                label=f"{start}, the case's rule: drag vs the uniform start's stop")
+    for L in longs:
+        pts = [(st["iterations"], abs(st["dragErr_pct"]), name) for name, st in L["stops"].items() if st]
+        ax.semilogy([p[0] for p in pts], [max(p[1], 1e-3) for p in pts], "o--", color="tab:blue", alpha=0.7,
+                    label=f"mapped {L['pair'].replace(':', '->')}: each rule vs its own iteration 400")
+        for x, y, name in pts:
+            ax.annotate(name.replace("window ", "w").replace(", tol ", " "), (x, y), fontsize=8, xytext=(4, -10),
+                        textcoords="offset points")
+    ax.axhline(0.1, color="k", lw=0.8, ls="--")
+    ax.set_xlabel("SIMPLE iterations to the stop")
+    ax.set_ylabel("|drag error| at the stop (%)")
+    ax.set_title("Error against cost of the warm starts")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=8)
+    for ax in axes[:2]:
         ax.set_xticks(range(len(pairs)))
         ax.set_xticklabels([p.replace(":", " -> ") + " m/s" for p in pairs])
         ax.grid(alpha=0.3, axis="y")
