@@ -75,6 +75,7 @@ Usage
 #include "equilibria/UnloadedStates.hpp"
 #include "equilibria/LocalMinimiser.hpp"
 #include "homotopy/AllEquilibriaReport.hpp"
+#include "equilibria/LoadSweep.hpp"
 #include "core/Error.hpp"
 #include "core/Json.hpp"
 
@@ -159,6 +160,10 @@ void continuationStudy
     c.lambdaMin = -options.thresholdMaxLoad;
     c.lambdaMax = options.thresholdMaxLoad;
     c.lambdaScale = 10.0;
+    // A richer ansatz turns the path through more folds: follow it to the ends
+    // of the load range, not to a step count.
+    c.maxSteps = 40000;
+    c.maxFolds = 20;
     // A fold the bracketed search does not locate is retried with shorter steps.
     const auto trace = [&](const sh::LoadModel& load, sh::ContinuationOptions o)
     {
@@ -202,38 +207,93 @@ void continuationStudy
         }
         r.sweep.branchCount = branch + 1;
     }
-    // F2: the first load maximum (the curled branch ends); F1: the first load
-    // minimum after it at which a stable branch ends (the path between may
-    // hold folds of unstable branches only). Fold i joins branches i and
-    // i + 1 when the path's load reversals are the folds, one for one.
-    std::vector<int> stablePoints(std::size_t(r.sweep.branchCount), 0), points(stablePoints);
+    // F2: the first load maximum (the curled branch ends). F1: where the
+    // branch the shell lands on at F2 ends when the load comes down: the
+    // stable stretch of the path (between folds) whose load range contains
+    // F2, other than the curled one; its lower end is a load minimum (a fold)
+    // or the end of the trace (no snap-back down to -thresholdMaxLoad). The
+    // first minimum after F2 is not it in general: with a richer ansatz the
+    // path turns through short stable stretches that do not exist at F2.
+    struct Stretch { int branch; double lo, hi; std::size_t loFold, hiFold; int stable, points; };
+    std::vector<Stretch> stretches(std::size_t(r.sweep.branchCount));
+    for (std::size_t b = 0; b < stretches.size(); ++b)
+    {
+        stretches[b] = {int(b), 1e300, -1e300, std::size_t(-1), std::size_t(-1), 0, 0};
+    }
     for (const sh::SweepPoint& p : r.sweep.points)
     {
-        points[std::size_t(p.branch)] += 1;
-        stablePoints[std::size_t(p.branch)] += p.state.stable ? 1 : 0;
+        Stretch& st = stretches[std::size_t(p.branch)];
+        st.lo = std::min(st.lo, p.load);
+        st.hi = std::max(st.hi, p.load);
+        st.stable += p.state.stable ? 1 : 0;
+        st.points += 1;
     }
+    // Fold i joins stretches i and i + 1 when the path's load reversals are
+    // the folds, one for one (the usual case; otherwise no F1 is claimed).
     const bool paired = int(shallow.folds.size()) == r.sweep.branchCount - 1;
-    const auto stableBranch = [&](std::size_t b)
+    if (paired)
     {
-        return b < points.size() && 2*stablePoints[b] > points[b];
-    };
-    std::optional<sh::FoldPoint> F2, F1;
-    for (std::size_t i = 0; i < shallow.folds.size(); ++i)
-    {
-        const sh::ContinuationPoint& f = shallow.folds[i];
-        if (shallow.foldIsMaximum[i] && !F2)
+        for (std::size_t i = 0; i < shallow.folds.size(); ++i)
         {
-            F2 = locator.locate(f.q, f.lambda);
+            for (std::size_t b : {i, i + 1})
+            {
+                (shallow.foldIsMaximum[i] ? stretches[b].hiFold : stretches[b].loFold) = i;
+            }
         }
-        else if
-        (
-            !shallow.foldIsMaximum[i] && F2 && !F1
-         && (!paired || stableBranch(i) || stableBranch(i + 1))
-        )
+    }
+    std::optional<sh::FoldPoint> F2, F1;
+    std::vector<int> landing;
+    std::size_t f2 = std::size_t(-1);
+    for (std::size_t i = 0; i < shallow.folds.size() && !F2; ++i)
+    {
+        if (shallow.foldIsMaximum[i])
         {
+            F2 = locator.locate(shallow.folds[i].q, shallow.folds[i].lambda);
+            f2 = i;
+        }
+    }
+    if (F2 && paired)
+    {
+        for (std::size_t b = f2 + 1; b < stretches.size(); ++b)
+        {
+            const Stretch& st = stretches[b];
+            if (2*st.stable > st.points && st.lo < F2->load && st.hi >= F2->load) landing.push_back(int(b));
+        }
+        // Several stable stretches at F2: the one that persists to the lowest
+        // load (reported, with the others, in thresholds.json).
+        int best = -1;
+        for (int b : landing)
+        {
+            if (best < 0 || stretches[std::size_t(b)].lo < stretches[std::size_t(best)].lo) best = b;
+        }
+        if (best >= 0 && stretches[std::size_t(best)].loFold != std::size_t(-1))
+        {
+            const sh::ContinuationPoint& f = shallow.folds[stretches[std::size_t(best)].loFold];
             F1 = locator.locate(f.q, f.lambda);
         }
     }
+    const bool f1BeyondTrace = F2 && !landing.empty() && !F1;
+
+    // Stable crossings of F = 0 by the traced path are unloaded stable states
+    // too (Newton's starts may miss an opened state the path reaches).
+    std::vector<Eigen::VectorXd> crossings;
+    for (std::size_t i = 1; i < shallow.points.size(); ++i)
+    {
+        const sh::ContinuationPoint& a = shallow.points[i - 1];
+        const sh::ContinuationPoint& b = shallow.points[i];
+        if ((a.lambda > 0) == (b.lambda > 0) || !(a.stable && b.stable)) continue;
+        const double w = a.lambda/(a.lambda - b.lambda);
+        Eigen::VectorXd guess = scale.cwiseInverse().asDiagonal()*(a.q + w*(b.q - a.q));
+        const sh::MinimiserResult m = sh::minimiseLoadedEnergy(scaled, Eigen::VectorXd::Zero(n), guess, sh::MinimiserOptions{});
+        if (!m.converged) continue;
+        const Eigen::VectorXd q = scale.asDiagonal()*m.x;
+        bool known = false;
+        for (const Eigen::VectorXd& o : minima) known = known || sh::sameStableState(model, o, q);
+        for (const Eigen::VectorXd& o : crossings) known = known || sh::sameStableState(model, o, q);
+        if (!known) crossings.push_back(q);
+    }
+    std::vector<Eigen::VectorXd> allMinima = minima;
+    allMinima.insert(allMinima.end(), crossings.begin(), crossings.end());
 
     const sh::LargeRotationTipLoad load(k, planform);
     c.lambdaMin = -1e-9;
@@ -281,14 +341,26 @@ void continuationStudy
     t["unloaded"] = stateJson(k, q0);
     // Exhaustive by the homotopy (N <= 8, every path accounted for), else
     // found from Newton's starts: a lower bound, and "monostable" not claimed.
-    t["unloadedStableEquilibria"] = int(minima.size());
-    t["unloadedStatesMethod"] = unloaded.method;
-    t["monostableUnloaded"] = minima.size() > 1 ? Json(false)
+    t["unloadedStableEquilibria"] = int(allMinima.size());
+    t["unloadedStatesMethod"] = unloaded.method
+        + (crossings.empty() ? "" : "; and " + std::to_string(crossings.size())
+           + " more where the traced tip-load path crosses F = 0 on a stable stretch");
+    t["monostableUnloaded"] = allMinima.size() > 1 ? Json(false)
                             : unloaded.exhaustive ? Json(true) : Json(nullptr);
     {
         Json all = Json::array();
-        for (const Eigen::VectorXd& q : minima) all.push_back(stateJson(k, q));
+        for (const Eigen::VectorXd& q : allMinima) all.push_back(stateJson(k, q));
         t["unloadedStableStatesFound"] = all;
+    }
+    {
+        Json l = Json::array();
+        for (int b : landing)
+        {
+            const Stretch& st = stretches[std::size_t(b)];
+            l.push_back({{"branch", b}, {"loadRange", Json::array({number(st.lo), number(st.hi)})}});
+        }
+        t["landingBranchesAtF2"] = l;
+        t["snapBackBeyondTrace"] = f1BeyondTrace;
     }
     t["shallowDeadLoad"] = Json{{"method", "pseudo-arclength continuation from the unloaded state, folds by Newton "
                                            "on the extended system"},
@@ -305,18 +377,56 @@ void continuationStudy
     sh::json::writeFile(outDir/"thresholds.json", t);
 
     std::ostringstream os;
-    os << minima.size() << " stable unloaded state(s) found (" << unloaded.method << ")"
-       << (unloaded.exhaustive && minima.size() == 1 ? ": monostable" : "") << "; traced from q = (";
+    os << allMinima.size() << " stable unloaded state(s) found (" << unloaded.method << ")"
+       << (crossings.empty() ? "" : ", " + std::to_string(crossings.size()) + " more on the traced path at F = 0")
+       << (unloaded.exhaustive && allMinima.size() == 1 ? ": monostable" : "") << "; traced from q = (";
     for (int j = 0; j < k.size(); ++j) os << (j ? ", " : "") << k.term(j).name << " " << q0[j];
     os << ")\nShallow tip dead load (continuation, " << shallow.points.size() << " points):\n"
        << "  F2 (snap-through, curled branch ends) = " << (F2 ? std::to_string(F2->load) + " N" : "none") << '\n'
-       << "  F1 (snap-back, opened branch ends)    = " << (F1 ? std::to_string(F1->load) + " N" : "none") << '\n'
+       << "  F1 (snap-back, opened branch ends)    = " << (F1 ? std::to_string(F1->load) + " N" : "none")
+       << (f1BeyondTrace ? " (the branch landed on at F2 survives to the end of the trace)" : "")
+       << (landing.size() > 1 ? " (several stable branches at F2: the most persistent)" : "") << '\n'
        << "Large-rotation tip dead load: " << r.largeRotation.folds.size() << " fold(s)";
     for (const auto& f : r.largeRotation.folds) os << ' ' << f.lambda << " N";
     os << "\nLarge-rotation tip follower load (along -n): " << r.largeRotationFollower.folds.size() << " fold(s)";
     for (const auto& f : r.largeRotationFollower.folds) os << ' ' << f.lambda << " N";
     os << "\n  (" << seconds << " s)\n";
     Info<< nl << os.str().c_str() << endl;
+}
+
+// The univariate elimination is exhaustive in exact arithmetic only: an
+// ill-conditioned elimination polynomial (a very wide planform was seen to
+// lose two of three roots) would silently drop equilibria. So its count is
+// checked against the homotopy's (an independent, complete method; 3^N paths,
+// a few ms for the paper's ansatz) unloaded and half way between F1 and F2;
+// a difference is a FatalError naming both counts (the files stay written).
+void crossCheckElimination(const sh::ShellEnergyModel& model, const sh::EquilibriumStudyResult& r)
+{
+    if (model.size() > sh::homotopyMaxCoordinates) return;
+    std::vector<double> loads{0.0};
+    if (r.shallow.snapThrough && r.shallow.snapBack)
+    {
+        loads.push_back(0.5*(r.shallow.snapThrough->load + r.shallow.snapBack->load));
+    }
+    const sh::EquilibriumFinder finder(model);
+    const Eigen::VectorXd direction = sh::shallowTipLoadDirection(model);
+    for (const double F : loads)
+    {
+        const std::size_t exact = finder.solve(F*direction).equilibria.size();
+        const sh::AllEquilibria all = sh::findAllEquilibria(model, F*direction);
+        if (!all.complete()) continue;  // nothing to compare with
+        if (all.equilibria.size() != exact)
+        {
+            FatalErrorInFunction
+                << "At a tip load of " << F << " N the univariate elimination found " << label(exact)
+                << " equilibria and the homotopy " << label(all.equilibria.size()) << " ("
+                << all.homotopy.summary().c_str() << "): the elimination polynomial is too"
+                << " ill-conditioned for this shell; use -allEquilibria for its equilibria"
+                << " (the files written so far are not complete)" << exit(FatalError);
+        }
+    }
+    Info<< "Cross-check: the elimination's equilibrium counts equal the homotopy's at "
+        << loads.size() << " load(s)" << endl;
 }
 
 } // End anonymous namespace
@@ -501,6 +611,7 @@ int main(int argc, char* argv[])
         sh::writeContinuationCsv(outDir/"largeRotationBranch.csv", model, result.largeRotation);
         sh::writeContinuationCsv(outDir/"largeRotationFollowerBranch.csv", model, result.largeRotationFollower);
         sh::writeThresholdsJson(outDir/"thresholds.json", model, result);
+        crossCheckElimination(model, result);
         if (result.sweep.rejectedRoots > 0)
         {
             WarningInFunction

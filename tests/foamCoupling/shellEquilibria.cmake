@@ -96,3 +96,15 @@ set_tests_properties(foamCoupling.shellEquilibria.homotopyAgainstPHCpack PROPERT
   PASS_REGULAR_EXPRESSION "homotopyCheck: OK"
   FAIL_REGULAR_EXPRESSION "homotopyCheck: FAILED|Traceback"
   TIMEOUT 300)
+
+# A richer ansatz (complete degree 5 and 6, no univariate elimination): the thresholds
+# of the traced tip-load path checked by the homotopy at fixed loads, and F1 from the
+# branch landed on at F2 (tests/foamCoupling/richerAnsatzCheck.py, about 40 s alone).
+add_test(NAME foamCoupling.shellEquilibria.richerAnsatzThresholds
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/richerAnsatzCheck.py ${app}
+          ${CMAKE_CURRENT_BINARY_DIR}/richerAnsatzCheck)
+set_tests_properties(foamCoupling.shellEquilibria.richerAnsatzThresholds PROPERTIES
+  ENVIRONMENT "${SNAPFOAM_FOAM_TEST_ENVIRONMENT};PWD=${CMAKE_CURRENT_BINARY_DIR}"
+  PASS_REGULAR_EXPRESSION "richerAnsatzCheck: OK"
+  FAIL_REGULAR_EXPRESSION "richerAnsatzCheck: FAILED|Traceback"
+  TIMEOUT 600)

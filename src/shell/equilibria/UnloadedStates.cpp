@@ -7,6 +7,8 @@
 #include "homotopy/AllEquilibria.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
 
 namespace snapfoam::shell {
 
@@ -84,6 +86,16 @@ std::vector<Eigen::VectorXd> subAnsatzStates(const ShellEnergyModel& model)
 
 }  // namespace
 
+bool sameStableState(const ShellEnergyModel& model, const Eigen::Ref<const Eigen::VectorXd>& a,
+                     const Eigen::Ref<const Eigen::VectorXd>& b)
+{
+    const Eigen::VectorXd scale = model.coordinateScale();
+    const Eigen::VectorXd as = a.cwiseQuotient(scale), bs = b.cwiseQuotient(scale);
+    if (!((as - bs).norm() < 5e-2 * (1 + std::max(as.norm(), bs.norm())))) return false;
+    const double ea = model.total().value(a), eb = model.total().value(b);
+    return std::abs(ea - eb) <= 1e-8 * std::max(std::abs(ea), std::abs(eb)) + 1e-14;
+}
+
 UnloadedStates findStableUnloadedStates(const ShellEnergyModel& model)
 {
     UnloadedStates out;
@@ -135,10 +147,7 @@ UnloadedStates findStableUnloadedStates(const ShellEnergyModel& model)
             if (!m.converged) continue;
             const Eigen::VectorXd q = scale.asDiagonal() * m.x;
             bool known = false;
-            for (const auto& o : out.states)
-                // 1e-3: a flat minimum (richer ansaetze) is met to a gradient
-                // tolerance from different starts at slightly different points
-                known = known || (o - q).cwiseQuotient(scale).norm() < 1e-3 * (1 + q.cwiseQuotient(scale).norm());
+            for (const auto& o : out.states) known = known || sameStableState(model, o, q);
             if (!known) out.states.push_back(q);
         }
         out.method = "Newton from q = 0, the perfect clamp's and a sub-ansatz's stable states (not exhaustive)";

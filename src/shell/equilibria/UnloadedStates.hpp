@@ -29,6 +29,14 @@ struct UnloadedStates {
     std::string method;
 };
 
+/// Whether two stable states of model are one: within 5e-2 in the scaled
+/// coordinates (relative) and of equal energy to 1e-8 (relative). A richer
+/// ansatz's minima are flat (its monomials are nearly dependent on [0, Lx]),
+/// so minimisations from different starts stop at visibly different points
+/// of one valley to the gradient tolerance.
+bool sameStableState(const ShellEnergyModel& model, const Eigen::Ref<const Eigen::VectorXd>& a,
+                     const Eigen::Ref<const Eigen::VectorXd>& b);
+
 /// Throws ConvergenceError when no stable state is found.
 UnloadedStates findStableUnloadedStates(const ShellEnergyModel& model);
 

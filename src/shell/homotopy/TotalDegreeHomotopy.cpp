@@ -245,11 +245,22 @@ bool sameRoot(const Eigen::VectorXcd& a, const Eigen::VectorXcd& b, double toler
     return (a - b).norm() <= tolerance * (1.0 + std::max(a.norm(), b.norm()));
 }
 
+// Two ill-conditioned non-real roots (condition > 1e5: far out, |x| in the
+// thousands of the scaled coordinates) closer than 1e-8 cannot be told apart
+// in double precision: one cluster of multiplicity 2, not path jumping. Real
+// roots (the equilibria) never: two paths at one real root is path jumping,
+// which may have lost another real root (seen 0.05 N from a fold).
+bool indistinguishable(const HomotopyRoot& a, const HomotopyRoot& b)
+{
+    return !a.real && !b.real && std::max(a.condition, b.condition) > 1e5;
+}
+
 }  // namespace
 
-HomotopyResult solveByTotalDegreeHomotopy(const GradientSystem& system, const HomotopyOptions& options)
+namespace {
+
+HomotopyResult runHomotopy(const GradientSystem& system, const HomotopyOptions& options)
 {
-    options.validate();
     const auto t0 = std::chrono::steady_clock::now();
     HomotopyResult result;
     result.totalDegree = system.totalDegree();
@@ -282,7 +293,12 @@ HomotopyResult solveByTotalDegreeHomotopy(const GradientSystem& system, const Ho
         for (int k = 0; k < attempt; ++k) {
             s.initialStep /= 8;
             s.maxStep /= 8;
-            s.tolerance /= 100;
+            // Smaller steps and a looser corrector: where the path is
+            // ill-conditioned (cond ~ 1e8) Newton's round-off alone exceeds
+            // 1e-9 of |X| and no step is small enough; path jumping that a
+            // looser corrector allows is caught by the duplicate check.
+            s.tolerance *= 30;
+            s.contraction = 0.7;
             s.minStep = std::min(s.minStep, s.initialStep * 1e-6);
         }
         return s;
@@ -344,7 +360,8 @@ HomotopyResult solveByTotalDegreeHomotopy(const GradientSystem& system, const Ho
             for (long q = 0; q < p; ++q) {
                 const std::size_t m = static_cast<std::size_t>(q);
                 if (ends[m].end == End::Finite && !endRoots[m].singular
-                    && sameRoot(endRoots[k].x, endRoots[m].x, 1e-8)) {
+                    && sameRoot(endRoots[k].x, endRoots[m].x, 1e-8)
+                    && !indistinguishable(endRoots[k], endRoots[m])) {
                     again.push_back(p);
                     if (attempts[m] < attempt) again.push_back(q);
                 }
@@ -378,7 +395,7 @@ HomotopyResult solveByTotalDegreeHomotopy(const GradientSystem& system, const Ho
         for (auto& known : result.roots) {
             const double tolerance = (r.singular || known.singular) ? 1e-4 : 1e-8;
             if (!sameRoot(known.x, r.x, tolerance)) continue;
-            if (!r.singular && !known.singular) {
+            if (!r.singular && !known.singular && !indistinguishable(r, known)) {
                 ++result.failedPaths;  // unresolved path jumping
                 result.failures.push_back("path " + std::to_string(p)
                                           + ": ends at a nonsingular root another path reached"
@@ -426,6 +443,44 @@ HomotopyResult solveByTotalDegreeHomotopy(const GradientSystem& system, const Ho
     }
     result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return result;
+}
+
+}  // namespace
+
+HomotopyResult solveByTotalDegreeHomotopy(const GradientSystem& system, const HomotopyOptions& options)
+{
+    options.validate();
+    // A path that still fails after being tracked again with smaller steps is
+    // a path of this gamma: the whole homotopy is run again with another
+    // gamma and patch (a single path cannot be: with another gamma it may
+    // end elsewhere and the accounting would not hold), up to kRuns times.
+    // The first run that accounts for every path is the result; roots the
+    // earlier runs found (Newton-verified) that it lacks would mean a wrong
+    // accounting and are added with a failure each, so it is then incomplete.
+    constexpr int kRuns = 3;
+    HomotopyResult best;
+    std::vector<HomotopyRoot> earlier;
+    double seconds = 0;
+    for (int run = 0; run < kRuns; ++run) {
+        HomotopyOptions o = options;
+        o.seed = options.seed + 7919u * static_cast<unsigned>(run);
+        HomotopyResult r = runHomotopy(system, o);
+        seconds += r.seconds;
+        if (run == 0 || r.failedPaths < best.failedPaths) best = r;
+        if (r.complete()) break;
+        for (const auto& root : r.roots) earlier.push_back(root);
+    }
+    for (const auto& root : earlier) {
+        bool present = false;
+        for (const auto& known : best.roots)
+            present = present || sameRoot(known.x, root.x, (root.singular || known.singular) ? 1e-4 : 1e-6);
+        if (present || root.singular) continue;
+        best.roots.push_back(root);
+        ++best.failedPaths;
+        best.failures.push_back("a root found with another gamma that this run's paths did not reach");
+    }
+    best.seconds = seconds;
+    return best;
 }
 
 }  // namespace snapfoam::shell

@@ -1,0 +1,281 @@
+#!/usr/bin/env python3
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Convergence of the reduced shell as polynomial terms are added (issue 10,
+docs/model.md section 5): the tip-load thresholds F1, F2 and the unloaded
+shape of the perfectly clamped shell for ansaetze of complete degree 3 (the
+paper's three terms) to 8, even in y (the clamp, the natural shape and the tip
+load are symmetric in y), plus the same with the twist terms odd in y (their
+equilibria stay symmetric; they only add instability modes), each at Airy
+order 8 and, from degree 5 up, at order 12 (the Gaussian curvature of a
+richer w has a higher degree, so the membrane Ritz basis must follow).
+
+Each ansatz is a run of `shellEquilibria -noPlot` on a scratch copy of
+cases/aileron's shellProperties with the kinematics replaced (the case is not
+touched): F2, F1 along the traced tip-load path (Moore-Spence polished), and
+the unloaded states, exhaustive by homotopy up to 8 coordinates. Wall time of
+each run is measured here; the homotopy's own time where it ran.
+
+Usage: scripts/ansatzStudy.py [--out docs/model] [--build build] [--max-degree 8]
+       scripts/ansatzStudy.py --choose 0.01 [--max-degree 10] [--airy 12]
+       (source scripts/environment.sh first: shellEquilibria is an OpenFOAM app)
+Writes OUT/ansatz.csv, OUT/ansatz.png and prints the markdown table. With
+--choose it only picks the smallest complete degree after which the next two
+change F2, F1 and the unloaded tip rotation by less than the tolerance, prints
+the kinematics block for constant/shellProperties and why (exit 2: none did).
+"""
+import argparse
+import csv
+import json
+import math
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+CASE = os.path.join(ROOT, "cases", "aileron")
+LX, LY = 0.33, 0.15
+
+
+def terms_of_degree(d, odd):
+    """Monomials x^a y^b of total degree d with a >= 2 (the clamp), b even (or odd)."""
+    return [(a, d - a) for a in range(d, 1, -1) if (d - a) % 2 == (1 if odd else 0)]
+
+
+def ansatz(degree, odd=False):
+    """The paper's three terms first (same names), then every term up to `degree`."""
+    paper = [(2, 0), (3, 0), (2, 2)]
+    terms = list(paper)
+    for d in range(2, degree + 1):
+        for t in terms_of_degree(d, False) + (terms_of_degree(d, True) if odd else []):
+            if t not in terms:
+                terms.append(t)
+    return terms
+
+
+def name(a, b, index):
+    return {(2, 0): "q1", (3, 0): "q3", (2, 2): "q4"}.get((a, b), "q%d_%d" % (a, b))
+
+
+def coefficient(a, b):
+    # the paper's: 1/2 x^2, 1/6 x^3, 1/2 x^2 y^2; generally 1/a! (1/(b!/2) for b >= 2)
+    return 1.0 / math.factorial(a) / (math.factorial(b) / 2 if b >= 2 else 1)
+
+
+def kinematics_block(terms):
+    lines = ["kinematics", "{"]
+    for i, (a, b) in enumerate(terms):
+        lines.append("    %s { xPower %d; yPower %d; coefficient %.17g; }" % (name(a, b, i), a, b, coefficient(a, b)))
+    lines.append("}")
+    return "\n".join(lines)
+
+
+def write_case(work, terms, airy):
+    if os.path.exists(work):
+        shutil.rmtree(work)
+    os.makedirs(os.path.join(work, "constant"))
+    os.makedirs(os.path.join(work, "system"))
+    shutil.copy(os.path.join(CASE, "system", "controlDict"), os.path.join(work, "system"))
+    text = open(os.path.join(CASE, "constant", "shellProperties")).read()
+    text, n = re.subn(r"^kinematics[^\n]*\n\{.*?^\}", kinematics_block(terms), text, count=1, flags=re.M | re.S)
+    if n != 1:
+        sys.exit("no kinematics block in cases/aileron/constant/shellProperties")
+    text, n = re.subn(r"airyOrder\s+\d+;", "airyOrder %d;" % airy, text, count=1)
+    if n != 1:
+        sys.exit("no airyOrder in cases/aileron/constant/shellProperties")
+    open(os.path.join(work, "constant", "shellProperties"), "w").write(text)
+
+
+def run(app, work, extra):
+    t0 = time.time()
+    out = subprocess.run([app, "-case", work, "-noPlot"] + extra, capture_output=True, text=True)
+    return out, time.time() - t0
+
+
+def shape(terms, q):
+    """Tip rotation theta(Lx) = w_x(Lx, 0) (deg), tip deflection w(Lx, 0) and w(Lx, Ly/2) (m), shallow."""
+    rot = sum(q[name(a, b, i)] * coefficient(a, b) * a * LX ** (a - 1)
+              for i, (a, b) in enumerate(terms) if b == 0)
+    w0 = sum(q[name(a, b, i)] * coefficient(a, b) * LX ** a for i, (a, b) in enumerate(terms) if b == 0)
+    we = sum(q[name(a, b, i)] * coefficient(a, b) * LX ** a * (LY / 2) ** b for i, (a, b) in enumerate(terms))
+    return math.degrees(rot), w0, we
+
+
+def thresholds_of(app, work, terms, airy):
+    """F2, F1 (N) and the unloaded tip rotation (deg) of one ansatz, or an error string."""
+    write_case(work, terms, airy)
+    out, seconds = run(app, work, [])
+    if out.returncode != 0:
+        return None, (out.stdout + out.stderr).strip().splitlines()[-1][:200], seconds
+    t = json.load(open(os.path.join(work, "postProcessing", "shellEquilibria", "thresholds.json")))
+    return (t.get("F2"), t.get("F1"), shape(terms, t["unloaded"])[0]), None, seconds
+
+
+def choose(app, tolerance, max_degree, airy, scratch):
+    """Model only what the scene needs: add the terms of the next complete degree
+    until F2, F1 (relative to F2) and the unloaded tip rotation (relative to
+    itself) change by less than `tolerance` over two consecutive degrees (one
+    small change can be a coincidence: the sequence is not monotone). Prints
+    the degrees tried and the kinematics block chosen; returns its terms or None."""
+    history = []
+    for degree in range(3, max_degree + 1):
+        terms = ansatz(degree) if degree > 3 else [(2, 0), (3, 0), (2, 2)]
+        result, error, seconds = thresholds_of(app, os.path.join(scratch, "choose%d" % degree), terms, airy)
+        if error:
+            print("degree %d (N = %d): shellEquilibria failed: %s" % (degree, len(terms), error))
+            return None
+        F2, F1, rot = result
+        history.append((degree, terms, F2, F1, rot))
+        line = "degree %d (N = %d): F2 %s N, F1 %s N, unloaded tip rotation %.2f deg (%.1f s)" % (
+            degree, len(terms), "none" if F2 is None else "%.3f" % F2, "none" if F1 is None else "%.3f" % F1,
+            rot, seconds)
+        if len(history) >= 2:
+            changes = []
+            for (d0, _, a2, a1, ar), (d1, _, b2, b1, br) in zip(history[-3:-1], history[-2:]):
+                if None in (a2, b2, a1, b1):
+                    changes.append(float("inf"))
+                    continue
+                scale = max(abs(b2), 1e-12)
+                changes.append(max(abs(b2 - a2) / scale, abs(b1 - a1) / scale, abs(br - ar) / max(abs(br), 1e-12)))
+            line += "; change from degree %d: %.2g" % (degree - 1, changes[-1])
+            print(line)
+            if len(changes) >= 2 and max(changes[-2:]) < tolerance:
+                degree, terms = history[-2][0], history[-2][1]
+                print("chosen: complete degree %d, N = %d (the next two degrees change F2, F1 and the unloaded "
+                      "tip rotation by less than %g)" % (degree, len(terms), tolerance))
+                print(kinematics_block(terms))
+                return terms
+        else:
+            print(line)
+    print("no degree up to %d meets the tolerance %g over two consecutive degrees: the ansatz has not "
+          "converged; do not trust the thresholds to that tolerance" % (max_degree, tolerance))
+    return None
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--out", default=os.path.join(ROOT, "docs", "model"))
+    ap.add_argument("--build", default=os.path.join(ROOT, "build"))
+    ap.add_argument("--max-degree", type=int, default=8)
+    ap.add_argument("--choose", type=float, metavar="TOLERANCE",
+                    help="only choose the ansatz: add degrees until F2, F1 and the unloaded shape change by "
+                         "less than TOLERANCE (relative) twice in a row; prints the kinematics block")
+    ap.add_argument("--airy", type=int, default=12, help="Airy order for --choose")
+    a = ap.parse_args()
+    app = os.path.join(a.build, "apps", "shellEquilibria")
+    if a.choose is not None:
+        scratch = tempfile.mkdtemp(prefix="ansatzChoose-")
+        chosen = choose(app, a.choose, a.max_degree, a.airy, scratch)
+        shutil.rmtree(scratch, ignore_errors=True)
+        sys.exit(0 if chosen else 2)
+    os.makedirs(a.out, exist_ok=True)
+    scratch = tempfile.mkdtemp(prefix="ansatzStudy-")
+    rows = []
+    variants = [(d, False) for d in range(3, a.max_degree + 1)] + [(d, True) for d in (4, 5, 6)]
+    for degree, odd in variants:
+        terms = ansatz(degree, odd) if degree > 3 else [(2, 0), (3, 0), (2, 2)]
+        # The Airy order must follow the degree of the Gaussian curvature: a
+        # second order where it may matter (even terms, degree >= 5).
+        for airy in ([8] if degree < 5 or odd else [8, 12] if degree < 8 else [8, 14]):
+            work = os.path.join(scratch, "d%d%s_a%d" % (degree, "odd" if odd else "", airy))
+            write_case(work, terms, airy)
+            out, seconds = run(app, work, [])
+            row = {"degree": degree, "oddInY": int(odd), "coordinates": len(terms), "airyOrder": airy,
+                   "terms": " ".join("x%dy%d" % t for t in terms), "wall_s": round(seconds, 3)}
+            if out.returncode != 0:
+                row["error"] = (out.stdout + out.stderr).strip().splitlines()[-1][:200]
+                print("degree %d%s airy %d: shellEquilibria failed: %s" % (degree, " odd" if odd else "", airy, row["error"]))
+                rows.append(row)
+                continue
+            t = json.load(open(os.path.join(work, "postProcessing", "shellEquilibria", "thresholds.json")))
+            row["F2_N"] = t.get("F2")
+            row["F1_N"] = t.get("F1")
+            q = t["unloaded"]
+            row["tipRotation_deg"], row["tipDeflection_m"], row["edgeDeflection_m"] = shape(terms, q)
+            row["unloadedStable"] = t.get("unloadedStableEquilibria", 1)
+            found = t.get("unloadedStableStatesFound", [q])
+            row["unloadedTipRotations_deg"] = " ".join("%.1f" % shape(terms, s)[0] for s in found)
+            row["monostableUnloaded"] = t.get("monostableUnloaded")
+            row["unloadedMethod"] = t.get("unloadedStatesMethod", "exhaustive (univariate elimination)")
+            row["method"] = t["shallowDeadLoad"].get("method", "")
+            if len(terms) <= 8:
+                out2, s2 = run(app, work, ["-allEquilibria", "(0)"])
+                if out2.returncode == 0:
+                    h = json.load(open(os.path.join(work, "postProcessing", "shellEquilibria", "allEquilibria.json")))
+                    load = h["loads"][0]
+                    row["homotopyPaths"] = int(load["paths"]["total"])
+                    row["homotopyFinite"] = load["finiteRoots"]
+                    row["homotopyReal"] = load["realRoots"]
+                    row["homotopy_s"] = round(load["seconds"], 3)
+            print("degree %d%s (N = %d), Airy %d: F2 %s N, F1 %s N, unloaded tip rotation %.2f deg, "
+                  "%s stable unloaded (%s), %.2f s"
+                  % (degree, " + odd" if odd else "", len(terms), airy, row["F2_N"], row["F1_N"],
+                     row["tipRotation_deg"], row["unloadedStable"], row["unloadedMethod"][:40], seconds))
+            rows.append(row)
+    keys = ["degree", "oddInY", "coordinates", "airyOrder", "F2_N", "F1_N", "tipRotation_deg", "tipDeflection_m",
+            "edgeDeflection_m", "unloadedStable", "unloadedTipRotations_deg", "monostableUnloaded", "homotopyPaths", "homotopyFinite",
+            "homotopyReal", "homotopy_s", "wall_s", "unloadedMethod", "method", "terms", "error"]
+    with open(os.path.join(a.out, "ansatz.csv"), "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=keys)
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: r.get(k, "") for k in keys})
+    plot(rows, os.path.join(a.out, "ansatz.png"))
+    print("\n| complete degree | odd in y | N | Airy order | F2 (N) | F1 (N) | unloaded tip rotation (deg) |"
+          " stable unloaded states (tip rotation, deg) | homotopy paths / finite / real at F = 0 | wall s |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    f = lambda v, s="%.3f": "none" if v in (None, "") else s % v
+    for r in rows:
+        if "error" in r:
+            print("| %d | %s | %d | %d | failed: %s |" % (r["degree"], "yes" if r["oddInY"] else "no",
+                                                         r["coordinates"], r["airyOrder"], r["error"]))
+            continue
+        print("| %d | %s | %d | %d | %s | %s | %.2f | %s: %s%s | %s | %.2f |" % (
+            r["degree"], "yes" if r["oddInY"] else "no", r["coordinates"], r["airyOrder"], f(r["F2_N"]),
+            f(r["F1_N"]), r["tipRotation_deg"], r["unloadedStable"], r["unloadedTipRotations_deg"],
+            " (exhaustive)" if r["unloadedMethod"].startswith("exhaustive") else " (found by Newton)",
+            "%d / %d / %d" % (r["homotopyPaths"], r["homotopyFinite"], r["homotopyReal"])
+            if "homotopyPaths" in r else "-", r["wall_s"]))
+    shutil.rmtree(scratch, ignore_errors=True)
+
+
+def plot(rows, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    ok = [r for r in rows if "error" not in r]
+    fig, ax = plt.subplots(1, 3, figsize=(15, 4.6))
+    for odd, airy, style in ((False, 8, "o-"), (False, 12, "s--"), (True, 8, "^:"), (True, 12, "v:")):
+        sel = [r for r in ok if r["oddInY"] == odd and r["airyOrder"] == airy]
+        if airy == 12:  # the order-12 line starts from the order-8 value at the lowest degrees
+            sel = [r for r in ok if r["oddInY"] == odd and (r["airyOrder"] == 12 or r["degree"] < 5)]
+        if not sel:
+            continue
+        lab = ("even" if not odd else "even + odd") + " in y, Airy %d" % airy
+        n = [r["coordinates"] for r in sel]
+        ax[0].plot(n, [r["F2_N"] if r["F2_N"] is not None else float("nan") for r in sel], style, label="F2, " + lab)
+        ax[0].plot(n, [r["F1_N"] if r["F1_N"] is not None else float("nan") for r in sel], style, alpha=0.5,
+                   label="F1, " + lab)
+        ax[1].plot(n, [r["tipRotation_deg"] for r in sel], style, label=lab)
+        ax[2].semilogy(n, [r["wall_s"] for r in sel], style, label="shellEquilibria, " + lab)
+        hs = [r for r in sel if "homotopy_s" in r]
+        if hs:
+            ax[2].semilogy([r["coordinates"] for r in hs], [max(r["homotopy_s"], 1e-3) for r in hs], style,
+                           alpha=0.5, label="homotopy at F = 0, " + lab)
+    ax[0].set(xlabel="coordinates N", ylabel="tip load (N)", title="Bistability thresholds (shallow tip load)")
+    ax[1].set(xlabel="coordinates N", ylabel="unloaded tip rotation (deg)", title="Unloaded shape")
+    ax[2].set(xlabel="coordinates N", ylabel="wall time (s)", title="Cost")
+    for x in ax:
+        x.grid(alpha=0.3)
+        x.legend(fontsize=7)
+    fig.suptitle("Polynomial ansatz of complete degree 3..8 (perfect clamp, paper parameters; "
+                 "scripts/ansatzStudy.py, cases/aileron shell)", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+
+
+if __name__ == "__main__":
+    main()
