@@ -16,7 +16,6 @@ first attempt is retried once with the safe settings, and a failure is
 reported with the tool's message), run once. Peak memory: VmHWM of the
 solver processes (meshStudy.MemoryMonitor). DIR/flowHardCases.json
 (resumable), .csv."""
-import argparse
 import json
 import os
 import sys
@@ -37,17 +36,11 @@ def unloaded(case):
 
 def main(argv=None):
     import meshStudy
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("case")
-    ap.add_argument("--out", required=True)
-    ap.add_argument("--apps", default=os.path.join(os.environ.get("SNAPFOAM_BUILD_DIR", "build"), "apps"))
+    ap = fk.study_parser(__doc__, np_option=False)
     ap.add_argument("--cases", default="U1,U50,flat,np1,np2")
     ap.add_argument("--analyse", action="store_true")
     a = ap.parse_args(argv)
-    case, out_dir, apps = (os.path.abspath(p) for p in (a.case, a.out, a.apps))
-    os.makedirs(out_dir, exist_ok=True)
-    path = os.path.join(out_dir, "flowHardCases.json")
-    results = fk.load_json(path, {"runs": []})
+    case, out_dir, apps, path, results = fk.open_study(a, "flowHardCases")
     q0 = unloaded(case)
     spec = {"U1": (q0, 1.0, 2, "unloaded shape"), "U50": (q0, 50.0, 2, "unloaded shape"),
             "flat": ([0.5, 0.0, -0.5], 25.0, 2, "nearly flat, aligned with the flow"),

@@ -60,6 +60,26 @@ def load_json(path, default):
     return default
 
 
+def study_parser(doc, np_option=True):
+    """The arguments every flow-knob study takes: CASE, --out, --apps (and --np)."""
+    import argparse
+    ap = argparse.ArgumentParser(description=doc, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("case")
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--apps", default=os.path.join(os.environ.get("SNAPFOAM_BUILD_DIR", "build"), "apps"))
+    if np_option:
+        ap.add_argument("--np", type=int, default=2)
+    return ap
+
+
+def open_study(a, name):
+    """(case, out_dir, apps, path of OUT/NAME.json, its results so far) for parsed arguments a."""
+    case, out_dir, apps = (os.path.abspath(p) for p in (a.case, a.out, a.apps))
+    os.makedirs(out_dir, exist_ok=True)
+    path = os.path.join(out_dir, name + ".json")
+    return case, out_dir, apps, path, load_json(path, {"runs": []})
+
+
 def _sub(text, pattern, repl, what, path):
     new, n = re.subn(pattern, repl, text, count=1, flags=re.M)
     if n != 1:

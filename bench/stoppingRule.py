@@ -25,7 +25,6 @@ fixed iteration counts) stops at an iteration; there the error of drag, lift
 and each F_q against settled is taken, relative to the settled value. The
 cheapest rule whose largest error over the quantities and velocities is
 below 0.5% (0.1%) is named."""
-import argparse
 import os
 import sys
 import time
@@ -218,19 +217,12 @@ def plot(runs, rows, settled, path, case):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("case")
-    ap.add_argument("--out", required=True)
-    ap.add_argument("--apps", default=os.path.join(os.environ.get("SNAPFOAM_BUILD_DIR", "build"), "apps"))
-    ap.add_argument("--np", type=int, default=2)
+    ap = fk.study_parser(__doc__)
     ap.add_argument("--velocities", default="15,25,35")
     ap.add_argument("--iterations", type=int, default=1500)
     ap.add_argument("--analyse", action="store_true")
     a = ap.parse_args(argv)
-    case, out_dir, apps = (os.path.abspath(p) for p in (a.case, a.out, a.apps))
-    os.makedirs(out_dir, exist_ok=True)
-    path = os.path.join(out_dir, "stoppingRule.json")
-    results = fk.load_json(path, {"runs": []})
+    case, out_dir, apps, path, results = fk.open_study(a, "stoppingRule")
     if not a.analyse:
         qs = fk.states()
         for U in (float(u) for u in a.velocities.split(",")):

@@ -22,7 +22,6 @@ surface (shellForces result.json / .dat), drag, lift, F_q, snappyHexMesh
 time, solver clock to the end and to the window stop; the error of each
 quantity against the finest grid. DIR/surfaceDensity.json (resumable),
 .csv, .png."""
-import argparse
 import os
 import sys
 import time
@@ -60,21 +59,14 @@ def record_of(h, res_data, iterations, extra):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("case")
-    ap.add_argument("--out", required=True)
-    ap.add_argument("--apps", default=os.path.join(os.environ.get("SNAPFOAM_BUILD_DIR", "build"), "apps"))
-    ap.add_argument("--np", type=int, default=2)
+    ap = fk.study_parser(__doc__)
     ap.add_argument("--U", type=float, default=25.0)
     ap.add_argument("--grids", default="40x15,80x30,160x60")
     ap.add_argument("--iterations", type=int, default=400)
     ap.add_argument("--reuse")
     ap.add_argument("--analyse", action="store_true")
     a = ap.parse_args(argv)
-    case, out_dir, apps = (os.path.abspath(p) for p in (a.case, a.out, a.apps))
-    os.makedirs(out_dir, exist_ok=True)
-    path = os.path.join(out_dir, "surfaceDensity.json")
-    results = fk.load_json(path, {"runs": []})
+    case, out_dir, apps, path, results = fk.open_study(a, "surfaceDensity")
     q = fk.states()[a.U]
     if not a.analyse:
         for g in a.grids.split(","):

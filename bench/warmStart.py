@@ -34,7 +34,6 @@ iteration at which the case's window rule is met replayed on each
 per-iteration record (a check of the solvers' own stop).
 DIR/warmStart.json (resumable: a finished (pair, start) is not run again),
 .csv, .png."""
-import argparse
 import os
 import re
 import sys
@@ -92,11 +91,7 @@ def entry(h, i):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("case")
-    ap.add_argument("--out", required=True)
-    ap.add_argument("--apps", default=os.path.join(os.environ.get("SNAPFOAM_BUILD_DIR", "build"), "apps"))
-    ap.add_argument("--np", type=int, default=2)
+    ap = fk.study_parser(__doc__)
     ap.add_argument("--pairs", default="10:15,20:25,30:35")
     ap.add_argument("--starts", default="uniform,mapped,moved")
     ap.add_argument("--reuse")
@@ -105,10 +100,7 @@ def main(argv=None):
                          "the stop error of a warm start against its own settled value")
     ap.add_argument("--analyse", action="store_true")
     a = ap.parse_args(argv)
-    case, out_dir, apps = (os.path.abspath(p) for p in (a.case, a.out, a.apps))
-    os.makedirs(out_dir, exist_ok=True)
-    path = os.path.join(out_dir, "warmStart.json")
-    results = fk.load_json(path, {"runs": []})
+    case, out_dir, apps, path, results = fk.open_study(a, "warmStart")
     qs = fk.states()
     pairs = [tuple(float(v) for v in p.split(":")) for p in a.pairs.split(",")]
     starts = a.starts.split(",")
