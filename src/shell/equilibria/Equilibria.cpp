@@ -173,39 +173,52 @@ UnivariatePolynomial EquilibriumFinder::eliminationPolynomial(const Eigen::Ref<c
     return Poly(std::move(g)).trimmed(1e-15);
 }
 
-double EquilibriumFinder::relativeResidual(const Eigen::VectorXd& qs, const Eigen::VectorXd& Qs) const
+double equilibriumResidual(const EnergyPolynomial& energy, const Eigen::VectorXd& qs, const Eigen::VectorXd& Qs)
 {
+    const int n = energy.size();
     double e;
-    Eigen::VectorXd g(n_);
-    Eigen::MatrixXd H(n_, n_);
-    energy_.evaluate(qs, e, g, H);
+    Eigen::VectorXd g(n);
+    Eigen::MatrixXd H(n, n);
+    energy.evaluate(qs, e, g, H);
     // Relative to the size of the terms that cancel at equilibrium.
     double linear = 0.0;
-    for (int i = 0; i < n_; ++i) linear += energy_.linear(i) * energy_.linear(i);
+    for (int i = 0; i < n; ++i) linear += energy.linear(i) * energy.linear(i);
     const double size = H.norm() * qs.norm() + Qs.norm() + std::sqrt(linear) + 1e-300;
     return (g - Qs).norm() / size;
+}
+
+double polishEquilibrium(const EnergyPolynomial& energy, Eigen::VectorXd& qs, const Eigen::VectorXd& Qs,
+                         int maxIterations)
+{
+    const int n = energy.size();
+    double e;
+    Eigen::VectorXd g(n);
+    Eigen::MatrixXd H(n, n);
+    double best = equilibriumResidual(energy, qs, Qs);
+    for (int it = 0; it < maxIterations && best > 1e-15; ++it) {
+        energy.evaluate(qs, e, g, H);
+        Eigen::VectorXd step;
+        // A singular Hessian (at a fold) stops the polish; its residual then decides.
+        if (!solveRegular(H, g - Qs, step)) break;
+        const Eigen::VectorXd trial = qs - step;
+        const double r = equilibriumResidual(energy, trial, Qs);
+        if (!(r < best)) break;  // Newton no longer improving: at rounding level
+        qs = trial;
+        best = r;
+    }
+    return best;
+}
+
+double EquilibriumFinder::relativeResidual(const Eigen::VectorXd& qs, const Eigen::VectorXd& Qs) const
+{
+    return equilibriumResidual(energy_, qs, Qs);
 }
 
 double EquilibriumFinder::polish(Eigen::VectorXd& q, const Eigen::Ref<const Eigen::VectorXd>& Q,
                                  int maxIterations) const
 {
     Eigen::VectorXd qs = q.cwiseQuotient(scale_);
-    const Eigen::VectorXd Qs = Q.cwiseProduct(scale_);
-    double e;
-    Eigen::VectorXd g(n_);
-    Eigen::MatrixXd H(n_, n_);
-    double best = relativeResidual(qs, Qs);
-    for (int it = 0; it < maxIterations && best > 1e-15; ++it) {
-        energy_.evaluate(qs, e, g, H);
-        Eigen::VectorXd step;
-        // A singular Hessian (at a fold) stops the polish; its residual then decides.
-        if (!solveRegular(H, g - Qs, step)) break;
-        const Eigen::VectorXd trial = qs - step;
-        const double r = relativeResidual(trial, Qs);
-        if (!(r < best)) break;  // Newton no longer improving: at rounding level
-        qs = trial;
-        best = r;
-    }
+    const double best = polishEquilibrium(energy_, qs, Q.cwiseProduct(scale_), maxIterations);
     q = qs.cwiseProduct(scale_);
     return best;
 }

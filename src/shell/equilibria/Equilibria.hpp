@@ -36,6 +36,15 @@ struct EquilibriumSet {
     int rejected = 0;                     ///< roots whose Newton polish failed
 };
 
+/// |grad E - Q| of a scaled energy at scaled qs, relative to the size of the
+/// terms that cancel at equilibrium (|H| |qs| + |Qs| + |grad E(0)|).
+double equilibriumResidual(const EnergyPolynomial& scaledEnergy, const Eigen::VectorXd& qs,
+                           const Eigen::VectorXd& Qs);
+/// Newton in real arithmetic towards grad E = Q (scaled), as long as it
+/// improves that residual (a singular Hessian stops it); returns the residual.
+double polishEquilibrium(const EnergyPolynomial& scaledEnergy, Eigen::VectorXd& qs, const Eigen::VectorXd& Qs,
+                         int maxIterations = 20);
+
 class EquilibriumFinder {
 public:
     /// Throws InputError when the energy of this kinematics lacks the
