@@ -35,6 +35,9 @@ import sys
 import tempfile
 import time
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import rootSwitchStudy  # noqa: E402 (the scratch case of the root-switch study)
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 CASE = os.path.join(ROOT, "cases", "aileron")
 LX, LY = 0.33, 0.15
@@ -74,19 +77,16 @@ def kinematics_block(terms):
 
 
 def write_case(work, terms, airy):
-    if os.path.exists(work):
-        shutil.rmtree(work)
-    os.makedirs(os.path.join(work, "constant"))
-    os.makedirs(os.path.join(work, "system"))
-    shutil.copy(os.path.join(CASE, "system", "controlDict"), os.path.join(work, "system"))
-    text = open(os.path.join(CASE, "constant", "shellProperties")).read()
-    text, n = re.subn(r"^kinematics[^\n]*\n\{.*?^\}", kinematics_block(terms), text, count=1, flags=re.M | re.S)
-    if n != 1:
-        sys.exit("no kinematics block in cases/aileron/constant/shellProperties")
-    text, n = re.subn(r"airyOrder\s+\d+;", "airyOrder %d;" % airy, text, count=1)
-    if n != 1:
-        sys.exit("no airyOrder in cases/aileron/constant/shellProperties")
-    open(os.path.join(work, "constant", "shellProperties"), "w").write(text)
+    def edit(text):
+        text, n = re.subn(r"^kinematics[^\n]*\n\{.*?^\}", kinematics_block(terms), text, count=1,
+                          flags=re.M | re.S)
+        if n != 1:
+            sys.exit("no kinematics block in cases/aileron/constant/shellProperties")
+        text, n = re.subn(r"airyOrder\s+\d+;", "airyOrder %d;" % airy, text, count=1)
+        if n != 1:
+            sys.exit("no airyOrder in cases/aileron/constant/shellProperties")
+        return text
+    rootSwitchStudy.scratch_shell_case(work, edit)
 
 
 def run(app, work, extra):

@@ -30,16 +30,21 @@ CASE = os.path.join(ROOT, "cases", "aileron")
 LX, LY = 0.33, 0.15
 
 
-def run_case(work, switches, extra=None, result="thresholds.json"):
-    """thresholds.json (or `result`) of shellEquilibria on a copy of the aileron's shellProperties plus `switches`."""
+def scratch_shell_case(work, edit):
+    """A fresh case WORK for shellEquilibria: cases/aileron's controlDict and its
+    shellProperties passed through edit(text) -> text (the case is not touched)."""
     if os.path.exists(work):
         shutil.rmtree(work)
     os.makedirs(os.path.join(work, "constant"))
     os.makedirs(os.path.join(work, "system"))
     shutil.copy(os.path.join(CASE, "system", "controlDict"), os.path.join(work, "system"))
     text = open(os.path.join(CASE, "constant", "shellProperties")).read()
-    text = re.sub(r"^membrane", switches + "\nmembrane", text, count=1, flags=re.M)
-    open(os.path.join(work, "constant", "shellProperties"), "w").write(text)
+    open(os.path.join(work, "constant", "shellProperties"), "w").write(edit(text))
+
+
+def run_case(work, switches, extra=None, result="thresholds.json"):
+    """thresholds.json (or `result`) of shellEquilibria on a copy of the aileron's shellProperties plus `switches`."""
+    scratch_shell_case(work, lambda text: re.sub(r"^membrane", switches + "\nmembrane", text, count=1, flags=re.M))
     out = subprocess.run([APP, "-case", work, "-noPlot"] + (extra or []), capture_output=True, text=True)
     if out.returncode != 0:
         sys.exit("shellEquilibria failed for %r:\n%s%s" % (switches, out.stdout[-3000:], out.stderr[-3000:]))
