@@ -49,6 +49,7 @@ BAD = {
     "fineStep": NOT_NUMBER + ["0", "-1e-3", "2"],                            # 2 > step
     "fineUp": ["(2 1)", "(0)", "(0 1 2)", "(-1 1)", "(0 3)", "(a b)", "(nan 1)", "1", "(0 inf)", "()"],
     "fineDown": ["(2 1)", "(0)", "(0 1 2)", "(-1 1)", "(0 3)", "(a b)", "(nan 1)", "1", "()"],
+    "schedule": ["Uniform", "bisect", "1", "(uniform)", '""'],
     "scheme": ["Lagged", "fixedpoint", "1", "(lagged)", '""', "aitken"],
     "initialRelaxation": NOT_NUMBER + ["0", "-0.5", "1.5"],
     "fixedPointTolerance": NOT_NUMBER + ["0", "-1", "11"],
@@ -100,6 +101,23 @@ def catalogue(keys):
                                 [(LOOP, lambda t, k=key, v=v: set_entry(t, k, v))]))
     out.append(Mutation("fineUp (0 2) with fineStep 1e-6: too many velocities", "refused", [LOOP, "fineStep"],
                         [(LOOP, lambda t: set_entry(set_entry(t, "fineUp", "(0 2)"), "fineStep", "1e-6"))]))
+    out.append(Mutation("schedule adaptive without snapResolution", "refused", [LOOP, "snapResolution"],
+                        [(LOOP, lambda t: set_entry(t, "schedule", "adaptive") + "\nfoldGuidance 0.5;\n")]))
+    out.append(Mutation("snapResolution with schedule uniform", "refused", [LOOP, "snapResolution", "adaptive"],
+                        [(LOOP, lambda t: t + "\nsnapResolution 0.1;\n")]))
+    for v in NOT_NUMBER + ["0", "-0.1", "2"]:  # 2 > fineStep
+        out.append(Mutation(f"schedule adaptive, snapResolution = {v!r}", "refused", [LOOP, "snapResolution"],
+                            [(LOOP, lambda t, v=v: set_entry(t, "schedule", "adaptive")
+                              + f"\nsnapResolution {v};\nfoldGuidance 0.5;\n")]))
+    for v in NOT_NUMBER + ["-0.1", "1.5"]:
+        out.append(Mutation(f"schedule adaptive, foldGuidance = {v!r}", "refused", [LOOP, "foldGuidance"],
+                            [(LOOP, lambda t, v=v: set_entry(t, "schedule", "adaptive")
+                              + f"\nsnapResolution 0.25;\nfoldGuidance {v};\n")]))
+    out.append(Mutation("schedule adaptive without foldGuidance", "refused", [LOOP, "foldGuidance"],
+                        [(LOOP, lambda t: set_entry(t, "schedule", "adaptive") + "\nsnapResolution 0.25;\n")]))
+    out.append(Mutation("schedule adaptive, snapResolution 0.25, foldGuidance 0 (valid)", "accepted", [],
+                        [(LOOP, lambda t: set_entry(t, "schedule", "adaptive")
+                          + "\nsnapResolution 0.25;\nfoldGuidance 0;\n")]))
     for typo in ("Umaxx", "fineup", "shceme", "np2", "loadIncrement"):
         out.append(Mutation(f"unknown entry {typo}", "refused", [LOOP, typo],
                             [(LOOP, lambda t, x=typo: t + f"\n{x} 1;\n")]))

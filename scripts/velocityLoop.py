@@ -33,7 +33,8 @@ import time
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 from snapfoamloop import coordinates, coupling, foamdict, foamrun, movingmesh, plot, record  # noqa: E402
-from snapfoamloop.config import LoopConfig, sha256_file  # noqa: E402
+from snapfoamloop.config import LoopConfig, MAX_VELOCITIES, sha256_file  # noqa: E402
+from snapfoamloop import schedule  # noqa: E402
 from snapfoamloop.lock import Lock, LockBusy  # noqa: E402
 
 
@@ -315,7 +316,6 @@ def run(a, case, work, apps, cfg, rec, out_dir, log):
     ctx = Context(case, work, apps, cfg, log)
     scheme = coupling.SCHEMES[cfg.scheme](ctx, cfg)
     n = len(rec.names)
-    schedule = cfg.schedule()
     done = len(rec.steps)
     try:
         if rec.start is None:
@@ -331,25 +331,58 @@ def run(a, case, work, apps, cfg, rec, out_dir, log):
         return 1
     q0 = rec.start["q"]
     if done:
-        log(f"velocityLoop: resuming after {done} finished steps (of {len(schedule)})")
+        total = done + schedule.remaining_estimate(cfg, rec.steps)
+        log(f"velocityLoop: resuming after {done} finished steps (of {'' if cfg.schedule_kind == 'uniform' else 'about '}"
+            f"{total}{f', and {len(rec.probes)} probes' if rec.probes else ''})")
         last = rec.steps[-1]
         q, branch = last["q"], last["branch"]
-        if last.get("flowDir") and os.path.isdir(os.path.join(work, last["flowDir"])):
-            ctx.previous = os.path.join(work, last["flowDir"])
+        # the mapping source: the flow solved last (a probe recorded after the last step, or that step)
+        last_flow = (rec.probes[-1] if rec.probes and rec.probes[-1]["afterStep"] == done else last).get("flowDir")
+        if last_flow and os.path.isdir(os.path.join(work, last_flow)):
+            ctx.previous = os.path.join(work, last_flow)
     else:
         q, branch = q0, 0
-    log(f"velocityLoop: {len(schedule)} velocities, scheme {cfg.scheme}, mesh {cfg.meshLevel}, np {cfg.np}; "
+    accepted_flow = os.path.join(work, rec.steps[-1]["flowDir"]) if done and rec.steps[-1].get("flowDir") else None
+    planned = schedule.remaining_estimate(cfg, [])
+    what = f"{planned} velocities" if cfg.schedule_kind == "uniform" else \
+        f"adaptive schedule (about {planned} velocities at the nominal steps, snaps bisected to " \
+        f"{cfg.snapResolution:g} m/s)"
+    log(f"velocityLoop: {what}, scheme {cfg.scheme}, mesh {cfg.meshLevel}, np {cfg.np}; "
         f"unloaded q = ({', '.join(fmt(v) for v in q0)})")
 
     session_walls = []
     new_steps = 0
-    for index in range(done, len(schedule)):
+    while True:
+        action = schedule.next_action(cfg, rec.steps, rec.probes)
+        if action is None:
+            break
+        if len(rec.steps) + len(rec.probes) >= MAX_VELOCITIES:
+            log(f"velocityLoop: {len(rec.steps)} steps and {len(rec.probes)} probes, the most one loop may solve "
+                f"({MAX_VELOCITIES}); the record is kept: widen snapResolution or step")
+            return 1
         if a.max_steps is not None and new_steps >= a.max_steps:
             log(f"velocityLoop: stopped after {new_steps} new steps (--max-steps); run again to resume")
             return 0
-        U, direction = schedule[index]
+        if action.kind == "promote":
+            promoted = dict(rec.probes[action.probe], step=len(rec.steps), promotedFromProbe=action.probe)
+            for k in ("afterStep", "probe"):
+                promoted.pop(k, None)
+            rec.probes[action.probe]["promotedToStep"] = len(rec.steps)
+            rec.steps.append(promoted)
+            rec.save()
+            q, branch = promoted["q"], promoted["branch"]
+            if promoted.get("flowDir"):
+                ctx.previous = accepted_flow = os.path.join(work, promoted["flowDir"])
+            log(f"velocityLoop: probe {action.probe} at U {fmt(action.U)} m/s accepted as the snap "
+                f"({action.reason}); branch {branch}")
+            continue
+        U, direction = action.U, action.direction
+        index = len(rec.steps)
         t0 = time.time()
-        tag = f"step{index:03d}"
+        # flow folders: one per solve (the adaptive schedule's probes have their own)
+        tag = f"step{index:03d}" if cfg.schedule_kind == "uniform" else f"run{index + len(rec.probes):03d}"
+        if action.reason.startswith("bisection") and accepted_flow:
+            ctx.previous = accepted_flow  # map from the accepted state's flow, not the snapped probe's
         try:
             if U == 0.0:
                 out = coupling.Outcome(cfg.scheme)
@@ -361,49 +394,63 @@ def run(a, case, work, apps, cfg, rec, out_dir, log):
             else:
                 out = scheme.advance(U, q, tag)
                 drag, lift, side, forces = out.flow.drag, out.flow.lift, out.flow.side, out.flow.forces
-            shape = f"{tag}.vtp"
+            accepted = schedule.accept_or_probe(cfg, rec.steps, out.snapped, U)
+            shape = f"step{index:03d}.vtp" if accepted else f"probe{len(rec.probes):03d}.vtp"
             ctx.shape(out.q, os.path.join(out_dir, "shapes", shape))
         except (foamrun.StageError, coupling.CouplingError) as e:
             log(f"velocityLoop: step {index} at U = {U} m/s FAILED: {e}")
-            kept = done + new_steps
+            kept = len(rec.steps)
             where = f"are kept in {rec.path}" if kept else "were finished"
             log(f"velocityLoop: {kept} finished steps {where}; fix and run again to resume")
             return 1
-        if out.snapped:
-            branch = 1 - branch
         fold_above = fold_below = fold_error = None
         if U > 0.0:
             fold_above, fold_below, fold_error = ctx.frozen_folds(out.q, forces, U, 2.0 * cfg.Umax)
             if fold_error:
                 log(f"velocityLoop: warning: step {index}: no frozen-direction fold estimate ({fold_error}); "
                     "recorded as such")
-        q = out.q  # the next step starts from this equilibrium (quasi-static)
         wall = time.time() - t0
-        rec.steps.append({"step": index, "U": U, "direction": direction, "scheme": cfg.scheme, "q": out.q,
-                          "qFlow": out.q_flow, "drag": drag, "lift": lift, "side": side, "forces": forces,
-                          "branch": branch, "snapped": out.snapped, "snapPass": out.snap_pass, "snapEvents": out.snap_events,
-                          "consistent": out.consistent, "converged": out.converged, "stalled": out.stalled,
-                          "fixedPointEnd": out.end, "coupledEnd": out.coupled_end, "remeshes": out.remeshes,
-                          "residual": out.residual, "residuals": out.residuals,
-                          "spread": out.spread, "solves": out.solves, "wall": wall, "shape": shape,
-                          "frozenFoldAbove": fold_above, "frozenFoldBelow": fold_below,
-                          "frozenFoldError": fold_error,
-                          "flowDir": os.path.basename(ctx.previous) if ctx.previous else None})
+        entry = {"step": index, "U": U, "direction": direction, "scheme": cfg.scheme, "q": out.q,
+                 "qFlow": out.q_flow, "drag": drag, "lift": lift, "side": side, "forces": forces,
+                 "branch": 1 - branch if out.snapped else branch, "snapped": out.snapped,
+                 "snapPass": out.snap_pass, "snapEvents": out.snap_events,
+                 "consistent": out.consistent, "converged": out.converged, "stalled": out.stalled,
+                 "fixedPointEnd": out.end, "coupledEnd": out.coupled_end, "remeshes": out.remeshes,
+                 "residual": out.residual, "residuals": out.residuals,
+                 "spread": out.spread, "solves": out.solves, "wall": wall, "shape": shape,
+                 "frozenFoldAbove": fold_above, "frozenFoldBelow": fold_below,
+                 "frozenFoldError": fold_error, "scheduleReason": action.reason,
+                 "flowDir": os.path.basename(ctx.previous) if ctx.previous else None}
+        if accepted:
+            rec.steps.append(entry)
+            branch = entry["branch"]
+            q = out.q  # the next step starts from this equilibrium (quasi-static)
+            accepted_flow = ctx.previous
+        else:
+            entry.update(probe=len(rec.probes), afterStep=len(rec.steps))
+            rec.probes.append(entry)
         rec.save()
         try:
             plot.plot_loop(out_dir)
         except Exception as e:  # a plot problem must not lose a finished step
             log(f"velocityLoop: warning: plot failed: {e}")
-        prune(work, {ctx.previous})
+        bounds = {os.path.join(work, rec.probes[k]["flowDir"])
+                  for k in schedule.active_probes(rec.steps, rec.probes, direction) if rec.probes[k].get("flowDir")}
+        prune(work, {ctx.previous, accepted_flow} | bounds)
         new_steps += 1
         session_walls.append(wall)
-        left = len(schedule) - index - 1
+        left = schedule.remaining_estimate(cfg, rec.steps)
+        total = len(rec.steps) + left
         eta = left * sum(session_walls) / len(session_walls)
         margin = ""
         if fold_above is not None or fold_below is not None:
             margin = " frozen-direction fold " + ", ".join(
                 f"{what} {fmt(v)} m/s" for what, v in (("above", fold_above), ("below", fold_below)) if v is not None)
-        log(step_line(index, len(schedule), U, direction, out, branch, wall, eta) + margin)
+        line = step_line(index, total, U, direction, out, entry["branch"], wall, eta) + margin
+        if not accepted:
+            line = f"probe {entry['probe']}: snapped over more than snapResolution {cfg.snapResolution:g} m/s, " \
+                   f"kept as a probe; bisecting. {line}"
+        log(line)
         if not out.converged:
             log(f"velocityLoop: warning: step {index} at U = {U} m/s is not converged ({out.end}); recorded with "
                 f"converged false and its spread as the error bar; the loop goes on")

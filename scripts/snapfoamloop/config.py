@@ -22,7 +22,7 @@ MAX_LOAD_INCREMENTS = 10000     # shellStep fails beyond (its continuation step 
 MAX_NP = 256
 MAX_REMESHES = 100          # fresh meshes per velocity (scheme movingMesh)
 
-KEYS = ("Umax", "step", "fineStep", "fineUp", "fineDown", "scheme", "initialRelaxation",
+KEYS = ("Umax", "step", "fineStep", "fineUp", "fineDown", "schedule", "snapResolution", "foldGuidance", "scheme", "initialRelaxation",
         "fixedPointTolerance", "maxFixedPointIterations", "stallWindow", "loadIncrements",
         "minimiser", "np", "meshLevel", "maxRemeshes")
 
@@ -82,6 +82,22 @@ class LoopConfig:
         if n > MAX_VELOCITIES:
             raise foamdict.DictError(f"{path}: entries 'step' / 'fineStep' give {n} velocities "
                                      f"(more than {MAX_VELOCITIES})")
+        # uniform: the list of schedule(); adaptive: steps shortened near the
+        # predicted fold and a snap bisected to snapResolution (snapfoamloop/schedule.py)
+        self.schedule_kind = e.word("schedule", ("uniform", "adaptive"))
+        if self.schedule_kind == "adaptive":
+            self.snapResolution = e.number("snapResolution", positive=True)
+            if self.snapResolution > self.fineStep:
+                raise foamdict.DictError(f"{path}: entry 'snapResolution' = {self.snapResolution} must not "
+                                         f"exceed fineStep = {self.fineStep} (it is the finest bisection step)")
+            # the step is at most foldGuidance x the distance to the predicted fold (0: no guidance)
+            self.foldGuidance = e.number("foldGuidance", minimum=0.0, maximum=1.0)
+        else:
+            for key in ("snapResolution", "foldGuidance"):
+                if key in raw:
+                    raise foamdict.DictError(f"{path}: entry '{key}' is used only by 'schedule adaptive' "
+                                             "(the uniform schedule's snaps are bracketed by its steps); delete it")
+            self.snapResolution = self.foldGuidance = None
         self.scheme = e.word("scheme", ("lagged", "fixedPoint", "movingMesh"))
         self.relaxation = e.number("initialRelaxation", positive=True, maximum=1.0)
         self.tolerance = e.number("fixedPointTolerance", positive=True, maximum=10.0)

@@ -40,6 +40,7 @@ class Record:
         self.path = os.path.join(out_dir, "progress.json")
         self.fingerprint, self.names, self.scheme, self.tools = fingerprint, names, scheme, tools or {}
         self.steps, self.start = [], None
+        self.probes = []  # adaptive schedule: snapped solves bisected away (snapfoamloop/schedule.py)
         self.warnings = []
 
     def load(self, changed_inputs):
@@ -71,11 +72,14 @@ class Record:
                 self.warnings.append(f"{tool} changed since the record was started (rebuilt?): the finished "
                                      "steps were computed with the previous build")
         self.steps, self.start = data["steps"], data.get("start")
+        self.probes = data.get("probes", [])
         self.tools = data.get("tools") or self.tools
 
     def save(self):
         payload = {"format": FORMAT, "scheme": self.scheme, "fingerprint": self.fingerprint, "tools": self.tools,
                    "names": self.names, "start": self.start, "steps": self.steps}
+        if self.probes:
+            payload["probes"] = self.probes
         payload["checksum"] = checksum(payload)
         atomic_write(self.path, json.dumps(payload, indent=1))
         self.write_outputs()
@@ -116,10 +120,12 @@ class Record:
         if rows:
             self._csv("loop.csv", rows)
             solves = []
-            for s in self.steps:
+            # a promoted probe's solves are its step's; the others follow in their own rows
+            unpromoted = [p for p in self.probes if p.get("promotedToStep") is None]
+            for s in self.steps + unpromoted:
                 for x in s["solves"]:
                     r = {"step": s["step"], "U_m_s": s["U"], "scheme": s["scheme"], "tag": x["tag"],
-                         "pass": x["pass"]}
+                         "pass": x["pass"], "probe": "" if s.get("probe") is None else s["probe"]}
                     r.update({f"shape_{name}": v for name, v in zip(n, x["q"])})
                     r.update({"drag_N": x["drag"], "lift_N": x["lift"]})
                     r.update({f"F_{name}": v for name, v in zip(n, x["forces"])})
@@ -160,6 +166,8 @@ class Record:
             prev = [p for p in self.steps if p["step"] == s["step"] - 1]
             return [prev[0]["U"] if prev else 0.0, s["U"]]
 
+        unpromoted = [p for p in self.probes if p.get("promotedToStep") is None]
+
         finished = bool(self.steps) and self.steps[-1]["direction"] == "down" and self.steps[-1]["U"] == 0.0
         return {
             "description": "quasi-static velocity loop; a snap velocity is the first velocity at which the "
@@ -178,8 +186,10 @@ class Record:
                              for s in self.steps if not s["converged"]],
             "finished": finished,
             "steps": len(self.steps),
-            "flowSolves": sum(len(s["solves"]) for s in self.steps),
-            "mapFieldsFailures": sum(1 for s in self.steps for x in s["solves"]
+            "probes": [{"probe": p["probe"], "U": p["U"], "direction": p["direction"], "afterStep": p["afterStep"],
+                        "promotedToStep": p.get("promotedToStep")} for p in self.probes],
+            "flowSolves": sum(len(s["solves"]) for s in self.steps + unpromoted),
+            "mapFieldsFailures": sum(1 for s in self.steps + unpromoted for x in s["solves"]
                                      if "mapFields failed" in x.get("mapReason", "")),
-            "wall_s": round(sum(s["wall"] for s in self.steps), 1),
+            "wall_s": round(sum(s["wall"] for s in self.steps + unpromoted), 1),
         }

@@ -31,6 +31,8 @@
 #   velocityLoop.spaces        a case path with spaces and quotes
 #   velocityLoop.coupling      the schemes on a scripted context: snap on a later pass, stall,
 #                              cap, divergence (no tools)
+#   velocityLoop.schedule      uniform and adaptive schedules on a scripted two-branch shell:
+#                              snaps bracketed to snapResolution, decisions from the record (no tools)
 #   velocityLoop.fuzz          scripts/fuzzInputs.py --quick: mutated system/velocityLoop,
 #                              flowConditions and options end in a named error (no tools)
 
@@ -75,6 +77,11 @@ velocity_loop_test(corrupt 180 tools)
 velocity_loop_test(lock 180 tools)
 velocity_loop_test(spaces 120 tools)
 velocity_loop_test(coupling 30)
+
+add_test(NAME foamCoupling.velocityLoop.schedule
+  COMMAND ${SNAPFOAM_LOOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/scheduleTest.py
+          --work ${CMAKE_CURRENT_BINARY_DIR}/velocityLoop/schedule)
+set_tests_properties(foamCoupling.velocityLoop.schedule PROPERTIES TIMEOUT 60)
 
 add_test(NAME foamCoupling.velocityLoop.fuzz
   COMMAND ${SNAPFOAM_LOOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/../../scripts/fuzzInputs.py --quick
