@@ -157,7 +157,7 @@ def main(argv=None):
         figures.append(entry)
         print(f"paperFigures: {fid}: {'wrote ' + made if made else 'not drawn: ' + reason}")
     versions = data.versions(ROOT)
-    mesh = data.mesh_error_statement(ROOT, d.name)
+    mesh = data.mesh_error_statement(ROOT, d.name, d.case)
     command = "scripts/paperFigures.py " + " ".join(shlex.quote(x) for x in (argv if argv is not None else sys.argv[1:]))
     page = report.write(d, out, figures, versions, mesh, command.strip(), time.time() - t0, FLOW_NOTE)
     print(f"paperFigures: wrote {page} ({sum(1 for f in figures if f['file'])} figures) in {time.time() - t0:.1f} s")

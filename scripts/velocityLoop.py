@@ -34,7 +34,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 from snapfoamloop import coordinates, coupling, foamdict, foamrun, movingmesh, plot, record  # noqa: E402
 from snapfoamloop.config import LoopConfig, MAX_VELOCITIES, sha256_file  # noqa: E402
-from snapfoamloop import schedule  # noqa: E402
+from snapfoamloop import errorbudget, schedule  # noqa: E402
 from snapfoamloop.lock import Lock, LockBusy  # noqa: E402
 
 
@@ -245,6 +245,32 @@ def step_line(index, total, U, direction, out, branch, wall, eta):
             f" branch {branch}{faces}{maps}  {wall:.0f} s, ETA {eta / 60:.1f} min")
 
 
+def error_bars(case, log):
+    """The error model's bars for the case's settings (loop.json errorBars),
+    and a warning when system/accuracy asks for other settings."""
+    try:
+        bars = errorbudget.error_bars(case)
+    except (errorbudget.BudgetError, foamdict.DictError, OSError, KeyError, ValueError) as e:
+        return {"errors": None, "reason": str(e)}
+    e = bars["errors"]
+    log("velocityLoop: error bars of these settings (error model, docs/benchmarks.md): " + ", ".join(
+        f"{k} {'unknown' if v is None else (f'{v:.2g} m/s' if k == 'snapVelocity' else f'{100 * v:.2g}%')}"
+        for k, v in e.items()))
+    try:
+        budget = errorbudget.read_accuracy(case)
+        if budget:
+            chosen, _, unmet = errorbudget.choose(errorbudget.Tables(), budget, bars["settings"])
+            differ = [k for k in errorbudget.KNOBS if chosen.get(k) != bars["settings"].get(k)]
+            if differ:
+                log(f"velocityLoop: warning: system/accuracy asks for other settings ({', '.join(differ)}): "
+                    "run scripts/chooseSettings.py --write in the case")
+            bars["budget"], bars["budgetUnmet"] = budget, unmet
+    except (errorbudget.BudgetError, foamdict.DictError) as err:
+        log(f"velocityLoop: warning: system/accuracy: {err}")
+    return {"errors": e, "settings": bars["settings"], "predictedWall_s": bars["predictedWall_s"],
+            "source": bars["source"], **{k: bars[k] for k in ("budget", "budgetUnmet") if k in bars}}
+
+
 def parse_args(argv):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("case", nargs="?", default=".")
@@ -270,6 +296,7 @@ def main(argv=None):
         cfg = LoopConfig(case)
         foamrun.FlowConditions(case)
         names = coordinates.coordinate_names(case)
+        errorbudget.read_accuracy(case)  # a bad system/accuracy is an input error, before anything runs
         fingerprint = cfg.fingerprint()
     except foamdict.DictError as e:
         raise InputError(str(e)) from None
@@ -306,6 +333,7 @@ def main(argv=None):
             raise InputError(f"cannot read or write {out_dir}: {e.strerror}") from None
         for w in rec.warnings:
             log(f"velocityLoop: warning: {w}")
+        rec.extras["errorBars"] = error_bars(case, log)
         os.makedirs(work_real, exist_ok=True)
         return run(a, case, foam_path(work_real), apps, cfg, rec, out_dir, log)
     finally:

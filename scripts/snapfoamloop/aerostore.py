@@ -30,7 +30,7 @@ computed with still finds its solve.
 
 The mesh key (mesh_key) is the SHA-256 over every input that changes a flow
 result: the files of system/ but the study dictionaries (velocityLoop,
-continuation) and the files the flow solve writes itself (decomposeParDict,
+continuation, accuracy: the error budget, which only chooses settings) and the files the flow solve writes itself (decomposeParDict,
 meshLevel, from np and the mesh level), of system/meshLevels/ only the level
 chosen, every file of 0.orig/, the files of constant/ the flow solve copies
 (foamrun.TEMPLATE_FILES: transportProperties, turbulence settings, and of
@@ -58,7 +58,7 @@ SHAPE_FLOOR = 1e-12        # absolute floor of the shape tolerance (q = 0)
 # dictionaries, and files the flow solve writes into its folder itself
 # (foamrun.FlowSolver._prepare: decomposeParDict from np, meshLevel from the
 # mesh level, which the key holds by name and content).
-SYSTEM_EXCLUDED = ("velocityLoop", "continuation", "decomposeParDict", "meshLevel")
+SYSTEM_EXCLUDED = ("velocityLoop", "continuation", "decomposeParDict", "meshLevel", "accuracy")
 CONSTANT_EXCLUDED = ("shellState",)   # (foamrun.TEMPLATE_FILES does not copy it either)
 
 SAMPLE_KEYS = ("id", "q", "U", "rho", "lambda", "forces", "drag", "lift", "meshKey", "kind", "reason", "cells",

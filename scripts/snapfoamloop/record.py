@@ -40,6 +40,7 @@ class Record:
         self.path = os.path.join(out_dir, "progress.json")
         self.fingerprint, self.names, self.scheme, self.tools = fingerprint, names, scheme, tools or {}
         self.steps, self.start = [], None
+        self.extras = {}  # summary entries the driver adds (errorBars)
         self.probes = []  # adaptive schedule: snapped solves bisected away (snapfoamloop/schedule.py)
         self.warnings = []
 
@@ -192,4 +193,5 @@ class Record:
             "mapFieldsFailures": sum(1 for s in self.steps + unpromoted for x in s["solves"]
                                      if "mapFields failed" in x.get("mapReason", "")),
             "wall_s": round(sum(s["wall"] for s in self.steps + unpromoted), 1),
+            **self.extras,
         }

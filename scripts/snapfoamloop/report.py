@@ -92,19 +92,17 @@ def dict_rows(d, prefix=""):
 
 
 def force_with_bar(r, key, mesh):
-    """'23.46 N' plus the spread of a non-converged fixed point and, for drag,
-    the mesh study's error bars where the case has one (docs/results.md,
-    section 3: coarse drag low by a stated percentage, remeshing noise)."""
+    """'23.46 N' plus the spread of a non-converged fixed point and, where the
+    case has one, the error model's bar for its settings (figures/data.py
+    mesh_error_statement: mesh level, coupling noise, stopping rule)."""
     v = float(r[f"{key}_N"])
     s = f"{v:.4g} N"
     lo, hi = num(r.get(f"{key}_min_N")), num(r.get(f"{key}_max_N"))
     if lo is not None and hi is not None:
         s += f" (spread of the last solves {lo:.4g}..{hi:.4g} N)"
-    if mesh and key == "drag" and mesh.get("dragLowPercent") is not None and v != 0.0:
-        low = mesh["dragLowPercent"] / 100.0
-        s += f"; mesh study: coarse ~{mesh['dragLowPercent']:g}% low (~{v / (1 - low):.3g} N mesh-converged)"
-        if mesh.get("remeshingNoisePercent") is not None:
-            s += f", remeshing noise &plusmn;{mesh['remeshingNoisePercent'] / 100.0 * abs(v):.2g} N"
+    rel = (mesh or {}).get("relative", {}).get(key)
+    if rel is not None and v != 0.0:
+        s += f" &plusmn; {rel * abs(v):.2g} N (error model: {100 * rel:.2g}%)"
     return s
 
 
@@ -201,7 +199,7 @@ def key_numbers(d, mesh, versions, extra):
         K.append(("mesh size", f"{cells[0]}-{cells[1]} cells (level {esc(level)}; remeshed at every solve)",
                   "loop/solves.csv cells"))
     if mesh:
-        K.append(("error bars (mesh study)", esc(mesh["text"]), esc(mesh["source"])))
+        K.append(("error bars (error model)", esc(mesh["text"]), esc(mesh["source"])))
     for k, v in versions.items():
         K.append((f"software: {k}", esc(v), ""))
     for k, v in extra:

@@ -283,7 +283,7 @@ def do_snap(args):
           "the page does not name the states around the snaps")
     check("Case <code>snap</code>" in page and "fixedPoint" in page, "captions do not name the case and scheme")
     check("spread of the last solves" in page, "the non-converged step's spread is not in the key numbers")
-    check("error bars (mesh study)" not in page, "a mesh-study error bar quoted for a case that has none")
+    check("error bars (error model)" not in page, "an error-model bar quoted for a case the tables are not of")
     for name in ("q1", "q4"):
         check(f"kinematics {name}" in page, f"coordinate {name} missing from the settings table")
     check("q3" not in page.split("Case settings")[1], "a third coordinate q3 appears in the settings")

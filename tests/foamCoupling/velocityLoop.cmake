@@ -83,6 +83,12 @@ add_test(NAME foamCoupling.velocityLoop.schedule
           --work ${CMAKE_CURRENT_BINARY_DIR}/velocityLoop/schedule)
 set_tests_properties(foamCoupling.velocityLoop.schedule PROPERTIES TIMEOUT 60)
 
+# Settings from an error budget (scripts/chooseSettings.py): tables, choices, --write (no tools)
+add_test(NAME foamCoupling.errorBudget
+  COMMAND ${SNAPFOAM_LOOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/errorBudgetTest.py
+          --work ${CMAKE_CURRENT_BINARY_DIR}/errorBudget)
+set_tests_properties(foamCoupling.errorBudget PROPERTIES TIMEOUT 60)
+
 add_test(NAME foamCoupling.velocityLoop.fuzz
   COMMAND ${SNAPFOAM_LOOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/../../scripts/fuzzInputs.py --quick
           --work ${CMAKE_CURRENT_BINARY_DIR}/velocityLoop/fuzz)

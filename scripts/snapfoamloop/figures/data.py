@@ -187,30 +187,29 @@ def versions(root):
     return out
 
 
-def mesh_error_statement(root, case_name):
-    """The error bars of docs/results.md section 3 (the mesh study of
-    cases/aileron), quoted, with the percentages it states; None for other cases."""
-    if case_name != "aileron":
+def mesh_error_statement(root, case_name, case_dir=None):
+    """The case's predicted error bars from the error model
+    (snapfoamloop/errorbudget.py: the measured tables of docs/benchmarks/ for
+    the case's mesh level, coupling, stopping rule, Airy order and schedule);
+    None for a case whose set-up the tables were not measured on
+    (errorbudget.tables_apply: cases/aileron's flow set-up and geometry)."""
+    from .. import errorbudget
+    if not case_dir or not errorbudget.tables_apply(case_dir)[0]:
         return None
-    path = os.path.join(root, "docs", "results.md")
-    if not os.path.isfile(path):
-        return None
-    with open(path) as f:
-        text = f.read()
-    m = re.search(r"^## 3\..*?(?=^## )", text, re.S | re.M)
-    if not m:
-        return None
-    section = m.group(0)
-    para = " ".join(section.split())
-    s = re.search(r"These are the error bars[^.]*\.", para)
-    if not s:
-        return None
-    sentence = s.group(0)
-    out = {"source": "docs/results.md, section 3 (mesh dependence)", "text": sentence}
-    d = re.search(r"drag -(\d+(?:\.\d+)?)%", sentence)
-    g = re.search(r"generalised forces -(\d+(?:\.\d+)?)%", sentence)
-    n = re.search(r"\+-(\d+(?:\.\d+)?)%", sentence)
-    out["dragLowPercent"] = float(d.group(1)) if d else None
-    out["forcesLowPercent"] = float(g.group(1)) if g else None
-    out["remeshingNoisePercent"] = float(n.group(1)) if n else None
-    return out
+    try:
+        bars = errorbudget.error_bars(case_dir)
+    except Exception as e:  # the report names what is missing instead of a bar
+        return {"source": "scripts/snapfoamloop/errorbudget.py", "text": f"no error bars: {e}",
+                "relative": {}}
+    e, st = bars["errors"], bars["settings"]
+
+    def pct(k):
+        return "unknown" if e.get(k) is None else f"±{100 * e[k]:.2g}%"
+    text = (f"predicted for these settings (mesh {st['meshLevel']}, {st['scheme']} at tolerance "
+            f"{st['fixedPointTolerance']:g}, stopping window {st['window']} / {st['tolerance']:g}, Airy order "
+            f"{st['airyOrder']}, schedule {st['schedule']}): drag {pct('drag')}, lift {pct('lift')}, generalised "
+            f"forces {pct('generalisedForces')}, snap velocities "
+            + ("unknown" if e.get("snapVelocity") is None else f"±{e['snapVelocity']:.2g} m/s")
+            + f", tip-load thresholds {pct('thresholds')}; the mesh part: " + "; ".join(bars["meshNotes"]))
+    return {"source": bars["source"], "text": text, "relative": {k: e.get(k) for k in ("drag", "lift")},
+            "errors": e, "settings": st}

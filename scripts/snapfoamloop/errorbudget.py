@@ -1,0 +1,400 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Settings from an error budget (issue 11): the measured tables of
+docs/benchmarks/ turned into an error model of the velocity loop, and the
+cheapest settings whose predicted errors fit a case's system/accuracy.
+
+The knobs and where their errors and costs come from (all measured on this
+machine, 2 cores; docs/benchmarks.md names the runs):
+- mesh level (coarse, medium, fine): meshStudy.json. The error of a level is
+  its consistent-state value against the Richardson extrapolation of the three
+  finest converged levels (25 m/s) and, where only two levels converged (15
+  and 35 m/s), its difference from the next finer level; the largest over the
+  velocities. A level with no finer one at some velocity carries only the
+  velocities where it has an estimate (said so). Cost: solver CPU per
+  consistent solve against coarse, mean over the velocities.
+- coupling (scheme and fixedPointTolerance): the reproducibility of one
+  consistent state. movingMesh at 0.05: the largest difference between two
+  histories of the same state (meshStudy.json coarseAgainstLoopRecord: fresh
+  mesh and uniform start against the loop's moved mesh and mapped start);
+  movingMesh at 1e-3: the drag spread at the residual floor (docs/benchmarks.md,
+  "The residual floor of the moving mesh": 0.08% at 20 m/s; lift and the
+  generalised forces were not measured there and are left unknown); fixedPoint
+  at 0.05: the remeshing noise, +-4% in drag (docs/results.md section 3), lift
+  and forces at least movingMesh's. Cost against movingMesh 0.05: the loop
+  wall ratio (loops/compareLoops.json) and the iteration ratio at 1e-4.
+- stopping rule of each solve (shellForces window, tolerance): stoppingRule.json,
+  the worst error over drag, lift, F_q at 15/25/35 m/s against the settled
+  value, and the iterations against the case's rule (from a uniform start).
+- Airy order: the tip-load thresholds against order 20 (docs/benchmarks.md,
+  "Accuracy against cost"; the build cost is milliseconds at every order).
+- velocity schedule: the snap velocity's bracket. uniform: half the largest
+  step (the bracket's midpoint); adaptive: half snapResolution; plus half the
+  relative error of the generalised forces times Umax (a fold velocity
+  scales as sqrt(F/c)). Cost: the uniform schedule's velocities plus, for
+  adaptive, the bisection of two snaps (log2(step / snapResolution) solves
+  each), an upper estimate (a loop without a snap bisects nothing).
+
+Errors of independent sources are added (a bound, not a root sum of squares).
+None is an unknown: a budget that needs it is not met."""
+import itertools
+import json
+import math
+import os
+import re
+
+from . import foamdict
+
+ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
+BENCH = os.path.join(ROOT, "docs", "benchmarks")
+
+QUANTITIES = ("drag", "lift", "generalisedForces")
+FORCE_KEY = {"drag": "drag", "lift": "lift", "generalisedForces": "F_q1"}  # F_q1: the largest generalised force
+LEVELS = ("coarse", "medium", "fine")
+
+# Measured in text, not in a json (sources in the module docstring)
+FIXED_POINT_DRAG_NOISE = 0.04          # docs/results.md section 3: remeshing noise of the fixed point
+MOVING_MESH_FLOOR_DRAG = 0.0008        # docs/benchmarks.md, residual floor: drag over the last 8 updates
+MOVING_MESH_FLOOR_COST = 321.0 / 186.0  # same run: iterations at tolerance 1e-4 against 0.05, 20 m/s
+# docs/benchmarks.md, "Accuracy against cost": F2, F1 at Airy order n against order 20 (paper shell)
+AIRY = {2: (25.9026, 14.1526), 4: (25.8668, 14.3037), 6: (25.8691, 14.3076), 8: (25.8716, 14.3058),
+        12: (25.8719, 14.3057), 20: (25.8720, 14.3057)}
+ACCURACY_KEYS = ("drag", "lift", "generalisedForces", "snapVelocity", "thresholds")
+
+
+class BudgetError(RuntimeError):
+    pass
+
+
+def _load(name):
+    path = os.path.join(BENCH, name)
+    if not os.path.isfile(path):
+        raise BudgetError(f"the measured table {path} is missing (docs/benchmarks.md says which run makes it)")
+    with open(path) as f:
+        return json.load(f)
+
+
+class Tables:
+    """The measured tables, read once."""
+
+    def __init__(self):
+        mesh = _load("meshStudy.json")
+        self.mesh_errors, self.mesh_notes = self._mesh_errors(mesh)
+        self.mesh_cost = self._mesh_cost(mesh)
+        self.coupling = self._coupling(mesh, _load(os.path.join("loops", "compareLoops.json")))
+        self.stopping = self._stopping(_load("stoppingRule.json"))
+        self.loop_wall_per_velocity = self._loop_wall(_load(os.path.join("loops", "compareLoops.json")))
+        path = os.path.join(BENCH, "velocitySchedule.json")
+        self.schedule = _load("velocitySchedule.json") if os.path.isfile(path) else None
+
+    @staticmethod
+    def _mesh_errors(mesh):
+        value = {(s["level"], s["U"]): s for s in mesh["solves"]
+                 if s.get("variant", "kEpsilon") == "kEpsilon" and s.get("converged")}
+        errors = {lv: {q: None for q in QUANTITIES} for lv in LEVELS}
+        notes = {lv: [] for lv in LEVELS}
+        for a in mesh["analysis"]:
+            q = next((k for k, v in FORCE_KEY.items() if v == a["quantity"]), None)
+            if q is None:
+                continue
+            levels = a["levels"].split("/")  # finest first
+            U = a["U"]
+            if a.get("extrapolated") is not None and a.get("kind") == "monotone":
+                for lv in levels:
+                    s = value.get((lv, U))
+                    v = _force(s, a["quantity"])
+                    if v is not None:
+                        e = abs(v / a["extrapolated"] - 1.0)
+                        errors[lv][q] = max(errors[lv][q] or 0.0, e)
+                        notes[lv].append(f"{q} at {U:g} m/s: {e:.2%} against the extrapolation")
+            elif a.get("relDiffFinestTwo") is not None and len(levels) >= 2:
+                coarser = levels[1]
+                e = abs(a["relDiffFinestTwo"])
+                errors[coarser][q] = max(errors[coarser][q] or 0.0, e)
+                notes[coarser].append(f"{q} at {U:g} m/s: {e:.2%} against {levels[0]}")
+        return errors, notes
+
+    @staticmethod
+    def _mesh_cost(mesh):
+        cpu = {}
+        for s in mesh["solves"]:
+            if s.get("variant", "kEpsilon") == "kEpsilon" and s.get("converged") and s.get("solverCPU_s"):
+                cpu.setdefault(s["level"], {})[s["U"]] = s["solverCPU_s"]
+        base = cpu["coarse"]
+        out = {}
+        for lv, by_U in cpu.items():
+            ratios = [t / base[U] for U, t in by_U.items() if U in base]
+            if ratios:
+                out[lv] = sum(ratios) / len(ratios)
+        return out
+
+    @staticmethod
+    def _coupling(mesh, loops):
+        diff = {q: max(abs(c[f"{FORCE_KEY[q]}_relDiff"]) for c in mesh["coarseAgainstLoopRecord"])
+                for q in QUANTITIES}
+        wall = loops["totals"]
+        return {
+            ("movingMesh", 0.05): {"errors": diff, "cost": 1.0},
+            ("movingMesh", 1e-3): {"errors": {"drag": MOVING_MESH_FLOOR_DRAG, "lift": None, "generalisedForces": None},
+                                    "cost": MOVING_MESH_FLOOR_COST},
+            ("fixedPoint", 0.05): {"errors": {"drag": FIXED_POINT_DRAG_NOISE, "lift": diff["lift"],
+                                              "generalisedForces": max(diff["generalisedForces"],
+                                                                       FIXED_POINT_DRAG_NOISE)},
+                                   "cost": wall["fixedPoint"]["wall_s"] / wall["movingMesh"]["wall_s"]},
+        }
+
+    @staticmethod
+    def _stopping(sr):
+        default = next(r for r in sr["rules"] if r["rule"].startswith("case default"))
+        base = sum(default[f"U{int(U)}_stop"] for U in sr["velocities"])
+        out = {}
+        for r in sr["rules"]:
+            if not r["rule"].startswith("window"):
+                continue
+            parts = r["rule"].replace(",", "").split()  # window 30 tol 0.002
+            stops = [r[f"U{int(U)}_stop"] for U in sr["velocities"]]
+            out[(int(parts[1]), float(parts[3]))] = {"error": r["maxErr_pct"] / 100.0, "cost": sum(stops) / base}
+        return out
+
+    @staticmethod
+    def _loop_wall(loops):
+        # the moving-mesh loop of 19 velocities, coarse, np 2, quiet machine
+        return loops["totals"]["movingMesh"]["wall_s"] / 19.0
+
+
+def _force(solve, key):
+    """drag, lift or F_q<j> of a meshStudy solve (F_q: the list of generalised forces)."""
+    if not solve:
+        return None
+    if key.startswith("F_q") and key[3:].isdigit():
+        forces = solve.get("F_q") or solve.get("forces")
+        j = int(key[3:]) - 1
+        return forces[j] if forces and j < len(forces) else None
+    return solve.get(key)
+
+
+def read_accuracy(case):
+    """system/accuracy: every entry required (a positive number; a large one
+    means 'no requirement')."""
+    path = os.path.join(case, "system", "accuracy")
+    if not os.path.isfile(path):
+        return None
+    raw = foamdict.read(path)
+    for key in raw:
+        if key not in ACCURACY_KEYS:
+            raise foamdict.DictError(f"{path}: unknown entry '{key}' (known entries: {', '.join(ACCURACY_KEYS)})")
+    e = foamdict.Entries(raw, path)
+    return {k: e.number(k, positive=True) for k in ACCURACY_KEYS}
+
+
+def _add(*errors):
+    return None if any(x is None for x in errors) else sum(errors)
+
+
+def predict(tables, settings):
+    """Predicted errors and wall time of the loop with these settings
+    (dict: meshLevel, scheme, fixedPointTolerance, window, tolerance,
+    airyOrder, schedule, step, fineStep, snapResolution, Umax, velocities)."""
+    level = settings["meshLevel"]
+    coupling = tables.coupling.get((settings["scheme"], settings["fixedPointTolerance"]))
+    if coupling is None:  # an unmeasured tolerance: the measured one just looser, else unknown
+        looser = [t for (s, t) in tables.coupling if s == settings["scheme"] and t >= settings["fixedPointTolerance"]]
+        coupling = tables.coupling[(settings["scheme"], min(looser))] if looser else \
+            {"errors": {q: None for q in QUANTITIES}, "cost": None}
+    stop = tables.stopping.get((settings["window"], settings["tolerance"]))
+    stop_error = stop["error"] if stop else None
+    errors = {}
+    for q in QUANTITIES:
+        errors[q] = _add(tables.mesh_errors.get(level, {}).get(q), coupling["errors"][q], stop_error)
+    F = errors["generalisedForces"]
+    half_bracket = 0.5 * (settings["snapResolution"] if settings["schedule"] == "adaptive"
+                          else max(settings["fineStep"], settings["step"]))
+    errors["snapVelocity"] = None if F is None else 0.5 * F * settings["Umax"] + half_bracket
+    order = settings["airyOrder"]
+    ref = AIRY[20]
+    near = max((o for o in AIRY if o <= order), default=None)
+    errors["thresholds"] = None if near is None else max(abs(AIRY[near][0] / ref[0] - 1),
+                                                          abs(AIRY[near][1] / ref[1] - 1))
+    cost = [tables.mesh_cost.get(level), coupling["cost"], stop["cost"] if stop else None]
+    velocities = settings["velocities"]
+    if settings["schedule"] == "adaptive":
+        velocities += 2 * math.ceil(math.log2(max(settings["step"], settings["fineStep"])
+                                              / settings["snapResolution"]))
+    wall = None
+    if all(c is not None for c in cost):
+        wall = tables.loop_wall_per_velocity * velocities * math.prod(cost)
+    return {"errors": errors, "wall_s": wall}
+
+
+def candidates(tables, base):
+    """Every combination of the measured settings, on top of the case's `base`."""
+    levels = [lv for lv in LEVELS if lv in tables.mesh_cost]
+    rules = sorted(tables.stopping)
+    orders = [o for o in AIRY if 4 <= o <= 12]
+    schedules = [("uniform", None), ("adaptive", 0.5), ("adaptive", 0.25), ("adaptive", 0.125)]
+    for lv, coupling, rule, order, (kind, res) in itertools.product(levels, sorted(tables.coupling), rules,
+                                                                   orders, schedules):
+        s = dict(base, meshLevel=lv, scheme=coupling[0], fixedPointTolerance=coupling[1], window=rule[0],
+                 tolerance=rule[1], airyOrder=order, schedule=kind)
+        if kind == "adaptive":
+            s["snapResolution"] = min(res, s["fineStep"])
+        yield s
+
+
+KEEP_MARGIN = 0.10  # a present setting is kept unless another one saves more than this fraction
+
+
+def choose(tables, budget, base):
+    """The cheapest measured settings whose predicted errors fit the budget:
+    (settings, prediction, unmet). Among those within KEEP_MARGIN of the
+    cheapest, the one with the fewest changes from `base` (a saving inside
+    the spread of the measured costs is not worth a change, nor a new key of
+    the stored flow solves). When no setting fits, unmet names the quantities
+    and the settings are the closest: fewest unmet, then the smallest excess."""
+    fits, fallback = [], None
+    for s in candidates(tables, base):
+        p = predict(tables, s)
+        if p["wall_s"] is None:
+            continue
+        unmet = [k for k in ACCURACY_KEYS if p["errors"][k] is None or p["errors"][k] > budget[k]]
+        if not unmet:
+            fits.append((s, p))
+        else:
+            excess = sum((p["errors"][k] / budget[k]) if p["errors"][k] is not None else 1e9 for k in unmet)
+            key = (len(unmet), excess, p["wall_s"])
+            if fallback is None or key < fallback[0]:
+                fallback = (key, (s, p, unmet))
+    if fits:
+        cheapest = min(p["wall_s"] for _, p in fits)
+        near = [(s, p) for s, p in fits if p["wall_s"] <= cheapest * (1 + KEEP_MARGIN)]
+        s, p = min(near, key=lambda sp: (changes(base, sp[0]), sp[1]["wall_s"]))
+        return s, p, []
+    return fallback[1]
+
+
+KNOBS = ("meshLevel", "scheme", "fixedPointTolerance", "window", "tolerance", "airyOrder", "schedule",
+         "snapResolution")
+
+
+def changes(a, b):
+    return sum(1 for k in KNOBS if a.get(k) != b.get(k))
+
+
+# -- the case's settings ---------------------------------------------------------
+SHELL_FORCES_BLOCK = re.compile(r"(\bshellForces\s*\{)([^{}]*)(\})")
+AIRY_ORDER = re.compile(r"(\bairyOrder\s+)(\d+)(\s*;)")
+
+
+def _entry(block, key):
+    m = re.search(rf"\b{key}\s+([^;\s]+)\s*;", block)
+    return m.group(1) if m else None
+
+
+def case_settings(case):
+    """The settings the error model needs, as the case has them now."""
+    from .config import LoopConfig
+    cfg = LoopConfig(case)
+    with open(os.path.join(case, "system", "controlDict")) as f:
+        m = SHELL_FORCES_BLOCK.search(f.read())
+    if not m:
+        raise BudgetError(f"{case}/system/controlDict: no shellForces {{ }} block (the stopping rule)")
+    window, tolerance = _entry(m.group(2), "window"), _entry(m.group(2), "tolerance")
+    with open(os.path.join(case, "constant", "shellProperties")) as f:
+        a = AIRY_ORDER.search(f.read())
+    if window is None or tolerance is None or a is None:
+        raise BudgetError(f"{case}: no shellForces window/tolerance in system/controlDict or no airyOrder in "
+                          "constant/shellProperties")
+    return {"meshLevel": cfg.meshLevel, "scheme": cfg.scheme, "fixedPointTolerance": cfg.tolerance,
+            "window": int(window), "tolerance": float(tolerance), "airyOrder": int(a.group(2)),
+            "schedule": cfg.schedule_kind, "snapResolution": cfg.snapResolution,
+            "foldGuidance": cfg.foldGuidance, "step": cfg.step, "fineStep": cfg.fineStep,
+            "Umax": cfg.Umax, "velocities": len(cfg.schedule())}
+
+
+def _set(text, key, value, path):
+    new, n = re.subn(rf"^(\s*{key}\s+)[^;]*;", lambda m: f"{m.group(1)}{value};", text, count=1, flags=re.M)
+    if n != 1:
+        if key in ("snapResolution", "foldGuidance"):
+            anchor = re.search(r"^schedule\s[^\n]*\n", new, flags=re.M)
+            if anchor:
+                return new[:anchor.end()] + f"{key} {value};\n" + new[anchor.end():]
+        raise BudgetError(f"{path}: no entry '{key}' to set")
+    return new
+
+
+def _drop(text, key):
+    return re.sub(rf"^\s*{key}\s[^;\n]*;[^\n]*\n", "", text, flags=re.M)
+
+
+def apply(case, s):
+    """Write the settings of s that differ from the case's into system/velocityLoop
+    (meshLevel, scheme, fixedPointTolerance, schedule, snapResolution,
+    foldGuidance), the shellForces block of system/controlDict (window,
+    tolerance) and constant/shellProperties (airyOrder). An unchanged file is
+    not touched (system/controlDict is part of the stored flow solves' key)."""
+    now = case_settings(case)
+    diff = {k for k in KNOBS + ("foldGuidance",) if s.get(k) != now.get(k)}
+    if diff & {"meshLevel", "scheme", "fixedPointTolerance", "schedule", "snapResolution", "foldGuidance"}:
+        path = os.path.join(case, "system", "velocityLoop")
+        with open(path) as f:
+            text = f.read()
+        for key in ("meshLevel", "scheme", "fixedPointTolerance", "schedule"):
+            if key in diff:
+                text = _set(text, key, f"{s[key]:g}" if isinstance(s[key], float) else s[key], path)
+        if s["schedule"] == "adaptive":
+            text = _set(text, "snapResolution", f"{s['snapResolution']:g}", path)
+            text = _set(text, "foldGuidance", f"{s.get('foldGuidance') or 0:g}", path)
+        else:
+            text = _drop(_drop(text, "snapResolution"), "foldGuidance")
+        with open(path, "w") as f:
+            f.write(text)
+    if diff & {"window", "tolerance"}:
+        path = os.path.join(case, "system", "controlDict")
+        with open(path) as f:
+            text = f.read()
+        m = SHELL_FORCES_BLOCK.search(text)
+        block = _set(_set(m.group(2), "window", str(s["window"]), path), "tolerance", f"{s['tolerance']:g}", path)
+        text = text[:m.start(2)] + block + text[m.end(2):]
+        with open(path, "w") as f:
+            f.write(text)
+    if "airyOrder" in diff:
+        path = os.path.join(case, "constant", "shellProperties")
+        with open(path) as f:
+            text = f.read()
+        text = AIRY_ORDER.sub(lambda m: f"{m.group(1)}{s['airyOrder']}{m.group(3)}", text, count=1)
+        with open(path, "w") as f:
+            f.write(text)
+
+
+MEASURED_CASE = os.path.join(ROOT, "cases", "aileron")
+SET_UP_FILES = ("system/blockMeshDict", "system/snappyHexMeshDict", "system/flowConditions", "system/fvSchemes",
+                "system/fvSolution", "constant/transportProperties", "constant/turbulenceProperties")
+
+
+def tables_apply(case):
+    """(True, '') when the case has the flow set-up and shell geometry the
+    tables were measured on (cases/aileron's); else (False, what differs)."""
+    from .aerostore import shell_geometry_key
+    from .config import sha256_file
+    differ = []
+    for rel in SET_UP_FILES:
+        a, b = os.path.join(case, rel), os.path.join(MEASURED_CASE, rel)
+        if (os.path.isfile(a), os.path.isfile(b)) != (True, True) or sha256_file(a) != sha256_file(b):
+            differ.append(rel)
+    a, b = os.path.join(case, "constant", "shellProperties"), os.path.join(MEASURED_CASE, "constant", "shellProperties")
+    if not os.path.isfile(a) or shell_geometry_key(a) != shell_geometry_key(b):
+        differ.append("constant/shellProperties (geometry)")
+    return (not differ), ", ".join(differ)
+
+
+def error_bars(case, tables=None):
+    """The case's own predicted error bars (its present settings), for loop.json
+    and the report: {quantity: relative error or m/s, None where unknown}."""
+    ok, differ = tables_apply(case)
+    if not ok:
+        raise BudgetError(f"the measured tables are of cases/aileron's set-up; this case differs in {differ}")
+    tables = tables or Tables()
+    s = case_settings(case)
+    p = predict(tables, s)
+    return {"settings": s, "errors": p["errors"], "predictedWall_s": p["wall_s"],
+            "meshNotes": tables.mesh_notes.get(s["meshLevel"], []),
+            "source": "scripts/snapfoamloop/errorbudget.py on docs/benchmarks/*.json (measured on 2 cores)"}

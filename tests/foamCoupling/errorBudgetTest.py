@@ -1,0 +1,136 @@
+#!/usr/bin/python3
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Settings from an error budget (scripts/chooseSettings.py,
+scripts/snapfoamloop/errorbudget.py), no tools:
+
+- the tables read from docs/benchmarks/*.json give the mesh errors that
+  docs/benchmarks.md states for the coarse, medium and fine levels (written
+  there by hand from the same study: the two must agree);
+- for several budgets the choice fits the budget by the model's own
+  prediction, and no candidate that fits is cheaper by more than the keep
+  margin (a brute-force search written here);
+- tightening a budget never makes the chosen loop cheaper;
+- a budget no measured setting reaches (lift to 1%) is reported: exit 3,
+  WARNING naming the quantity;
+- --write on a copy of cases/aileron: the case then has the chosen settings
+  (read back), its dictionaries still load (LoopConfig), a second run changes
+  nothing, and the flow solves' store key does not depend on system/accuracy;
+- bad system/accuracy entries end in exit 2 naming the entry.
+
+Usage: errorBudgetTest.py --work DIR"""
+import argparse
+import os
+import re
+import shutil
+import subprocess
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.join(HERE, "..", "..")
+sys.path.insert(0, os.path.join(ROOT, "scripts"))
+from snapfoamloop import aerostore, errorbudget  # noqa: E402
+from snapfoamloop.config import LoopConfig  # noqa: E402
+
+TOOL = os.path.join(ROOT, "scripts", "chooseSettings.py")
+
+
+class Failure(Exception):
+    pass
+
+
+def check(ok, what):
+    if not ok:
+        raise Failure(what)
+
+
+def write_accuracy(case, **b):
+    with open(os.path.join(case, "system", "accuracy"), "w") as f:
+        for k, v in b.items():
+            f.write(f"{k} {v};\n")
+
+
+def tool(case, *extra):
+    p = subprocess.run([sys.executable, TOOL, case, *extra], capture_output=True, text=True)
+    return p.returncode, p.stdout + p.stderr
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--work", required=True)
+    a = ap.parse_args()
+    try:
+        t = errorbudget.Tables()
+        with open(os.path.join(ROOT, "docs", "benchmarks.md")) as f:
+            text = f.read()
+        m = re.search(r"\| 25 \| drag \|[^\n]*coarse -([\d.]+)%, medium -([\d.]+)%, fine -([\d.]+)% \|", text)
+        check(m, "docs/benchmarks.md has no 25 m/s drag row with the levels' errors")
+        for level, stated in zip(("coarse", "medium", "fine"), m.groups()):
+            got = 100 * t.mesh_errors[level]["drag"]
+            # medium: also its error at other velocities is not in that row; the table takes the largest
+            check(abs(got - float(stated)) < 0.051 if level != "medium" else got >= float(stated) - 0.051,
+                  f"{level} drag error {got:.2f}% against docs/benchmarks.md's {stated}%")
+        print("tables: mesh errors " + ", ".join(f"{lv} {100 * t.mesh_errors[lv]['drag']:.2f}%" for lv in
+                                                   ("coarse", "medium", "fine")) + " (drag)")
+
+        case = os.path.join(a.work, "aileron")
+        shutil.rmtree(case, ignore_errors=True)
+        os.makedirs(case)
+        for d in ("system", "constant", "0.orig"):
+            shutil.copytree(os.path.join(ROOT, "cases", "aileron", d), os.path.join(case, d))
+        if os.path.exists(os.path.join(case, "system", "accuracy")):
+            os.remove(os.path.join(case, "system", "accuracy"))
+        key_before = aerostore.mesh_key(case, "coarse")
+        base = errorbudget.case_settings(case)
+
+        budgets = [dict(drag=0.10, lift=0.30, generalisedForces=0.15, snapVelocity=2.5, thresholds=1e-4),
+                   dict(drag=0.05, lift=0.25, generalisedForces=0.10, snapVelocity=2.0, thresholds=1e-4),
+                   dict(drag=0.04, lift=0.15, generalisedForces=0.05, snapVelocity=1.0, thresholds=1e-4),
+                   dict(drag=0.03, lift=0.15, generalisedForces=0.03, snapVelocity=0.5, thresholds=2e-5)]
+        walls = []
+        for b in budgets:
+            s, p, unmet = errorbudget.choose(t, b, base)
+            check(not unmet, f"budget {b}: unmet {unmet}")
+            for k, v in b.items():
+                check(p["errors"][k] is not None and p["errors"][k] <= v, f"budget {b}: {k} {p['errors'][k]} > {v}")
+            fits = [errorbudget.predict(t, c)["wall_s"] for c in errorbudget.candidates(t, base)
+                    if all((e := errorbudget.predict(t, c)["errors"][k]) is not None and e <= v for k, v in b.items())]
+            check(p["wall_s"] <= min(fits) * (1 + errorbudget.KEEP_MARGIN) + 1e-9,
+                  f"budget {b}: chosen {p['wall_s']:.0f} s, a fitting candidate takes {min(fits):.0f} s")
+            walls.append(p["wall_s"])
+            print(f"budget {b}: {s['meshLevel']}, {s['scheme']} {s['fixedPointTolerance']:g}, {s['schedule']} "
+                  f"{s.get('snapResolution')}, predicted {p['wall_s'] / 60:.1f} min")
+        check(all(x <= y * (1 + errorbudget.KEEP_MARGIN) for x, y in zip(walls, walls[1:])),
+              f"a tighter budget gave a cheaper loop: {walls}")
+
+        write_accuracy(case, drag=0.05, lift=0.01, generalisedForces=0.10, snapVelocity=2, thresholds=1e-4)
+        code, out = tool(case)
+        check(code == 3 and "WARNING" in out and "lift" in out.split("WARNING")[1].split("\n")[0],
+              f"an unreachable lift budget: exit {code}\n{out}")
+
+        write_accuracy(case, **budgets[1])
+        code, out = tool(case, "--write")
+        check(code == 0 and "written into" in out, f"--write: exit {code}\n{out}")
+        chosen, _, _ = errorbudget.choose(t, budgets[1], base)
+        now = errorbudget.case_settings(case)
+        for k in errorbudget.KNOBS:
+            check(now.get(k) == chosen.get(k), f"after --write {k} = {now.get(k)}, chosen {chosen.get(k)}")
+        LoopConfig(case)
+        code, out = tool(case, "--write")
+        check(code == 0 and "changes: none" in out, f"a second --write changed something:\n{out}")
+        check(aerostore.mesh_key(case, "coarse") == key_before or now["window"] != base["window"]
+              or now["tolerance"] != base["tolerance"], "system/accuracy or velocityLoop changed the store's mesh key")
+
+        for bad, name in (("drag -1;", "drag"), ("dragg 0.1;", "dragg"), ("drag nan;", "drag")):
+            with open(os.path.join(case, "system", "accuracy"), "w") as f:
+                f.write(bad + "\nlift 0.2;\ngeneralisedForces 0.1;\nsnapVelocity 1;\nthresholds 1e-4;\n")
+            code, out = tool(case)
+            check(code == 2 and f"'{name}'" in out, f"bad accuracy {bad!r}: exit {code}\n{out}")
+    except Failure as e:
+        print(f"errorBudgetTest: FAILED: {e}")
+        return 1
+    print("errorBudgetTest: passed")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
