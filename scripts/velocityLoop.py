@@ -38,6 +38,9 @@ from snapfoamloop import errorbudget, schedule  # noqa: E402
 from snapfoamloop.lock import Lock, LockBusy  # noqa: E402
 
 
+HOMOTOPY_MAX_COORDINATES = 8  # as shellEquilibria's homotopyMaxCoordinates (3^N paths)
+
+
 class InputError(Exception):
     """Bad inputs: exit 2 with the message, nothing run."""
 
@@ -181,6 +184,52 @@ class Context:
         if down["snapped"] and down.get("snapLoadFraction") is not None:
             below = U * math.sqrt(max(0.0, 1.0 - down["snapLoadFraction"]))
         return above, below, None
+
+    def unloaded_start(self, q_min):
+        """The loop's first state. The paper's clamped shell is monostable, but a
+        richer ansatz or a soft root can have several stable unloaded states: the
+        loop starts from the most curled one (the largest tip rotation: the shape
+        the shell is released in, as in the wind tunnel), whichever the
+        minimiser from q = 0 (q_min) reached. The stable states come from
+        shellEquilibria -allEquilibria '(0)' (the homotopy: every equilibrium,
+        for up to HOMOTOPY_MAX_COORDINATES coordinates; beyond, the minimiser's
+        state, said so in the record)."""
+        names = coordinates.coordinate_names(self.case)
+        if len(names) > HOMOTOPY_MAX_COORDINATES:
+            return {"q": q_min, "stableUnloadedStates": None, "monostable": None,
+                    "choice": f"the minimum reached from q = 0 (the stable unloaded states were not searched: "
+                              f"{len(names)} coordinates, the homotopy's limit is {HOMOTOPY_MAX_COORDINATES})"}
+        tool = os.path.join(self.apps, "shellEquilibria")
+        try:
+            p = subprocess.run([tool, "-case", self.shell_case, "-allEquilibria", "(0)"], capture_output=True,
+                               text=True, cwd=self.shell_case, env=dict(os.environ, PWD=self.shell_case))
+        except OSError as e:
+            raise coupling.CouplingError(f"cannot run {tool}: {e.strerror}") from None
+        path = os.path.join(self.shell_case, "postProcessing", "shellEquilibria", "allEquilibria.json")
+        if p.returncode != 0 or not os.path.isfile(path):
+            raise coupling.CouplingError("shellEquilibria -allEquilibria '(0)' (the stable unloaded states) "
+                                         "failed:\n" + (p.stdout + p.stderr)[-2000:])
+        with open(path) as f:
+            t = json.load(f)["loads"][0]
+        found = [e["q"] for e in t["equilibria"] if e["stable"]]
+        if not found:
+            raise coupling.CouplingError("shellEquilibria found no stable unloaded state")
+        names = coordinates.coordinate_names(self.case)
+        states = [[float(s[k]) for k in names] for s in found]
+        rotation = [coordinates.tip_rotation(self.case, s) for s in states]
+        best = max(range(len(states)), key=lambda i: abs(rotation[i]))
+        q = q_min
+        scale = max(1.0, max(abs(v) for v in q_min))
+        if max(abs(a - b) for a, b in zip(states[best], q_min)) > 1e-3 * scale:
+            # the minimiser's state is another stable state: polish the chosen one with shellStep
+            self.log(f"velocityLoop: {len(states)} stable unloaded states (tip rotations "
+                     f"{', '.join(f'{math.degrees(r):.1f}' for r in rotation)} deg); the loop starts from the most "
+                     f"curled ({math.degrees(rotation[best]):.1f} deg), not the one reached from q = 0")
+            q = self.shell(states[best], [0.0] * len(q_min))["q"]
+        return {"q": q, "stableUnloadedStates": states,
+                "tipRotations_deg": [math.degrees(r) for r in rotation],
+                "monostable": len(states) == 1, "statesMethod": "total-degree homotopy (every path accounted for)",
+                "choice": "the most curled stable unloaded state (largest tip rotation)"}
 
     def load_of(self, q):
         """The generalised forces q is in equilibrium with, grad E(q): shellStep's
@@ -347,13 +396,12 @@ def run(a, case, work, apps, cfg, rec, out_dir, log):
     done = len(rec.steps)
     try:
         if rec.start is None:
-            # The unloaded state: the clamped shell is monostable (shellEquilibria
-            # shows it), so the minimum reached from q = 0 without load is that state.
             first = ctx.shell([0.0] * n, [0.0] * n)
             if first["names"] != rec.names:
                 raise coupling.CouplingError(f"shellStep's coordinates {first['names']} are not those of "
                                              f"constant/shellProperties kinematics {rec.names}")
-            rec.start = {"q": first["q"]}
+            rec.start = ctx.unloaded_start(first["q"])
+            rec.save()  # a resume does not search the unloaded states again
     except coupling.CouplingError as e:
         log(f"velocityLoop: the unloaded state FAILED: {e}")
         return 1

@@ -25,3 +25,20 @@ def coordinate_names(case):
         if d.has(block) and key in d.sub(block):
             names.append(name)
     return names
+
+
+def tip_rotation(case, q):
+    """The centreline's rotation at the tip, w_x(Lx, 0) (rad, shallow) of state q
+    (the terms of kinematics {} with yPower 0, plus the root's slope qs and the
+    support's rotation phi where the case has them): how curled a state is."""
+    path = os.path.join(case, "constant", "shellProperties")
+    d = foamdict.Entries(foamdict.read(path), path)
+    Lx = d.sub("planform")["Lx"]
+    names = coordinate_names(case)
+    value = dict(zip(names, q))
+    rotation = 0.0
+    for name, term in d.sub("kinematics").items():
+        a, b, c = term["xPower"], term["yPower"], term["coefficient"]
+        if b == 0 and a >= 1:
+            rotation += value[name] * c * a * Lx ** (a - 1)
+    return rotation + value.get("qs", 0.0) + value.get("phi", 0.0)

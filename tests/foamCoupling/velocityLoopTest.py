@@ -35,6 +35,8 @@ Usage: velocityLoopTest.py <check> --work DIR --apps BUILD/apps --lib BUILD/src/
   coupling      the schemes on a scripted context (no tools): a snap on a later pass,
                 stall, cap, divergence, lagged re-solve
   tools         every tool the coupled checks need is there (a missing one fails)
+  curledStart   a shell with two stable unloaded states starts from the most curled
+                one (homotopy); the paper's three terms are recorded monostable
 
 Each check works in a fresh copy of the case in WORK/<check>; exit 0 on success,
 1 with the reason (and the driver's output) on failure.
@@ -43,6 +45,7 @@ import argparse
 import csv
 import glob
 import json
+import math
 import os
 import re
 import shutil
@@ -446,7 +449,7 @@ def do_faults(args):
     # test must not change the results it compares.
     apps = os.path.join(os.path.abspath(args.work), "faults.apps")
     os.makedirs(apps, exist_ok=True)
-    for tool in ("shellStep", "shellSurface"):
+    for tool in ("shellStep", "shellSurface", "shellEquilibria"):
         shutil.copy2(os.path.join(args.apps, tool), os.path.join(apps, tool))
     args = argparse.Namespace(work=args.work, apps=apps, lib=args.lib)
     ref = Loop(args, "faults.reference")
@@ -837,11 +840,48 @@ def do_coupling(args):
         raise Failure("a diverging fixed point was not refused")
 
 
+def do_curled_start(args):
+    """A shell with two stable unloaded states (the aileron with the complete
+    degree-5 ansatz, docs/model.md section 7): the loop starts from the most
+    curled one (the largest tip rotation), found by the homotopy; the paper's
+    three terms (loopCase as it is) are monostable."""
+    sys.path.insert(0, os.path.join(HERE, "..", "..", "scripts"))
+    import ansatzStudy
+    plain = Loop(args, "curledStartPlain")
+    status, output = plain.run("--max-steps", "0")
+    check(status == 0, "--max-steps 0 failed", output)
+    start = plain.progress()["start"]
+    check(start.get("monostable") is True and len(start["stableUnloadedStates"]) == 1,
+          f"loopCase's shell is not recorded as monostable: {start}")
+    loop = Loop(args, "curledStart")
+    with open(os.path.join(HERE, "..", "..", "cases", "aileron", "constant", "shellProperties")) as f:
+        text = f.read()
+    text, n = re.subn(r"^kinematics[^\n]*\n\{.*?^\}", ansatzStudy.kinematics_block(ansatzStudy.ansatz(5)), text,
+                      count=1, flags=re.M | re.S)
+    check(n == 1, "no kinematics block in cases/aileron/constant/shellProperties")
+    with open(os.path.join(loop.case, "constant", "shellProperties"), "w") as f:
+        f.write(text)
+    status, output = loop.run("--max-steps", "0")
+    check(status == 0, "--max-steps 0 failed on the degree-5 shell", output)
+    start = loop.progress()["start"]
+    rot = start["tipRotations_deg"]
+    check(len(start["stableUnloadedStates"]) >= 2 and start["monostable"] is False,
+          f"the degree-5 aileron should have two stable unloaded states: {start}")
+    names = loop.progress()["names"]
+    sys.path.insert(0, os.path.join(HERE, "..", "..", "scripts"))
+    from snapfoamloop import coordinates
+    got = math.degrees(coordinates.tip_rotation(loop.case, start["q"]))
+    check(abs(got - max(rot, key=abs)) < 1e-3 * abs(got) and abs(got) > min(abs(r) for r in rot) + 1.0,
+          f"the start's tip rotation {got:.2f} deg is not the largest of {rot} ({names})")
+    print(f"curledStart: stable unloaded tip rotations {', '.join(f'{r:.1f}' for r in rot)} deg; "
+          f"start {got:.1f} deg")
+
+
 def do_tools(args):
     """Every tool the coupled checks need is there (a missing one FAILS)."""
     missing = [t for t in ("blockMesh", "snappyHexMesh", "checkMesh", "mapFields", "simpleFoam", "decomposePar",
                            "reconstructPar", "mpirun") if not shutil.which(t)]
-    missing += [t for t in ("shellStep", "shellSurface", "shellSimpleFoam")
+    missing += [t for t in ("shellStep", "shellSurface", "shellEquilibria", "shellSimpleFoam")
                 if not os.access(os.path.join(args.apps, t), os.X_OK)]
     if not os.path.isfile(os.path.join(args.lib, "libsnapfoamFoamCoupling.so")):
         missing.append(os.path.join(args.lib, "libsnapfoamFoamCoupling.so"))
@@ -856,7 +896,7 @@ CHECKS = {"run": do_run, "resume": do_resume, "kill": do_kill, "meshFailure": do
           "mapFailure": do_map_failure, "notConverged": do_not_converged, "missingKey": do_missing_key,
           "faults": do_faults, "fixedPoint": do_fixed_point, "stall": do_stall, "decompose": do_decompose,
           "fingerprint": do_fingerprint, "corrupt": do_corrupt, "lock": do_lock, "spaces": do_spaces,
-          "coupling": do_coupling, "tools": do_tools}
+          "coupling": do_coupling, "tools": do_tools, "curledStart": do_curled_start}
 
 
 def main():
