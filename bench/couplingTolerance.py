@@ -12,7 +12,7 @@ a quantity is |A - B| / |mean|: what a second run of the same state may
 differ by, the error bar of the coupling (the mesh error is not in it).
 
 Usage: bench/couplingTolerance.py [CASE] --out DIR [--apps DIR] [--np 1]
-           [--tolerances 0.05,0.001] [--velocities 15,25,35] [--analyse]
+           [--tolerances 0.05,0.001] [--velocities 15,25,35] [--levels coarse] [--analyse]
 Results: DIR/couplingTolerance.{json,csv}; the solves in DIR/meshStudy/."""
 import argparse
 import csv
@@ -67,15 +67,14 @@ def case_copy(case, out, tol):
     return folder
 
 
-def analyse(out, tolerances, velocities):
+def analyse(out, tolerances, velocities, levels=("coarse",)):
     with open(os.path.join(out, "meshStudy", "meshStudy.json")) as f:
         solves = json.load(f)["solves"]
-    by = {(s["variant"], s["U"]): s for s in solves if s.get("level") == "coarse"}
+    by = {(s["level"], s["variant"], s["U"]): s for s in solves}
     rows = []
-    for tol in tolerances:
-        for U in velocities:
-            A, B = by.get((f"tol{tol:g}-A", U)), by.get((f"tol{tol:g}-B", U))
-            row = {"tolerance": tol, "U": U, "finished": bool(A and B)}
+    for level, tol, U in ((lv, t, u) for lv in levels for t in tolerances for u in velocities):
+            A, B = by.get((level, f"tol{tol:g}-A", U)), by.get((level, f"tol{tol:g}-B", U))
+            row = {"level": level, "tolerance": tol, "U": U, "finished": bool(A and B)}
             if A and B:
                 row["converged"] = bool(A["converged"] and B["converged"])
                 for q in QUANTITIES:
@@ -87,10 +86,11 @@ def analyse(out, tolerances, velocities):
                 row["residual_A"], row["residual_B"] = A["residual"], B["residual"]
             rows.append(row)
     summary = {}
-    for tol in tolerances:
-        done = [r for r in rows if r["tolerance"] == tol and r["finished"]]
+    for level, tol in ((lv, t) for lv in levels for t in tolerances):
+        done = [r for r in rows if r["level"] == level and r["tolerance"] == tol and r["finished"]]
         if done:
-            summary[f"{tol:g}"] = {
+            # coarse keeps its plain key (the error model reads "0.05"); other levels "level:tol"
+            summary[f"{tol:g}" if level == "coarse" else f"{level}:{tol:g}"] = {
                 "velocities": [r["U"] for r in done],
                 "allConverged": all(r["converged"] for r in done),
                 **{f"{q}_reproMax": max(r[f"{q}_repro"] for r in done) for q in QUANTITIES},
@@ -98,18 +98,18 @@ def analyse(out, tolerances, velocities):
     with open(os.path.join(out, "couplingTolerance.json"), "w") as f:
         json.dump({"rows": rows, "summary": summary, "method": __doc__.split("Usage")[0].strip()}, f, indent=1)
     if rows:
-        keys = sorted({k for r in rows for k in r}, key=lambda k: (k not in ("tolerance", "U", "finished"), k))
+        keys = sorted({k for r in rows for k in r}, key=lambda k: (k not in ("level", "tolerance", "U", "finished"), k))
         with open(os.path.join(out, "couplingTolerance.csv"), "w", newline="") as f:
             w = csv.DictWriter(f, fieldnames=keys)
             w.writeheader()
             w.writerows(rows)
-    print("| tolerance | U (m/s) | drag A / B (N) | drag | lift | F_q1 | iterations A / B | residual A / B |")
-    print("|---|---|---|---|---|---|---|---|")
+    print("| level | tolerance | U (m/s) | drag A / B (N) | drag | lift | F_q1 | iterations A / B | residual A / B |")
+    print("|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         if not r["finished"]:
-            print(f"| {r['tolerance']:g} | {r['U']:g} | not finished | | | | | |")
+            print(f"| {r['level']} | {r['tolerance']:g} | {r['U']:g} | not finished | | | | | |")
             continue
-        print(f"| {r['tolerance']:g} | {r['U']:g} | {r['drag_A']:.4g} / {r['drag_B']:.4g} | "
+        print(f"| {r['level']} | {r['tolerance']:g} | {r['U']:g} | {r['drag_A']:.4g} / {r['drag_B']:.4g} | "
               f"{100 * r['drag_repro']:.2f}% | {100 * r['lift_repro']:.2f}% | {100 * r['F_q1_repro']:.2f}% | "
               f"{r['iterations_A']} / {r['iterations_B']} | {r['residual_A']:.2g} / {r['residual_B']:.2g} |")
     for tol, s in summary.items():
@@ -132,22 +132,24 @@ def main():
     ap.add_argument("--np", type=int, default=1)
     ap.add_argument("--tolerances", default="0.05,0.001")
     ap.add_argument("--velocities", default="15,25,35")
+    ap.add_argument("--levels", default="coarse", help="mesh levels (analysed: every level given)")
     ap.add_argument("--analyse", action="store_true")
     a = ap.parse_args()
     out = os.path.abspath(a.out)
     os.makedirs(out, exist_ok=True)
     tolerances = [float(t) for t in a.tolerances.split(",")]
     velocities = [float(u) for u in a.velocities.split(",")]
+    levels = a.levels.split(",")
     if not a.analyse:
         shifted = shifted_record(out)
-        runs = ",".join(f"coarse:{u:g}" for u in velocities)
+        runs = ",".join(f"{lv}:{u:g}" for lv in levels for u in velocities)
         for tol in tolerances:
             folder = case_copy(os.path.abspath(a.case), out, tol)
             for start, record in (("A", RECORD), ("B", shifted)):
                 meshStudy.main([folder, "--out", os.path.join(out, "meshStudy"), "--apps", os.path.abspath(a.apps),
                                 "--np", str(a.np), "--runs", runs, "--variant", f"tol{tol:g}-{start}",
                                 "--record", record])
-    analyse(out, tolerances, velocities)
+    analyse(out, tolerances, velocities, levels)
 
 
 if __name__ == "__main__":

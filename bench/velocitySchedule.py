@@ -167,19 +167,20 @@ def plot(out, rows, ref):
     import matplotlib.pyplot as plt
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.6))
     for ax, key, title in ((axes[0], "snapThrough", "snap-through"), (axes[1], "snapBack", "snap-back")):
-        for r in rows:
+        for i, r in enumerate(rows):
             b = r[f"{key}Bracket"]
             if not b:
                 continue
             lo, hi = sorted(b)
             marker = "s" if r["variant"].startswith("uniform") else "o"
-            colour = "C0" if r["variant"].startswith("uniform") else "C3"
-            ax.errorbar(r["wall_s"], 0.5 * (lo + hi), yerr=0.5 * (hi - lo), fmt=marker, color=colour, capsize=4)
-            ax.annotate(r["variant"], (r["wall_s"], hi), xytext=(3, 4), textcoords="offset points", fontsize=7)
+            ax.errorbar(r["wall_s"], 0.5 * (lo + hi), yerr=0.5 * (hi - lo), fmt=marker, color=f"C{i % 10}",
+                        capsize=4, label=r["variant"])
         ax.set_xlabel("time in the loop's steps (s, whole loop 0 -> Umax -> 0)")
         ax.set_ylabel(f"{title} velocity (m/s): bracket of the loop")
         ax.set_title(f"{title}: uniform steps (squares) against adaptive (circles)", fontsize=10)
         ax.grid(True, alpha=0.3)
+    axes[1].legend(fontsize=8, loc="upper right", title="variant: uniform-step or\nadaptive-step-resolution-g", 
+                   title_fontsize=8)
     case = "snapCase"
     fig.suptitle(f"Velocity schedule, case {case}: the snap bracket against the loop's cost"
                  + (f" (reference {ref['variant']})" if ref else ""), fontsize=10)

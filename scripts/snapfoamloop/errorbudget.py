@@ -5,20 +5,19 @@ cheapest settings whose predicted errors fit a case's system/accuracy.
 
 The knobs and where their errors and costs come from (all measured on this
 machine, 2 cores; docs/benchmarks.md names the runs):
-- mesh level (coarse, medium, fine): meshStudy.json. The error of a level is
-  its consistent-state value against the Richardson extrapolation of the three
-  finest converged levels (25 m/s) and, where only two levels converged (15
-  and 35 m/s), its difference from the next finer level; the largest over the
-  velocities. A level with no finer one at some velocity carries only the
-  velocities where it has an estimate (said so). Cost: solver CPU per
-  consistent solve against coarse, mean over the velocities.
+- mesh level (coarse, medium, fine): meshStudy.json, the largest error over
+  the velocities (Tables._mesh_errors says how each is estimated: against the
+  Richardson extrapolation where the three levels are in the asymptotic range,
+  else the difference from the finest plus the finest two's). Cost: solver
+  CPU per consistent solve against coarse, mean over the velocities.
 - coupling (scheme and fixedPointTolerance): the reproducibility of one
-  consistent state. movingMesh at 0.05: the largest difference between two
-  histories of the same state (meshStudy.json coarseAgainstLoopRecord: fresh
-  mesh and uniform start against the loop's moved mesh and mapped start);
-  movingMesh at 1e-3: the drag spread at the residual floor (docs/benchmarks.md,
-  "The residual floor of the moving mesh": 0.08% at 20 m/s; lift and the
-  generalised forces were not measured there and are left unknown); fixedPoint
+  consistent state. movingMesh: couplingTolerance.json (bench/couplingTolerance.py:
+  two histories of the same state at 15/25/35 m/s for each tolerance), at 0.05
+  also the loop-record comparison (meshStudy.json coarseAgainstLoopRecord: fresh
+  mesh and uniform start against the loop's moved mesh and mapped start), the
+  larger; without couplingTolerance.json, 1e-3 has only the drag spread at the
+  residual floor (docs/benchmarks.md, "The residual floor of the moving mesh")
+  and lift and forces unknown. Cost: flow iterations against 0.05; fixedPoint
   at 0.05: the remeshing noise, +-4% in drag (docs/results.md section 3), lift
   and forces at least movingMesh's. Cost against movingMesh 0.05: the loop
   wall ratio (loops/compareLoops.json) and the iteration ratio at 1e-4.
@@ -80,7 +79,9 @@ class Tables:
         mesh = _load("meshStudy.json")
         self.mesh_errors, self.mesh_notes = self._mesh_errors(mesh)
         self.mesh_cost = self._mesh_cost(mesh)
-        self.coupling = self._coupling(mesh, _load(os.path.join("loops", "compareLoops.json")))
+        tolerance = _load("couplingTolerance.json") if os.path.isfile(os.path.join(BENCH, "couplingTolerance.json")) \
+            else None
+        self.coupling = self._coupling(mesh, _load(os.path.join("loops", "compareLoops.json")), tolerance)
         self.stopping = self._stopping(_load("stoppingRule.json"))
         self.loop_wall_per_velocity = self._loop_wall(_load(os.path.join("loops", "compareLoops.json")))
         path = os.path.join(BENCH, "velocitySchedule.json")
@@ -88,29 +89,49 @@ class Tables:
 
     @staticmethod
     def _mesh_errors(mesh):
+        """{level: {quantity: largest relative error over the velocities}} and the notes.
+        Three converged levels in the asymptotic range (monotone, observed order p >= 1):
+        each level against the Richardson extrapolation (and against the p = 2 one where p
+        is above the formal order: the larger). Otherwise (p < 1, oscillatory, divergent:
+        an extrapolation would not be trustworthy) each level's difference from the
+        finest plus the finest two's difference (the finest's own error taken as that).
+        Two levels only: the coarser one's difference from the finer."""
         value = {(s["level"], s["U"]): s for s in mesh["solves"]
                  if s.get("variant", "kEpsilon") == "kEpsilon" and s.get("converged")}
         errors = {lv: {q: None for q in QUANTITIES} for lv in LEVELS}
         notes = {lv: [] for lv in LEVELS}
+
+        def put(lv, q, e, how):
+            if lv in errors:
+                errors[lv][q] = max(errors[lv][q] or 0.0, e)
+                notes[lv].append(f"{q} at {how}")
         for a in mesh["analysis"]:
             q = next((k for k, v in FORCE_KEY.items() if v == a["quantity"]), None)
             if q is None:
                 continue
             levels = a["levels"].split("/")  # finest first
             U = a["U"]
-            if a.get("extrapolated") is not None and a.get("kind") == "monotone":
+            vals = {lv: _force(value.get((lv, U)), a["quantity"]) for lv in levels}
+            if len(levels) >= 3 and a.get("kind") == "monotone" and (a.get("p") or 0) >= 1.0:
                 for lv in levels:
-                    s = value.get((lv, U))
-                    v = _force(s, a["quantity"])
-                    if v is not None:
-                        e = abs(v / a["extrapolated"] - 1.0)
-                        errors[lv][q] = max(errors[lv][q] or 0.0, e)
-                        notes[lv].append(f"{q} at {U:g} m/s: {e:.2%} against the extrapolation")
+                    if vals[lv] is None:
+                        continue
+                    e = abs(vals[lv] / a["extrapolated"] - 1.0)
+                    if a.get("aboveFormalOrder") and a.get("extrapolatedLimited"):
+                        e = max(e, abs(vals[lv] / a["extrapolatedLimited"] - 1.0))
+                    put(lv, q, e, f"{U:g} m/s: {e:.2%} against the extrapolation (p {a['p']:.2f})")
+            elif len(levels) >= 3 and a.get("relDiffFinestTwo") is not None:
+                finest, d = vals[levels[0]], abs(a["relDiffFinestTwo"])
+                for lv in levels:
+                    if vals[lv] is None or finest is None:
+                        continue
+                    e = abs(vals[lv] / finest - 1.0) + d
+                    put(lv, q, e, f"{U:g} m/s: {e:.2%} ({a.get('kind')}"
+                                  + (f", p {a['p']:.2f}" if a.get("p") is not None else "")
+                                  + f": difference from {levels[0]} + the finest two's {d:.2%})")
             elif a.get("relDiffFinestTwo") is not None and len(levels) >= 2:
-                coarser = levels[1]
                 e = abs(a["relDiffFinestTwo"])
-                errors[coarser][q] = max(errors[coarser][q] or 0.0, e)
-                notes[coarser].append(f"{q} at {U:g} m/s: {e:.2%} against {levels[0]}")
+                put(levels[1], q, e, f"{U:g} m/s: {e:.2%} against {levels[0]}")
         return errors, notes
 
     @staticmethod
@@ -128,19 +149,33 @@ class Tables:
         return out
 
     @staticmethod
-    def _coupling(mesh, loops):
+    def _coupling(mesh, loops, tolerance=None):
         diff = {q: max(abs(c[f"{FORCE_KEY[q]}_relDiff"]) for c in mesh["coarseAgainstLoopRecord"])
                 for q in QUANTITIES}
         wall = loops["totals"]
-        return {
-            ("movingMesh", 0.05): {"errors": diff, "cost": 1.0},
+        out = {
+            ("movingMesh", 0.05): {"errors": dict(diff), "cost": 1.0},
             ("movingMesh", 1e-3): {"errors": {"drag": MOVING_MESH_FLOOR_DRAG, "lift": None, "generalisedForces": None},
                                     "cost": MOVING_MESH_FLOOR_COST},
-            ("fixedPoint", 0.05): {"errors": {"drag": FIXED_POINT_DRAG_NOISE, "lift": diff["lift"],
-                                              "generalisedForces": max(diff["generalisedForces"],
-                                                                       FIXED_POINT_DRAG_NOISE)},
-                                   "cost": wall["fixedPoint"]["wall_s"] / wall["movingMesh"]["wall_s"]},
         }
+        if tolerance:
+            # two histories of each state at each tolerance (bench/couplingTolerance.py): the larger of
+            # that and, at 0.05, the loop-record comparison
+            summary = tolerance["summary"]
+            base = summary.get("0.05", {}).get("meanIterations")
+            for key, sm in summary.items():
+                tol = float(key)
+                errors = {q: sm[f"{FORCE_KEY[q]}_reproMax"] for q in QUANTITIES}
+                if tol == 0.05:
+                    errors = {q: max(errors[q], diff[q]) for q in QUANTITIES}
+                cost = sm["meanIterations"] / base if base else None
+                out[("movingMesh", tol)] = {"errors": errors, "cost": 1.0 if tol == 0.05 else cost}
+        mm = out[("movingMesh", 0.05)]["errors"]
+        out[("fixedPoint", 0.05)] = {
+            "errors": {"drag": max(FIXED_POINT_DRAG_NOISE, mm["drag"]), "lift": mm["lift"],
+                       "generalisedForces": max(mm["generalisedForces"], FIXED_POINT_DRAG_NOISE)},
+            "cost": wall["fixedPoint"]["wall_s"] / wall["movingMesh"]["wall_s"]}
+        return out
 
     @staticmethod
     def _stopping(sr):

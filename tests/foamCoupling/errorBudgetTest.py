@@ -3,9 +3,9 @@
 """Settings from an error budget (scripts/chooseSettings.py,
 scripts/snapfoamloop/errorbudget.py), no tools:
 
-- the tables read from docs/benchmarks/*.json give the mesh errors that
-  docs/benchmarks.md states for the coarse, medium and fine levels (written
-  there by hand from the same study: the two must agree);
+- the tables read from docs/benchmarks/*.json give mesh errors no smaller
+  than the 25 m/s errors docs/benchmarks.md states for the coarse, medium
+  and fine levels (written there by hand from the same study);
 - for several budgets the choice fits the budget by the model's own
   prediction, and no candidate that fits is cheaper by more than the keep
   margin (a brute-force search written here);
@@ -66,9 +66,10 @@ def main():
         check(m, "docs/benchmarks.md has no 25 m/s drag row with the levels' errors")
         for level, stated in zip(("coarse", "medium", "fine"), m.groups()):
             got = 100 * t.mesh_errors[level]["drag"]
-            # medium: also its error at other velocities is not in that row; the table takes the largest
-            check(abs(got - float(stated)) < 0.051 if level != "medium" else got >= float(stated) - 0.051,
-                  f"{level} drag error {got:.2f}% against docs/benchmarks.md's {stated}%")
+            # the model takes the largest error over the velocities (and the p = 2 extrapolation where
+            # p is above the formal order): at least the 25 m/s error stated there, and not absurd
+            check(float(stated) - 0.051 <= got < 20.0,
+                  f"{level} drag error {got:.2f}% against docs/benchmarks.md's {stated}% at 25 m/s")
         print("tables: mesh errors " + ", ".join(f"{lv} {100 * t.mesh_errors[lv]['drag']:.2f}%" for lv in
                                                    ("coarse", "medium", "fine")) + " (drag)")
 
@@ -82,10 +83,10 @@ def main():
         key_before = aerostore.mesh_key(case, "coarse")
         base = errorbudget.case_settings(case)
 
-        budgets = [dict(drag=0.10, lift=0.30, generalisedForces=0.15, snapVelocity=2.5, thresholds=1e-4),
-                   dict(drag=0.05, lift=0.25, generalisedForces=0.10, snapVelocity=2.0, thresholds=1e-4),
-                   dict(drag=0.04, lift=0.15, generalisedForces=0.05, snapVelocity=1.0, thresholds=1e-4),
-                   dict(drag=0.03, lift=0.15, generalisedForces=0.03, snapVelocity=0.5, thresholds=2e-5)]
+        budgets = [dict(drag=0.12, lift=0.30, generalisedForces=0.15, snapVelocity=2.5, thresholds=1e-4),
+                   dict(drag=0.10, lift=0.30, generalisedForces=0.12, snapVelocity=2.5, thresholds=1e-4),
+                   dict(drag=0.07, lift=0.15, generalisedForces=0.08, snapVelocity=1.5, thresholds=1e-4),
+                   dict(drag=0.06, lift=0.10, generalisedForces=0.05, snapVelocity=1.0, thresholds=2e-5)]
         walls = []
         for b in budgets:
             s, p, unmet = errorbudget.choose(t, b, base)
