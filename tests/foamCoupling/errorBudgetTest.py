@@ -80,6 +80,16 @@ def main():
             shutil.copytree(os.path.join(ROOT, "cases", "aileron", d), os.path.join(case, d))
         if os.path.exists(os.path.join(case, "system", "accuracy")):
             os.remove(os.path.join(case, "system", "accuracy"))
+        # start from settings the budgets below change (the fixed point, a uniform schedule)
+        path = os.path.join(case, "system", "velocityLoop")
+        with open(path) as f:
+            text = f.read()
+        text = re.sub(r"^scheme\s[^;]*;", "scheme fixedPoint;", text, flags=re.M)
+        text = re.sub(r"^schedule\s[^;]*;", "schedule uniform;", text, flags=re.M)
+        text = re.sub(r"^(snapResolution|foldGuidance)\s[^;]*;[^\n]*\n", "", text, flags=re.M)
+        with open(path, "w") as f:
+            f.write(text)
+        LoopConfig(case)
         key_before = aerostore.mesh_key(case, "coarse")
         base = errorbudget.case_settings(case)
 
