@@ -17,7 +17,10 @@ machine, 2 cores; docs/benchmarks.md names the runs):
   mesh and uniform start against the loop's moved mesh and mapped start), the
   larger; without couplingTolerance.json, 1e-3 has only the drag spread at the
   residual floor (docs/benchmarks.md, "The residual floor of the moving mesh")
-  and lift and forces unknown. Cost: flow iterations against 0.05; fixedPoint
+  and lift and forces unknown. The spread is the mesh's (it does not shrink
+  with the tolerance), so a level with its own measurement ("medium:0.05")
+  uses it; the others take the coarse level's. Cost: flow iterations
+  against 0.05; fixedPoint
   at 0.05: the remeshing noise, +-4% in drag (docs/results.md section 3), lift
   and forces at least movingMesh's. Cost against movingMesh 0.05: the loop
   wall ratio (loops/compareLoops.json) and the iteration ratio at 1e-4.
@@ -82,6 +85,11 @@ class Tables:
         tolerance = _load("couplingTolerance.json") if os.path.isfile(os.path.join(BENCH, "couplingTolerance.json")) \
             else None
         self.coupling = self._coupling(mesh, _load(os.path.join("loops", "compareLoops.json")), tolerance)
+        # a level's own reproducibility at tolerance 0.05 where measured ({level: {quantity: e}})
+        self.level_noise = {}
+        for key, sm in ((tolerance or {}).get("summary") or {}).items():
+            if ":" in key and key.endswith(":0.05"):
+                self.level_noise[key.split(":")[0]] = {q: sm[f"{FORCE_KEY[q]}_reproMax"] for q in QUANTITIES}
         self.stopping = self._stopping(_load("stoppingRule.json"))
         self.loop_wall_per_velocity = self._loop_wall(_load(os.path.join("loops", "compareLoops.json")))
         path = os.path.join(BENCH, "velocitySchedule.json")
@@ -164,6 +172,8 @@ class Tables:
             summary = tolerance["summary"]
             base = summary.get("0.05", {}).get("meanIterations")
             for key, sm in summary.items():
+                if ":" in key:
+                    continue  # another level's (level_noise)
                 tol = float(key)
                 errors = {q: sm[f"{FORCE_KEY[q]}_reproMax"] for q in QUANTITIES}
                 if tol == 0.05:
@@ -239,7 +249,13 @@ def predict(tables, settings):
     stop_error = stop["error"] if stop else None
     errors = {}
     for q in QUANTITIES:
-        errors[q] = _add(tables.mesh_errors.get(level, {}).get(q), coupling["errors"][q], stop_error)
+        noise = coupling["errors"][q]
+        own = tables.level_noise.get(level)
+        if own and settings["scheme"] == "movingMesh" and noise is not None:
+            # the spread is the mesh's, not the tolerance's (bench/couplingTolerance.py): a level
+            # with its own measurement uses it at every tolerance
+            noise = own[q]
+        errors[q] = _add(tables.mesh_errors.get(level, {}).get(q), noise, stop_error)
     F = errors["generalisedForces"]
     half_bracket = 0.5 * (settings["snapResolution"] if settings["schedule"] == "adaptive"
                           else max(settings["fineStep"], settings["step"]))
