@@ -185,7 +185,7 @@ class Context:
             below = U * math.sqrt(max(0.0, 1.0 - down["snapLoadFraction"]))
         return above, below, None
 
-    def unloaded_start(self, q_min):
+    def unloaded_start(self, q_min, which="curled"):
         """The loop's first state. The paper's clamped shell is monostable, but a
         richer ansatz or a soft root can have several stable unloaded states: the
         loop starts from the most curled one (the largest tip rotation: the shape
@@ -195,6 +195,10 @@ class Context:
         for up to HOMOTOPY_MAX_COORDINATES coordinates; beyond, the minimiser's
         state, said so in the record)."""
         names = coordinates.coordinate_names(self.case)
+        if len(names) > HOMOTOPY_MAX_COORDINATES and which != "curled":
+            raise coupling.CouplingError(f"--start {which}: the stable unloaded states are searched by the "
+                                         f"homotopy, for at most {HOMOTOPY_MAX_COORDINATES} coordinates "
+                                         f"(this case has {len(names)})")
         if len(names) > HOMOTOPY_MAX_COORDINATES:
             return {"q": q_min, "stableUnloadedStates": None, "monostable": None,
                     "choice": f"the minimum reached from q = 0 (the stable unloaded states were not searched: "
@@ -217,19 +221,23 @@ class Context:
         names = coordinates.coordinate_names(self.case)
         states = [[float(s[k]) for k in names] for s in found]
         rotation = [coordinates.tip_rotation(self.case, s) for s in states]
-        best = max(range(len(states)), key=lambda i: abs(rotation[i]))
+        pick = max if which == "curled" else min
+        best = pick(range(len(states)), key=lambda i: abs(rotation[i]))
         q = q_min
         scale = max(1.0, max(abs(v) for v in q_min))
         if max(abs(a - b) for a, b in zip(states[best], q_min)) > 1e-3 * scale:
             # the minimiser's state is another stable state: polish the chosen one with shellStep
             self.log(f"velocityLoop: {len(states)} stable unloaded states (tip rotations "
-                     f"{', '.join(f'{math.degrees(r):.1f}' for r in rotation)} deg); the loop starts from the most "
-                     f"curled ({math.degrees(rotation[best]):.1f} deg), not the one reached from q = 0")
+                     f"{', '.join(f'{math.degrees(r):.1f}' for r in rotation)} deg); the loop starts from the "
+                     f"{'most curled' if which == 'curled' else 'flattest'} ({math.degrees(rotation[best]):.1f} deg), "
+                     "not the one reached from q = 0")
             q = self.shell(states[best], [0.0] * len(q_min))["q"]
         return {"q": q, "stableUnloadedStates": states,
                 "tipRotations_deg": [math.degrees(r) for r in rotation],
                 "monostable": len(states) == 1, "statesMethod": "total-degree homotopy (every path accounted for)",
-                "choice": "the most curled stable unloaded state (largest tip rotation)"}
+                "start": which,
+                "choice": "the most curled stable unloaded state (largest tip rotation)" if which == "curled"
+                          else "the flattest stable unloaded state (smallest tip rotation; --start flattest)"}
 
     def load_of(self, q):
         """The generalised forces q is in equilibrium with, grad E(q): shellStep's
@@ -325,6 +333,9 @@ def parse_args(argv):
     ap.add_argument("case", nargs="?", default=".")
     ap.add_argument("--np", type=integer_at_least(1, "must be at least 1"), help="processes per flow solve (overrides the dictionary)")
     ap.add_argument("--fresh", action="store_true", help="discard the record and start again")
+    ap.add_argument("--start", choices=("curled", "flattest"), default="curled",
+                    help="which stable unloaded state the loop starts from when there are several (default: the "
+                         "most curled, as the shell is released in the tunnel; flattest: the opened one)")
     ap.add_argument("--max-steps", type=integer_at_least(0, "must not be negative"), help="stop after this many new steps (the rest resumes later)")
     ap.add_argument("--apps", default=os.path.join(os.environ.get("SNAPFOAM_BUILD_DIR", "build"), "apps"))
     return ap.parse_args(argv)
@@ -400,11 +411,15 @@ def run(a, case, work, apps, cfg, rec, out_dir, log):
             if first["names"] != rec.names:
                 raise coupling.CouplingError(f"shellStep's coordinates {first['names']} are not those of "
                                              f"constant/shellProperties kinematics {rec.names}")
-            rec.start = ctx.unloaded_start(first["q"])
+            rec.start = ctx.unloaded_start(first["q"], a.start)
             rec.save()  # a resume does not search the unloaded states again
     except coupling.CouplingError as e:
         log(f"velocityLoop: the unloaded state FAILED: {e}")
         return 1
+    if rec.start.get("start", "curled") != a.start:
+        log(f"velocityLoop: the record started from the {rec.start.get('start', 'curled')} unloaded state, not "
+            f"--start {a.start}: run with --start {rec.start.get('start', 'curled')} to resume, or --fresh")
+        return 2
     q0 = rec.start["q"]
     if done:
         total = done + schedule.remaining_estimate(cfg, rec.steps)

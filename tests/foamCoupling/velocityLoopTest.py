@@ -36,7 +36,8 @@ Usage: velocityLoopTest.py <check> --work DIR --apps BUILD/apps --lib BUILD/src/
                 stall, cap, divergence, lagged re-solve
   tools         every tool the coupled checks need is there (a missing one fails)
   curledStart   a shell with two stable unloaded states starts from the most curled
-                one (homotopy); the paper's three terms are recorded monostable
+                one (homotopy), with --start flattest from the other (and a resume
+                without it is refused); the paper's three terms are recorded monostable
 
 Each check works in a fresh copy of the case in WORK/<check>; exit 0 on success,
 1 with the reason (and the driver's output) on failure.
@@ -873,8 +874,18 @@ def do_curled_start(args):
     got = math.degrees(coordinates.tip_rotation(loop.case, start["q"]))
     check(abs(got - max(rot, key=abs)) < 1e-3 * abs(got) and abs(got) > min(abs(r) for r in rot) + 1.0,
           f"the start's tip rotation {got:.2f} deg is not the largest of {rot} ({names})")
+    flat = Loop(args, "flattestStart")
+    shutil.copy2(os.path.join(loop.case, "constant", "shellProperties"), os.path.join(flat.case, "constant"))
+    status, output = flat.run("--max-steps", "0", "--start", "flattest")
+    check(status == 0, "--start flattest failed", output)
+    got_flat = math.degrees(coordinates.tip_rotation(flat.case, flat.progress()["start"]["q"]))
+    check(abs(got_flat - min(rot, key=abs)) < 1e-3 * abs(got_flat) + 1e-6,
+          f"--start flattest began at {got_flat:.2f} deg, not the smallest of {rot}")
+    status, output = flat.run("--max-steps", "0")
+    check(status == 2 and "--start flattest to resume" in output,
+          "a record of --start flattest resumed without it", output)
     print(f"curledStart: stable unloaded tip rotations {', '.join(f'{r:.1f}' for r in rot)} deg; "
-          f"start {got:.1f} deg")
+          f"start {got:.1f} deg, --start flattest {got_flat:.1f} deg")
 
 
 def do_tools(args):
