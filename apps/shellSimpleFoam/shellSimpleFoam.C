@@ -78,6 +78,7 @@ Usage
 #include "shellModelDictionary.H"
 
 #include "fvCFD.H"
+#include "timeControlFunctionObject.H"
 #include "dynamicFvMesh.H"
 #include "singlePhaseTransportModel.H"
 #include "turbulentTransportModel.H"
@@ -357,6 +358,24 @@ int main(int argc, char *argv[])
         Info<< "shellSimpleFoam: " << end << " after " << record["flowIterations"].get<label>()
             << " iterations and " << record["updates"].size() << " shell updates" << endl;
         runTime.writeAndEnd();
+        // Function objects write at a write time from the next loop(), which never
+        // comes after a coupled end: the surface samples (the report's y = 0 plane,
+        // controlDict yPlane) are written here, with the final fields. Only those:
+        // shellForces has written its result above.
+        functionObjectList& objects = runTime.functionObjects();
+        forAll(objects, i)
+        {
+            // an object with writeControl etc. is wrapped in a timeControl
+            const functionObject& fo =
+                isA<functionObjects::timeControl>(objects[i])
+              ? refCast<const functionObjects::timeControl>(objects[i]).filter()
+              : objects[i];
+            if (fo.type() == "surfaces")
+            {
+                objects[i].execute();
+                objects[i].write();
+            }
+        }
     };
 
     label sinceMove = 0;

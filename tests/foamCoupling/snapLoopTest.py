@@ -32,6 +32,7 @@ Checks (each failure names what it compared):
 """
 import argparse
 import csv
+import glob
 import json
 import math
 import os
@@ -212,6 +213,12 @@ def main():
         check(marked.get("scheme") == args.scheme, f"loop.png is labelled with scheme {marked.get('scheme')}")
         check([(s["step"], s["direction"]) for s in marked.get("snaps", [])]
               == [(s["step"], s["direction"]) for s in snaps], f"loop.png marks {marked.get('snaps')}, loop.json {snaps}")
+        # every solved step's folder has the y = 0 plane samples of its final fields (the
+        # report's flow figure), whatever the scheme
+        work = os.path.join(c.case, "loopWork")
+        missing = [s["step"] for s in steps if s["U"] > 0 and s.get("flowDir")
+                   and not glob.glob(os.path.join(work, s["flowDir"], "postProcessing", "yPlane", "*", "p_*.raw"))]
+        check(not missing, f"no yPlane samples in the flow folders of steps {missing}")
         by_step = {s["step"]: s for s in steps}
         s_up, s_down = by_step[up[0]["step"]], by_step[down[0]["step"]]
         before_up, before_down = by_step[up[0]["step"] - 1], by_step[down[0]["step"] - 1]
