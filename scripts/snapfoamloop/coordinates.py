@@ -29,8 +29,9 @@ def coordinate_names(case):
 
 def tip_rotation(case, q):
     """The centreline's rotation at the tip, w_x(Lx, 0) (rad, shallow) of state q
-    (the terms of kinematics {} with yPower 0, plus the root's slope qs and the
-    support's rotation phi where the case has them): how curled a state is."""
+    (the terms of kinematics {} with yPower 0, plus the support's rigid rotation
+    phi where the case has it; the clamp's qc and qs terms, y^2/2 and x y^2/2,
+    have no slope on the centreline): how curled a state is."""
     path = os.path.join(case, "constant", "shellProperties")
     d = foamdict.Entries(foamdict.read(path), path)
     Lx = d.sub("planform")["Lx"]
@@ -41,4 +42,4 @@ def tip_rotation(case, q):
         a, b, c = term["xPower"], term["yPower"], term["coefficient"]
         if b == 0 and a >= 1:
             rotation += value[name] * c * a * Lx ** (a - 1)
-    return rotation + value.get("qs", 0.0) + value.get("phi", 0.0)
+    return rotation + value.get("phi", 0.0)

@@ -874,6 +874,14 @@ def do_curled_start(args):
     got = math.degrees(coordinates.tip_rotation(loop.case, start["q"]))
     check(abs(got - max(rot, key=abs)) < 1e-3 * abs(got) and abs(got) > min(abs(r) for r in rot) + 1.0,
           f"the start's tip rotation {got:.2f} deg is not the largest of {rot} ({names})")
+    # the clamp's coordinates (w += qc y^2/2, qs x y^2/2) have no slope on the centreline
+    soft = Loop(args, "tipRotationClamp")
+    with open(os.path.join(soft.case, "constant", "shellProperties"), "a") as f:
+        f.write("\nclamp { rootDisplacementStiffness 3e7; rootSlopeStiffness 2.25e3; }\n")
+    names = coordinates.coordinate_names(soft.case)
+    check(names[-2:] == ["qc", "qs"], f"coordinates with the clamp: {names}")
+    unit = [0.0] * (len(names) - 2) + [1.0, 1.0]
+    check(coordinates.tip_rotation(soft.case, unit) == 0.0, "qc or qs changes the centreline's tip rotation")
     flat = Loop(args, "flattestStart")
     shutil.copy2(os.path.join(loop.case, "constant", "shellProperties"), os.path.join(flat.case, "constant"))
     status, output = flat.run("--max-steps", "0", "--start", "flattest")
