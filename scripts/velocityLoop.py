@@ -195,11 +195,11 @@ class Context:
         for up to HOMOTOPY_MAX_COORDINATES coordinates; beyond, the minimiser's
         state, said so in the record)."""
         names = coordinates.coordinate_names(self.case)
-        if len(names) > HOMOTOPY_MAX_COORDINATES and which != "curled":
-            raise coupling.CouplingError(f"--start {which}: the stable unloaded states are searched by the "
-                                         f"homotopy, for at most {HOMOTOPY_MAX_COORDINATES} coordinates "
-                                         f"(this case has {len(names)})")
         if len(names) > HOMOTOPY_MAX_COORDINATES:
+            if which != "curled":
+                raise coupling.CouplingError(f"--start {which}: the stable unloaded states are searched by the "
+                                             f"homotopy, for at most {HOMOTOPY_MAX_COORDINATES} coordinates "
+                                             f"(this case has {len(names)})")
             return {"q": q_min, "stableUnloadedStates": None, "monostable": None,
                     "choice": f"the minimum reached from q = 0 (the stable unloaded states were not searched: "
                               f"{len(names)} coordinates, the homotopy's limit is {HOMOTOPY_MAX_COORDINATES})"}
@@ -218,7 +218,6 @@ class Context:
         found = [e["q"] for e in t["equilibria"] if e["stable"]]
         if not found:
             raise coupling.CouplingError("shellEquilibria found no stable unloaded state")
-        names = coordinates.coordinate_names(self.case)
         states = [[float(s[k]) for k in names] for s in found]
         rotation = [coordinates.tip_rotation(self.case, s) for s in states]
         pick = max if which == "curled" else min
@@ -306,7 +305,8 @@ def error_bars(case, log):
     """The error model's bars for the case's settings (loop.json errorBars),
     and a warning when system/accuracy asks for other settings."""
     try:
-        bars = errorbudget.error_bars(case)
+        tables = errorbudget.Tables()
+        bars = errorbudget.error_bars(case, tables)
     except (errorbudget.BudgetError, foamdict.DictError, OSError, KeyError, ValueError) as e:
         return {"errors": None, "reason": str(e)}
     e = bars["errors"]
@@ -316,7 +316,7 @@ def error_bars(case, log):
     try:
         budget = errorbudget.read_accuracy(case)
         if budget:
-            chosen, _, unmet = errorbudget.choose(errorbudget.Tables(), budget, bars["settings"])
+            chosen, _, unmet = errorbudget.choose(tables, budget, bars["settings"])
             differ = [k for k in errorbudget.KNOBS if chosen.get(k) != bars["settings"].get(k)]
             if differ:
                 log(f"velocityLoop: warning: system/accuracy asks for other settings ({', '.join(differ)}): "

@@ -84,16 +84,17 @@ class Tables:
         self.mesh_cost = self._mesh_cost(mesh)
         tolerance = _load("couplingTolerance.json") if os.path.isfile(os.path.join(BENCH, "couplingTolerance.json")) \
             else None
-        self.coupling = self._coupling(mesh, _load(os.path.join("loops", "compareLoops.json")), tolerance)
+        loops = _load(os.path.join("loops", "compareLoops.json"))
+        self.coupling = self._coupling(mesh, loops, tolerance)
         # a level's own reproducibility at tolerance 0.05 where measured ({level: {quantity: e}})
         self.level_noise = {}
         for key, sm in ((tolerance or {}).get("summary") or {}).items():
             if ":" in key and key.endswith(":0.05"):
                 self.level_noise[key.split(":")[0]] = {q: sm[f"{FORCE_KEY[q]}_reproMax"] for q in QUANTITIES}
         self.stopping = self._stopping(_load("stoppingRule.json"))
-        self.loop_wall_per_velocity = self._loop_wall(_load(os.path.join("loops", "compareLoops.json")))
-        path = os.path.join(BENCH, "velocitySchedule.json")
-        self.schedule = _load("velocitySchedule.json") if os.path.isfile(path) else None
+        # the moving-mesh loop (coarse, np 2, quiet machine): its wall time over its velocities
+        velocities = _load(os.path.join("loops", "loop-movingMesh.json"))["steps"]
+        self.loop_wall_per_velocity = loops["totals"]["movingMesh"]["wall_s"] / velocities
 
     @staticmethod
     def _mesh_errors(mesh):
@@ -200,11 +201,6 @@ class Tables:
             out[(int(parts[1]), float(parts[3]))] = {"error": r["maxErr_pct"] / 100.0, "cost": sum(stops) / base}
         return out
 
-    @staticmethod
-    def _loop_wall(loops):
-        # the moving-mesh loop of 19 velocities, coarse, np 2, quiet machine
-        return loops["totals"]["movingMesh"]["wall_s"] / 19.0
-
 
 def _force(solve, key):
     """drag, lift or F_q<j> of a meshStudy solve (F_q: the list of generalised forces)."""
@@ -248,9 +244,9 @@ def predict(tables, settings):
     stop = tables.stopping.get((settings["window"], settings["tolerance"]))
     stop_error = stop["error"] if stop else None
     errors = {}
+    own = tables.level_noise.get(level)
     for q in QUANTITIES:
         noise = coupling["errors"][q]
-        own = tables.level_noise.get(level)
         if own and settings["scheme"] == "movingMesh" and noise is not None:
             # the spread is the mesh's, not the tolerance's (bench/couplingTolerance.py): a level
             # with its own measurement uses it at every tolerance

@@ -85,6 +85,10 @@ class Record:
         atomic_write(self.path, json.dumps(payload, indent=1))
         self.write_outputs()
 
+    def unpromoted_probes(self):
+        """The bisection's probes not accepted as a step: their solves count on their own."""
+        return [p for p in self.probes if p.get("promotedToStep") is None]
+
     # -- outputs ---------------------------------------------------------------
     def write_outputs(self):
         n = self.names
@@ -122,8 +126,7 @@ class Record:
             self._csv("loop.csv", rows)
             solves = []
             # a promoted probe's solves are its step's; the others follow in their own rows
-            unpromoted = [p for p in self.probes if p.get("promotedToStep") is None]
-            for s in self.steps + unpromoted:
+            for s in self.steps + self.unpromoted_probes():
                 for x in s["solves"]:
                     r = {"step": s["step"], "U_m_s": s["U"], "scheme": s["scheme"], "tag": x["tag"],
                          "pass": x["pass"], "probe": "" if s.get("probe") is None else s["probe"]}
@@ -167,7 +170,7 @@ class Record:
             prev = [p for p in self.steps if p["step"] == s["step"] - 1]
             return [prev[0]["U"] if prev else 0.0, s["U"]]
 
-        unpromoted = [p for p in self.probes if p.get("promotedToStep") is None]
+        unpromoted = self.unpromoted_probes()
 
         finished = bool(self.steps) and self.steps[-1]["direction"] == "down" and self.steps[-1]["U"] == 0.0
         return {

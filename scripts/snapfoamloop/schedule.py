@@ -39,6 +39,12 @@ def _round(U):
     return round(U, 10)
 
 
+def _within_resolution(cfg, U, last):
+    """The bisection's end: U and the last accepted velocity are snapResolution apart or less
+    (one rule for promoting a probe and for accepting a snapped solve)."""
+    return abs(U - last) <= cfg.snapResolution * (1 + 1e-9)
+
+
 def _position(steps):
     """(U, direction) of the last accepted state: (0, 'up') before the first step."""
     if not steps:
@@ -95,23 +101,20 @@ def next_action(cfg, steps, probes):
     if active:
         nearest = min(active, key=lambda k: abs(float(probes[k]["U"]) - U))
         Up = float(probes[nearest]["U"])
-        if abs(Up - U) <= cfg.snapResolution * (1 + 1e-9):
+        if _within_resolution(cfg, Up, U):
             return Action("promote", Up, direction, probe=nearest,
                           reason=f"snap bracketed to {abs(Up - U):g} m/s <= snapResolution")
         return Action("solve", _round(0.5 * (U + Up)), direction,
                       reason=f"bisection of the snap between {U:g} and {Up:g} m/s")
     h = nominal_step(cfg, U, direction)
     reason = "nominal step"
-    fold = None
-    if steps:
-        fold = steps[-1].get("frozenFoldAbove" if direction == "up" else "frozenFoldBelow")
-    if fold is not None and math.isfinite(fold):
+    fold = steps[-1].get("frozenFoldAbove" if direction == "up" else "frozenFoldBelow") if steps else None
+    if fold is not None and math.isfinite(fold) and cfg.foldGuidance > 0:
         margin = fold - U if direction == "up" else U - fold
-    # an estimate already behind the present state is wrong (the shell went past it
-    # without a snap): ignored; the bisection brackets the snap whatever the estimate
-    if fold is not None and math.isfinite(fold) and margin > 0 and cfg.foldGuidance > 0:
+        # an estimate already behind the present state is wrong (the shell went past it
+        # without a snap): ignored; the bisection brackets the snap whatever the estimate
         limited = max(cfg.snapResolution, cfg.foldGuidance * margin)
-        if limited < h:
+        if margin > 0 and limited < h:
             h = limited
             reason = f"{cfg.foldGuidance:g} x the distance to the frozen-direction fold at {fold:.4g} m/s"
     if direction == "up":
@@ -127,7 +130,7 @@ def accept_or_probe(cfg, steps, snapped, U):
     if cfg.schedule_kind == "uniform" or not snapped:
         return True
     last, _ = _position(steps)
-    return abs(U - last) <= cfg.snapResolution * (1 + 1e-9)
+    return _within_resolution(cfg, U, last)
 
 
 def remaining_estimate(cfg, steps):

@@ -103,8 +103,9 @@ def main():
             check(not unmet, f"budget {b}: unmet {unmet}")
             for k, v in b.items():
                 check(p["errors"][k] is not None and p["errors"][k] <= v, f"budget {b}: {k} {p['errors'][k]} > {v}")
-            fits = [errorbudget.predict(t, c)["wall_s"] for c in errorbudget.candidates(t, base)
-                    if all((e := errorbudget.predict(t, c)["errors"][k]) is not None and e <= v for k, v in b.items())]
+            predictions = [errorbudget.predict(t, c) for c in errorbudget.candidates(t, base)]
+            fits = [x["wall_s"] for x in predictions
+                    if all(x["errors"][k] is not None and x["errors"][k] <= v for k, v in b.items())]
             check(p["wall_s"] <= min(fits) * (1 + errorbudget.KEEP_MARGIN) + 1e-9,
                   f"budget {b}: chosen {p['wall_s']:.0f} s, a fitting candidate takes {min(fits):.0f} s")
             walls.append(p["wall_s"])
