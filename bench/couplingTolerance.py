@@ -16,6 +16,7 @@ Usage: bench/couplingTolerance.py [CASE] --out DIR [--apps DIR] [--np 1]
 Results: DIR/couplingTolerance.{json,csv}; the solves in DIR/meshStudy/."""
 import argparse
 import csv
+import itertools
 import json
 import os
 import re
@@ -72,19 +73,19 @@ def analyse(out, tolerances, velocities, levels=("coarse",)):
         solves = json.load(f)["solves"]
     by = {(s["level"], s["variant"], s["U"]): s for s in solves}
     rows = []
-    for level, tol, U in ((lv, t, u) for lv in levels for t in tolerances for u in velocities):
-            A, B = by.get((level, f"tol{tol:g}-A", U)), by.get((level, f"tol{tol:g}-B", U))
-            row = {"level": level, "tolerance": tol, "U": U, "finished": bool(A and B)}
-            if A and B:
-                row["converged"] = bool(A["converged"] and B["converged"])
-                for q in QUANTITIES:
-                    a, b = meshStudy_value(A, q), meshStudy_value(B, q)
-                    row[f"{q}_A"], row[f"{q}_B"] = a, b
-                    row[f"{q}_repro"] = abs(a - b) / abs(0.5 * (a + b))
-                row["iterations_A"], row["iterations_B"] = A["flowIterations"], B["flowIterations"]
-                row["cpu_A_s"], row["cpu_B_s"] = A.get("solverCPU_s"), B.get("solverCPU_s")
-                row["residual_A"], row["residual_B"] = A["residual"], B["residual"]
-            rows.append(row)
+    for level, tol, U in itertools.product(levels, tolerances, velocities):
+        A, B = by.get((level, f"tol{tol:g}-A", U)), by.get((level, f"tol{tol:g}-B", U))
+        row = {"level": level, "tolerance": tol, "U": U, "finished": bool(A and B)}
+        if A and B:
+            row["converged"] = bool(A["converged"] and B["converged"])
+            for q in QUANTITIES:
+                a, b = meshStudy_value(A, q), meshStudy_value(B, q)
+                row[f"{q}_A"], row[f"{q}_B"] = a, b
+                row[f"{q}_repro"] = abs(a - b) / abs(0.5 * (a + b))
+            row["iterations_A"], row["iterations_B"] = A["flowIterations"], B["flowIterations"]
+            row["cpu_A_s"], row["cpu_B_s"] = A.get("solverCPU_s"), B.get("solverCPU_s")
+            row["residual_A"], row["residual_B"] = A["residual"], B["residual"]
+        rows.append(row)
     summary = {}
     for level, tol in ((lv, t) for lv in levels for t in tolerances):
         done = [r for r in rows if r["level"] == level and r["tolerance"] == tol and r["finished"]]
