@@ -38,6 +38,19 @@ Kinematics oddKinematics()
                        {"q3", 3, 0, 1.0 / 6.0}});
 }
 
+// Legendre factors in x and y (P_m(2y/Ly) is nonzero at y = 0, so the
+// offset must subtract the term's centreline value), odd and even in y.
+Kinematics legendreKinematics()
+{
+    return Kinematics({{"p0", 2, 0, 0.5, 0, 0},
+                       {"p1", 2, 0, 0.5, 1, 0},
+                       {"p2", 2, 0, 0.5, 0, 2},
+                       {"p3", 2, 0, 0.5, 3, 1},
+                       {"p4", 2, 1, 0.5, 2, 2},
+                       {"p5", 3, 0, 0.5, 4, 4}},
+                      {}, Planform{});
+}
+
 Eigen::VectorXd vec(std::vector<double> v) { return Eigen::Map<Eigen::VectorXd>(v.data(), v.size()); }
 
 struct Case {
@@ -54,6 +67,9 @@ std::vector<Case> cases()
         {"paper curled", Kinematics::paperAnsatz(), vec({15.0, -20.0, 40.0})},
         {"rich curled", richKinematics(), vec({15.0, -20.0, 40.0, 300.0, -200.0})},
         {"odd terms", oddKinematics(), vec({12.0, 30.0, 4000.0, -900.0, -10.0})},
+        // the last term's third derivative in x is large (P_4 of 2x/Lx - 1):
+        // a small coefficient keeps the differences' truncation error small
+        {"legendre", legendreKinematics(), vec({15.0, -6.0, 8.0, 3.0, 20.0, -0.5})},
     };
 }
 
@@ -220,7 +236,9 @@ TEST(ShellSurface, LargeRotationTendsToShallowForSmallStates)
                                 std::pair{richKinematics(), vec({2.0, -3.0, 5.0, 20.0, -8.0})},
                                 // odd in y and y^4: first order only with the offset
                                 // w - w(x, 0) (w_yy y^2/2 drops y^1, counts y^4 6 times)
-                                std::pair{oddKinematics(), vec({2.0, 3.0, 400.0, -90.0, -1.0})}}) {
+                                std::pair{oddKinematics(), vec({2.0, 3.0, 400.0, -90.0, -1.0})},
+                                // (its normal's gap is third order for larger states: small ones)
+                                std::pair{legendreKinematics(), vec({0.2, -0.1, 0.15, 0.05, 0.4, -0.6})}}) {
         const ShellSurface shallow(k, kPlanform, SurfaceModel::Shallow);
         const ShellSurface large(k, kPlanform, SurfaceModel::LargeRotation);
         const auto gap = [&](double eps) {

@@ -165,7 +165,7 @@ void Foam::functionObjects::shellForces::readShell(const dictionary& dict)
     {
         const sh::PolynomialTerm& t = in.kinematics.term(int(j));
         coordinateNames_[j] = word(t.name);
-        oddInY_[j] = (t.yPower % 2 == 1);
+        oddInY_[j] = t.oddInY();
     }
 
     const sh::SurfaceModel model = surf.model;

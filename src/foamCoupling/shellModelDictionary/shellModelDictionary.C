@@ -255,7 +255,12 @@ sh::RootRestraints readRootRestraints(const Foam::dictionary& dict)
     return r;
 }
 
-sh::Kinematics readKinematics(const Foam::dictionary& dict, const sh::RootRestraints& restraints)
+sh::Kinematics readKinematics
+(
+    const Foam::dictionary& dict,
+    const sh::RootRestraints& restraints,
+    const sh::Planform& planform
+)
 {
     using namespace Foam::shellCoupling;
     std::vector<sh::PolynomialTerm> terms;
@@ -266,6 +271,7 @@ sh::Kinematics readKinematics(const Foam::dictionary& dict, const sh::RootRestra
             FatalIOErrorInFunction(dict)
                 << "Entry '" << e.keyword() << "' in " << dict.name()
                 << " must be a sub-dictionary { xPower; yPower; coefficient; }"
+                << " (optionally xLegendre; yLegendre;)"
                 << Foam::nl << Foam::exit(Foam::FatalIOError);
         }
         const Foam::dictionary& t = e.dict();
@@ -287,11 +293,28 @@ sh::Kinematics readKinematics(const Foam::dictionary& dict, const sh::RootRestra
         }
         term.coefficient =
             bounded(t, "coefficient", readFiniteScalar(t, "coefficient"), 1e6, "");
+        // Optional Legendre factors P_n(2x/Lx - 1), P_m(2y/Ly): the same
+        // functions as the monomials of those degrees, well conditioned.
+        for (const char* key : {"xLegendre", "yLegendre"})
+        {
+            if (!t.found(key, Foam::keyType::LITERAL)) continue;
+            const Foam::label degree = readNonNegativeLabel(t, key);
+            if (degree > maxPolynomialPower)
+            {
+                FatalIOErrorInFunction(t)
+                    << "Entry '" << key << "' in " << t.name() << ": value "
+                    << degree << " is above " << maxPolynomialPower
+                    << " (the largest degree of a Legendre factor)"
+                    << Foam::nl << Foam::exit(Foam::FatalIOError);
+            }
+            (std::string(key) == "xLegendre" ? term.xLegendre : term.yLegendre) =
+                int(degree);
+        }
         terms.push_back(term);
     }
     try
     {
-        return sh::Kinematics::withRoot(terms, restraints);
+        return sh::Kinematics::withRoot(terms, restraints, planform);
     }
     catch (const sh::InputError& e)
     {
@@ -320,7 +343,12 @@ Foam::shellCoupling::shellModelInputs Foam::shellCoupling::readShellModel
         bounded(natural, "h2", readFiniteScalar(natural, "h2"), 1e6, "1/m");
     in.parameters.stiffness = readStiffness(requireSubDict(dict, "stiffness"));
     in.kinematics =
-        readKinematics(requireSubDict(dict, "kinematics"), readRootRestraints(dict));
+        readKinematics
+        (
+            requireSubDict(dict, "kinematics"),
+            readRootRestraints(dict),
+            in.parameters.planform
+        );
     const dictionary& membrane = requireSubDict(dict, "membrane");
     const label airyOrder = readNonNegativeLabel(membrane, "airyOrder");
     if (airyOrder > maxAiryOrder)
@@ -427,13 +455,14 @@ void Foam::shellCoupling::requireSymmetricForMirror
     forAll(q, j)
     {
         const ::snapfoam::shell::PolynomialTerm& t = kinematics.term(int(j));
+        // A bound of |term| on the planform (|P_n| <= 1 on [-1, 1]).
         const scalar amplitude = std::abs(q[j]*t.coefficient)
             *std::pow(planform.Lx, t.xPower)*std::pow(0.5*planform.Ly, t.yPower);
-        if (t.yPower % 2 == 1 && !(amplitude <= 1e-9*planform.Lx))
+        if (t.oddInY() && !(amplitude <= 1e-9*planform.Lx))
         {
             FatalErrorInFunction
                 << "State " << source.c_str() << ": coordinate " << t.name.c_str()
-                << " = " << q[j] << " (term x^" << t.xPower << " y^" << t.yPower
+                << " = " << q[j] << " (term " << t.describe().c_str()
                 << ", odd in y) makes the shell asymmetric, but the surface"
                 << " sub-dictionary of shellProperties has mirrorY yes (a half"
                 << " case with a symmetry plane at y = 0): mesh the whole span"

@@ -35,6 +35,10 @@ Usage
         q1 { xPower 2; yPower 0; coefficient 0.5; }
         q3 { xPower 3; yPower 0; coefficient 0.16666666666666667; }
         q4 { xPower 2; yPower 2; coefficient 0.5; }
+        // optional Legendre factors, well conditioned for many terms:
+        // p5 { xPower 2; yPower 0; coefficient 1; xLegendre 4; yLegendre 2; }
+        //    = x^2 P_4(2x/Lx - 1) P_2(2y/Ly); a term that is a combination
+        //    of those before it is refused
     }
     // Optional root switches (src/shell/model/Kinematics.hpp, docs/model.md);
     // absent: the perfect clamp, exactly the paper's model.

@@ -29,7 +29,7 @@ std::vector<Eigen::VectorXd> perfectClampStates(const ShellEnergyModel& model)
     if (clamped.empty()) return out;
     try {
         ShellParameters perfect = model.parameters();
-        const ShellEnergyModel m(perfect, Kinematics(clamped), model.airyOrder());
+        const ShellEnergyModel m(perfect, Kinematics(clamped, {}, k.legendreDomain()), model.airyOrder());
         for (const Equilibrium& e : EquilibriumFinder(m).solve(Eigen::VectorXd::Zero(m.size())).equilibria) {
             if (!e.stable) continue;
             Eigen::VectorXd q = Eigen::VectorXd::Zero(model.size());
@@ -43,13 +43,13 @@ std::vector<Eigen::VectorXd> perfectClampStates(const ShellEnergyModel& model)
 }
 
 // Embeds the states of the sub-ansatz `sub` (a subset of the terms, matched
-// by their monomial) into the coordinates of `full` (other terms at 0).
+// by their shape) into the coordinates of `full` (other terms at 0).
 Eigen::VectorXd embed(const Kinematics& full, const Kinematics& sub, const Eigen::VectorXd& qSub)
 {
     Eigen::VectorXd q = Eigen::VectorXd::Zero(full.size());
     for (int i = 0; i < sub.size(); ++i)
         for (int j = 0; j < full.size(); ++j)
-            if (full.term(j).xPower == sub.term(i).xPower && full.term(j).yPower == sub.term(i).yPower)
+            if (full.term(j).sameShape(sub.term(i)))
                 q[j] = qSub[i];
     return q;
 }
@@ -64,10 +64,10 @@ std::vector<Eigen::VectorXd> subAnsatzStates(const ShellEnergyModel& model)
     const Kinematics& k = model.kinematics();
     std::vector<PolynomialTerm> terms;
     bool odd = false;
-    for (const auto& t : k.terms()) odd = odd || t.yPower % 2 == 1;
+    for (const auto& t : k.terms()) odd = odd || t.oddInY();
     if (odd) {
         for (const auto& t : k.terms())
-            if (t.yPower % 2 == 0) terms.push_back(t);
+            if (!t.oddInY()) terms.push_back(t);
     } else if (k.size() > homotopyMaxCoordinates) {
         terms.assign(k.terms().begin(), k.terms().begin() + homotopyMaxCoordinates);
     }
@@ -75,7 +75,7 @@ std::vector<Eigen::VectorXd> subAnsatzStates(const ShellEnergyModel& model)
     if (terms.empty() || static_cast<int>(terms.size()) == k.size()) return out;
     try {
         // the plain terms: withRoot would add the root's coordinates again
-        const Kinematics sub(terms, k.restraints());
+        const Kinematics sub(terms, k.restraints(), k.legendreDomain());
         const ShellEnergyModel m(model.parameters(), sub, model.airyOrder());
         for (const auto& q : findStableUnloadedStates(m).states) out.push_back(embed(k, sub, q));
     } catch (const std::exception&) {

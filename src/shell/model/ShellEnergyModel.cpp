@@ -39,7 +39,7 @@ BoundaryLegendre boundaryLegendre(int order, double t)
 int maxTotalDegree(const Kinematics& k)
 {
     int d = 0;
-    for (const auto& t : k.terms()) d = std::max(d, t.xPower + t.yPower);
+    for (const auto& t : k.terms()) d = std::max(d, t.xDegree() + t.yDegree());
     return d;
 }
 
@@ -55,6 +55,7 @@ ShellEnergyModel::ShellEnergyModel(const ShellParameters& parameters, const Kine
       total_(kinematics.size())
 {
     parameters_.validate();
+    kinematics_.requireDomain(parameters_.planform, "shell energy model");
     if (airyOrder < 0 || airyOrder > 30)
         throw InputError("airyOrder must be between 0 and 30, got " + std::to_string(airyOrder));
     buildBending();
@@ -111,6 +112,12 @@ Eigen::VectorXd ShellEnergyModel::coordinateScale() const
     Eigen::VectorXd s(size());
     for (int j = 0; j < size(); ++j) {
         const auto& t = kinematics_.term(j);
+        if (!t.monomial()) {
+            // x^a P_n(2x/Lx - 1) y^b P_m(2y/Ly) (a >= 2): the slope at the
+            // corner, c (a + n (n + 1)) Lx^(a-1) (Ly/2)^b, never zero.
+            s[j] = 1.0 / std::abs(kinematics_.termAt(j, Lx, halfLy).wx);
+            continue;
+        }
         // Largest slope w_x (at the corner x = Lx, y = Ly/2) per unit q_j;
         // for a term constant in x (an imperfect clamp's root curvature) the
         // slope w_y there, and w / Lx for a translation.

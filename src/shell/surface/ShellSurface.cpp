@@ -25,28 +25,19 @@ constexpr double kMaxPanelTurning = 0.5;  // radians
 constexpr int kMinPanels = 8;
 constexpr int kMaxPanels = 200000;        // only reached by absurd states
 
-// d^m/dx^m d^n/dy^n of c x^a y^b (zero once a derivative exhausts a power).
-double monomialDerivative(const PolynomialTerm& t, int m, int n, double x, double y)
+// d^m/dx^m d^n/dy^n of term j's part off the centreline, the term minus
+// its value at y = 0: the whole term for a monomial with b >= 1, nothing for
+// b = 0 (those terms live in the centreline). A y^2 monomial's offset is its
+// w_yy y^2/2, the paper's form (equal to the term; same values to round-off
+// as before the general offset). A term with Legendre factors may be nonzero
+// at y = 0 (P_m(0) != 0 for even m), so its value there is subtracted.
+double termOffset(const Kinematics& k, int j, int m, int n, double x, double y)
 {
-    if (m > t.xPower || n > t.yPower) return 0.0;
-    double r = t.coefficient;
-    for (int i = 0; i < m; ++i) r *= t.xPower - i;
-    for (int i = 0; i < n; ++i) r *= t.yPower - i;
-    for (int i = 0; i < t.xPower - m; ++i) r *= x;
-    for (int i = 0; i < t.yPower - n; ++i) r *= y;
-    return r;
-}
-
-// d^m/dx^m d^n/dy^n of one term's part off the centreline, c x^a y^b minus
-// its value at y = 0: the whole term for b >= 1, nothing for b = 0 (those
-// terms live in the centreline). A y^2 term's offset is its w_yy y^2/2, the
-// paper's form (equal to the term; same values to round-off as before the
-// general offset).
-double termOffset(const PolynomialTerm& t, int m, int n, double x, double y)
-{
+    const PolynomialTerm& t = k.term(j);
+    if (!t.monomial()) return k.derivative(j, m, n, x, y) - (n == 0 ? k.derivative(j, m, 0, x, 0.0) : 0.0);
     if (t.yPower == 0) return 0.0;
-    if (t.yPower != 2) return monomialDerivative(t, m, n, x, y);
-    const double wyy = monomialDerivative(t, m, 2, x, y);  // constant in y
+    if (t.yPower != 2) return k.derivative(j, m, n, x, y);
+    const double wyy = k.derivative(j, m, 2, x, y);  // constant in y
     if (n == 0) return wyy * (0.5 * y * y);
     if (n == 1) return wyy * y;
     return n == 2 ? wyy : 0.0;
@@ -63,12 +54,12 @@ SurfaceState::SurfaceState(const Kinematics& kinematics, const Planform& planfor
                            SurfaceModel model, const Eigen::VectorXd& q)
     : kinematics_(kinematics), planform_(planform), model_(model), q_(q)
 {
+    kinematics_.requireDomain(planform_, "shell surface");
     // Panel width from a bound on |w_xx(x, 0)| over [0, Lx] (sum of the
-    // absolute monomials), so that no panel turns by more than kMaxPanelTurning.
+    // terms' bounds), so that no panel turns by more than kMaxPanelTurning.
     double kappaBound = 0.0;
     for (int j = 0; j < kinematics_.size(); ++j)
-        kappaBound += std::abs(q_[j] * monomialDerivative(kinematics_.term(j), 2, 0,
-                                                          planform_.Lx, 0.0));
+        kappaBound += std::abs(q_[j]) * kinematics_.centrelineCurvatureBound(j, planform_.Lx);
     const double panels = std::ceil(kappaBound * planform_.Lx / kMaxPanelTurning);
     const int count = static_cast<int>(std::clamp(panels, double(kMinPanels), double(kMaxPanels)));
     panelWidth_ = planform_.Lx / count;
@@ -91,7 +82,7 @@ double SurfaceState::wDerivative(int m, int n, double x, double y) const
 {
     double r = 0.0;
     for (int j = 0; j < kinematics_.size(); ++j)
-        r += q_[j] * monomialDerivative(kinematics_.term(j), m, n, x, y);
+        r += q_[j] * kinematics_.derivative(j, m, n, x, y);
     return r;
 }
 
@@ -99,7 +90,7 @@ double SurfaceState::offset(int m, int n, double x, double y) const
 {
     double r = 0.0;
     for (int j = 0; j < kinematics_.size(); ++j)
-        r += q_[j] * termOffset(kinematics_.term(j), m, n, x, y);
+        r += q_[j] * termOffset(kinematics_, j, m, n, x, y);
     return r;
 }
 
@@ -115,7 +106,7 @@ Eigen::VectorXd SurfaceState::dThetaDq(double x) const
 {
     Eigen::VectorXd d(kinematics_.size());
     for (int j = 0; j < kinematics_.size(); ++j)
-        d[j] = monomialDerivative(kinematics_.term(j), 1, 0, x, 0.0);
+        d[j] = kinematics_.derivative(j, 1, 0, x, 0.0);
     return d;
 }
 
@@ -230,9 +221,9 @@ Eigen::Matrix3Xd SurfaceState::virtualDisplacements(double x, double y) const
     const double o = offset(0, 0, x, y);
     const Eigen::VectorXd dTheta = dThetaDq(x);
     for (int j = 0; j < n; ++j) {
-        const double oj = termOffset(kinematics_.term(j), 0, 0, x, y);  // d o / dq_j
+        const double oj = termOffset(kinematics_, j, 0, 0, x, y);  // d o / dq_j
         d.col(j) = inPlane(dp.col(j)) + oj * m - o * dTheta[j] * t;
-        d(2, j) += monomialDerivative(kinematics_.term(j), 0, 0, 0.0, 0.0);  // w_j(0, 0): root lift
+        d(2, j) += kinematics_.derivative(j, 0, 0, 0.0, 0.0);  // w_j(0, 0): root lift
     }
     return d;
 }
