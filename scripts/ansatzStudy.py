@@ -37,6 +37,8 @@ import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import rootSwitchStudy  # noqa: E402 (the scratch case of the root-switch study)
+from snapfoamloop import kinematics  # noqa: E402
+from snapfoamloop.kinematics import Term  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 CASE = os.path.join(ROOT, "cases", "aileron")
@@ -48,19 +50,35 @@ def terms_of_degree(d, odd):
     return [(a, d - a) for a in range(d, 1, -1) if (d - a) % 2 == (1 if odd else 0)]
 
 
-def ansatz(degree, odd=False):
-    """The paper's three terms first (same names), then every term up to `degree`."""
-    paper = [(2, 0), (3, 0), (2, 2)]
-    terms = list(paper)
+PAPER = [Term("q1", 2, 0, 0.5), Term("q3", 3, 0, 1.0 / 6.0), Term("q4", 2, 2, 0.5)]
+
+
+def ansatz(degree, odd=False, basis="monomial"):
+    """The terms of complete degree `degree` (at least the paper's three, which
+    degree 3 is), even in y (and odd with `odd`), as kinematics.Term:
+
+      monomial: the paper's three first (same names), then every x^a y^b,
+                a >= 2, a + b <= degree, coefficient 1/a! (/(b!/2) for b >= 2);
+      legendre: x^2 P_n(2x/Lx - 1) P_m(2y/Ly), n + m + 2 <= degree (and
+                (n, m) = (0, 2) at degree 3), coefficient 1/2: the same
+                functions as the monomials, well-conditioned coordinates."""
+    if basis == "legendre":
+        nm = [(0, 0), (1, 0), (0, 2)]
+        for d in range(2, degree + 1):
+            for m in range(0, d - 1):
+                if m % 2 == 1 and not odd:
+                    continue
+                if (d - 2 - m, m) not in nm:
+                    nm.append((d - 2 - m, m))
+        return [Term("p%d_%d" % (n, m), 2, 0, 0.5, n, m) for n, m in nm]
+    if basis != "monomial":
+        raise ValueError("basis must be monomial or legendre, not %r" % basis)
+    terms = list(PAPER)
     for d in range(2, degree + 1):
-        for t in terms_of_degree(d, False) + (terms_of_degree(d, True) if odd else []):
-            if t not in terms:
-                terms.append(t)
+        for a, b in terms_of_degree(d, False) + (terms_of_degree(d, True) if odd else []):
+            if all((t.a, t.b) != (a, b) for t in terms):
+                terms.append(Term("q%d_%d" % (a, b), a, b, coefficient(a, b)))
     return terms
-
-
-def name(a, b, index):
-    return {(2, 0): "q1", (3, 0): "q3", (2, 2): "q4"}.get((a, b), "q%d_%d" % (a, b))
 
 
 def coefficient(a, b):
@@ -70,8 +88,9 @@ def coefficient(a, b):
 
 def kinematics_block(terms):
     lines = ["kinematics", "{"]
-    for i, (a, b) in enumerate(terms):
-        lines.append("    %s { xPower %d; yPower %d; coefficient %.17g; }" % (name(a, b, i), a, b, coefficient(a, b)))
+    for t in terms:
+        extra = (" xLegendre %d;" % t.n if t.n else "") + (" yLegendre %d;" % t.m if t.m else "")
+        lines.append("    %s { xPower %d; yPower %d; coefficient %.17g;%s }" % (t.name, t.a, t.b, t.c, extra))
     lines.append("}")
     return "\n".join(lines)
 
@@ -96,12 +115,11 @@ def run(app, work, extra):
 
 
 def shape(terms, q):
-    """Tip rotation theta(Lx) = w_x(Lx, 0) (deg), tip deflection w(Lx, 0) and w(Lx, Ly/2) (m), shallow."""
-    rot = sum(q[name(a, b, i)] * coefficient(a, b) * a * LX ** (a - 1)
-              for i, (a, b) in enumerate(terms) if b == 0)
-    w0 = sum(q[name(a, b, i)] * coefficient(a, b) * LX ** a for i, (a, b) in enumerate(terms) if b == 0)
-    we = sum(q[name(a, b, i)] * coefficient(a, b) * LX ** a * (LY / 2) ** b for i, (a, b) in enumerate(terms))
-    return math.degrees(rot), w0, we
+    """Tip rotation theta(Lx) = w_x(Lx, 0) (deg), tip deflection w(Lx, 0) and w(Lx, Ly/2) (m), shallow;
+    q a dict name -> value or a list in the terms' order."""
+    v = [q[t.name] for t in terms] if isinstance(q, dict) else list(q)
+    at = lambda m, x, y: float(kinematics.w_derivative(terms, v, m, 0, x, y, LX, LY))
+    return math.degrees(at(1, LX, 0.0)), at(0, LX, 0.0), at(0, LX, LY / 2)
 
 
 def thresholds_of(app, work, terms, airy):
@@ -114,7 +132,7 @@ def thresholds_of(app, work, terms, airy):
     return (t.get("F2"), t.get("F1"), shape(terms, t["unloaded"])[0]), None, seconds
 
 
-def choose(app, tolerance, max_degree, airy, scratch):
+def choose(app, tolerance, max_degree, airy, scratch, basis="monomial"):
     """Model only what the scene needs: add the terms of the next complete degree
     until F2, F1 (relative to F2) and the unloaded tip rotation (relative to
     itself) change by less than `tolerance` over two consecutive degrees (one
@@ -122,7 +140,7 @@ def choose(app, tolerance, max_degree, airy, scratch):
     the degrees tried and the kinematics block chosen; returns its terms or None."""
     history = []
     for degree in range(3, max_degree + 1):
-        terms = ansatz(degree) if degree > 3 else [(2, 0), (3, 0), (2, 2)]
+        terms = ansatz(degree, basis=basis)
         result, error, seconds = thresholds_of(app, os.path.join(scratch, "choose%d" % degree), terms, airy)
         if error:
             print("degree %d (N = %d): shellEquilibria failed: %s" % (degree, len(terms), error))
@@ -164,27 +182,38 @@ def main():
                     help="only choose the ansatz: add degrees until F2, F1 and the unloaded shape change by "
                          "less than TOLERANCE (relative) twice in a row; prints the kinematics block")
     ap.add_argument("--airy", type=int, default=12, help="Airy order for --choose")
+    ap.add_argument("--basis", choices=("monomial", "legendre"), default="monomial",
+                    help="the coordinates: monomials x^a y^b (docs/model.md 7) or x^2 P_n(2x/Lx-1) P_m(2y/Ly), "
+                         "the same functions, well conditioned; legendre writes OUT/ansatz-legendre.{csv,png}")
+    ap.add_argument("--min-degree", type=int, default=3)
+    ap.add_argument("--no-odd", action="store_true", help="skip the variants with the terms odd in y")
+    ap.add_argument("--second-airy", type=int, default=0, metavar="ORDER",
+                    help="the second Airy order from degree 5 on (default: 12 below degree 8, 14 from it)")
     a = ap.parse_args()
     app = os.path.join(a.build, "apps", "shellEquilibria")
     if a.choose is not None:
         scratch = tempfile.mkdtemp(prefix="ansatzChoose-")
-        chosen = choose(app, a.choose, a.max_degree, a.airy, scratch)
+        chosen = choose(app, a.choose, a.max_degree, a.airy, scratch, a.basis)
         shutil.rmtree(scratch, ignore_errors=True)
         sys.exit(0 if chosen else 2)
     os.makedirs(a.out, exist_ok=True)
     scratch = tempfile.mkdtemp(prefix="ansatzStudy-")
     rows = []
-    variants = [(d, False) for d in range(3, a.max_degree + 1)] + [(d, True) for d in (4, 5, 6)]
+    variants = [(d, False) for d in range(a.min_degree, a.max_degree + 1)]
+    if not a.no_odd:
+        variants += [(d, True) for d in (4, 5, 6) if a.min_degree <= d <= a.max_degree]
+    suffix = "" if a.basis == "monomial" else "-" + a.basis
     for degree, odd in variants:
-        terms = ansatz(degree, odd) if degree > 3 else [(2, 0), (3, 0), (2, 2)]
+        terms = ansatz(degree, odd, a.basis)
         # The Airy order must follow the degree of the Gaussian curvature: a
         # second order where it may matter (even terms, degree >= 5).
-        for airy in ([8] if degree < 5 or odd else [8, 12] if degree < 8 else [8, 14]):
+        second = a.second_airy or (12 if degree < 8 else 14)
+        for airy in ([8] if degree < 5 or odd else [8, second]):
             work = os.path.join(scratch, "d%d%s_a%d" % (degree, "odd" if odd else "", airy))
             write_case(work, terms, airy)
             out, seconds = run(app, work, [])
             row = {"degree": degree, "oddInY": int(odd), "coordinates": len(terms), "airyOrder": airy,
-                   "terms": " ".join("x%dy%d" % t for t in terms), "wall_s": round(seconds, 3)}
+                   "basis": a.basis, "terms": " ".join(t.name for t in terms), "wall_s": round(seconds, 3)}
             if out.returncode != 0:
                 row["error"] = (out.stdout + out.stderr).strip().splitlines()[-1][:200]
                 print("degree %d%s airy %d: shellEquilibria failed: %s" % (degree, " odd" if odd else "", airy, row["error"]))
@@ -215,15 +244,15 @@ def main():
                   % (degree, " + odd" if odd else "", len(terms), airy, row["F2_N"], row["F1_N"],
                      row["tipRotation_deg"], row["unloadedStable"], row["unloadedMethod"][:40], seconds))
             rows.append(row)
-    keys = ["degree", "oddInY", "coordinates", "airyOrder", "F2_N", "F1_N", "tipRotation_deg", "tipDeflection_m",
+    keys = ["basis", "degree", "oddInY", "coordinates", "airyOrder", "F2_N", "F1_N", "tipRotation_deg", "tipDeflection_m",
             "edgeDeflection_m", "unloadedStable", "unloadedTipRotations_deg", "monostableUnloaded", "homotopyPaths", "homotopyFinite",
             "homotopyReal", "homotopy_s", "wall_s", "unloadedMethod", "method", "terms", "error"]
-    with open(os.path.join(a.out, "ansatz.csv"), "w", newline="") as f:
+    with open(os.path.join(a.out, "ansatz%s.csv" % suffix), "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=keys)
         w.writeheader()
         for r in rows:
             w.writerow({k: r.get(k, "") for k in keys})
-    plot(rows, os.path.join(a.out, "ansatz.png"))
+    plot(rows, os.path.join(a.out, "ansatz%s.png" % suffix))
     print("\n| complete degree | odd in y | N | Airy order | F2 (N) | F1 (N) | unloaded tip rotation (deg) |"
           " stable unloaded states (tip rotation, deg) | homotopy paths / finite / real at F = 0 | wall s |")
     print("|---|---|---|---|---|---|---|---|---|---|")

@@ -28,18 +28,11 @@ def coordinate_names(case):
 
 
 def tip_rotation(case, q):
-    """The centreline's rotation at the tip, w_x(Lx, 0) (rad, shallow) of state q
-    (the terms of kinematics {} with yPower 0, plus the support's rigid rotation
-    phi where the case has it; the clamp's qc and qs terms, y^2/2 and x y^2/2,
-    have no slope on the centreline): how curled a state is."""
-    path = os.path.join(case, "constant", "shellProperties")
-    d = foamdict.Entries(foamdict.read(path), path)
-    Lx = d.sub("planform")["Lx"]
+    """The centreline's rotation at the tip, w_x(Lx, 0) (rad, shallow) of state q,
+    every term included (the support's phi x turns it by phi; the clamp's qc and
+    qs terms, y^2/2 and x y^2/2, have no slope on the centreline): how curled a
+    state is."""
+    from . import kinematics
     names = coordinate_names(case)
-    value = dict(zip(names, q))
-    rotation = 0.0
-    for name, term in d.sub("kinematics").items():
-        a, b, c = term["xPower"], term["yPower"], term["coefficient"]
-        if b == 0 and a >= 1:
-            rotation += value[name] * c * a * Lx ** (a - 1)
-    return rotation + value.get("phi", 0.0)
+    terms, Lx, Ly = kinematics.read(os.path.join(case, "constant", "shellProperties"), names)
+    return float(kinematics.w_derivative(terms, q, 1, 0, Lx, 0.0, Lx, Ly))

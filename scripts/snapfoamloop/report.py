@@ -14,6 +14,7 @@ import json
 import math
 import os
 
+from . import kinematics
 from .figures.data import num
 
 CHECK_SCRIPT = """
@@ -263,7 +264,7 @@ def write(d, out_dir, figures, versions, mesh, command, seconds, flow_note):
         parts.append("</details>")
     parts.append("<h2>Case settings</h2>")
     sh = d.shell.raw
-    kin = [(esc(n), esc(f"q {t[2]:.6g} x^{t[0]} y^{t[1]}")) for n, t in zip(d.names, d.shell.terms)]
+    kin = [(esc(n), esc(f"q {t.c:.6g} {kinematics.describe(t)}")) for n, t in zip(d.names, d.shell.terms)]
     shell_rows = []
     for block in ("planform", "naturalShape", "stiffness", "membrane", "surface"):
         if isinstance(sh.get(block), dict):

@@ -333,9 +333,29 @@ def do_geometry(args):
     from snapfoamloop.figures import geometry
     import numpy as np
     env = tool_environment(args.lib)
-    for name, q in (("loopCase", (8.0, -60.0, -70.0)), ("snapCase", (20.0, -40.0))):
+    # the third: Legendre factors in x and y, a compliant support and an
+    # imperfect clamp (phi, qc, qs appended): every kind of term the model has
+    legendre = """kinematics
+{
+    p0 { xPower 2; yPower 0; coefficient 0.5; }
+    p1 { xPower 2; yPower 0; coefficient 0.5; xLegendre 1; }
+    p2 { xPower 2; yPower 0; coefficient 0.5; yLegendre 2; }
+    p3 { xPower 2; yPower 0; coefficient 0.5; xLegendre 3; yLegendre 2; }
+    p4 { xPower 3; yPower 0; coefficient 0.5; xLegendre 2; yLegendre 4; }
+}
+support { rotationalStiffness 100; }
+clamp { rootDisplacementStiffness 3e7; rootSlopeStiffness 2e3; }
+"""
+    for name, source, q in (("loopCase", "loopCase", (8.0, -60.0, -70.0)), ("snapCase", "snapCase", (20.0, -40.0)),
+                            ("legendre", "loopCase", (8.0, -3.0, -30.0, 2.0, -1.0, 0.05, 2.0, -30.0))):
         case = fresh(args.work, f"geometry.{name}")
-        copy_case(os.path.join(HERE, name), case)
+        copy_case(os.path.join(HERE, source), case)
+        if name == "legendre":
+            props = os.path.join(case, "constant", "shellProperties")
+            text = open(props).read()
+            text, n = re.subn(r"^kinematics[^\n]*\n\{.*?^\}\n", legendre, text, count=1, flags=re.M | re.S)
+            check(n == 1, "no kinematics block in loopCase's shellProperties")
+            open(props, "w").write(text)
         status, out = run([os.path.join(args.apps, "shellSurface"), "-case", case, "-q",
                            "(" + " ".join(map(str, q)) + ")"], env=dict(env, PWD=case), cwd=case, timeout=60)
         check(status == 0, f"shellSurface on {name} failed", out)

@@ -11,7 +11,9 @@ checked by another method, the homotopy's every equilibrium at fixed loads:
   * complete degree 6 (9 terms): the path turns through a short stable
     stretch near 10.6 N that does not exist at F2; the opened branch the shell
     lands on survives to a negative load, so F1 < 0 and the shell is not
-    monostable unloaded (a first-minimum-after-F2 rule said F1 = +10.6 N).
+    monostable unloaded (a first-minimum-after-F2 rule said F1 = +10.6 N);
+  * complete degree 5 in Legendre coordinates (x^2 P_n(2x/Lx - 1) P_m(2y/Ly),
+    the same functions): the same F1, F2 (1e-6 of F2) and unloaded count.
 
 Usage: richerAnsatzCheck.py SHELL_EQUILIBRIA WORK_DIR
 Prints "richerAnsatzCheck: OK" or "richerAnsatzCheck: FAILED ..." (exit 1).
@@ -52,6 +54,24 @@ def main():
         t = thresholds[degree]
         print("degree %d: F2 %s N, F1 %s N, %d stable unloaded, monostable %s"
               % (degree, t["F2"], t["F1"], t["unloadedStableEquilibria"], t["monostableUnloaded"]))
+
+    # The same functions in Legendre coordinates (xLegendre, yLegendre: x^2
+    # P_n(2x/Lx - 1) P_m(2y/Ly)): the same thresholds and unloaded states,
+    # through the dictionary, the energy build and the continuation.
+    case = os.path.join(work, "degree5legendre")
+    ansatzStudy.write_case(case, ansatzStudy.ansatz(5, basis="legendre"), 8)
+    shell_equilibria(app, case, [])
+    with open(os.path.join(case, "postProcessing", "shellEquilibria", "thresholds.json")) as f:
+        legendre = json.load(f)
+    print("degree 5 in Legendre coordinates: F2 %s N, F1 %s N, %d stable unloaded"
+          % (legendre["F2"], legendre["F1"], legendre["unloadedStableEquilibria"]))
+    for key in ("F2", "F1"):
+        a, b = thresholds[5][key], legendre[key]
+        if a is None or b is None or abs(a - b) > 1e-6 * abs(thresholds[5]["F2"]):
+            failures.append("degree 5: %s = %s N in monomial and %s N in Legendre coordinates" % (key, a, b))
+    if legendre["unloadedStableEquilibria"] != thresholds[5]["unloadedStableEquilibria"]:
+        failures.append("degree 5: %s stable unloaded states in Legendre coordinates, %s in monomials"
+                        % (legendre["unloadedStableEquilibria"], thresholds[5]["unloadedStableEquilibria"]))
 
     t = thresholds[5]
     case = os.path.join(work, "degree5")

@@ -1,19 +1,21 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """The shell's mid-surface S(x, y) for a state q, from the kinematics of
-constant/shellProperties (any list of terms q_j c_j x^a y^b, any number of
-coordinates), in the two surface models of src/shell/surface/ShellSurface.hpp:
+constant/shellProperties (any list of terms, Legendre factors and the root's
+coordinates included: snapfoamloop.kinematics), in the two surface models of
+src/shell/surface/ShellSurface.hpp:
 
   shallow:        S = (x, y, w(x, y));
   largeRotation:  theta(x) = w_x(x, 0), p(x) = int_0^x (cos theta, 0, sin theta),
-                  S = p(x) + (0, y, 0) + w_yy(x, y) y^2/2 (-sin theta, 0, cos theta).
+                  S = p(x) + (0, y, w(0, 0)) + (w(x, y) - w(x, 0)) (-sin theta, 0, cos theta).
 
 The centreline integral is a cumulative Simpson rule on a fine grid (plotting
 accuracy; the report test checks it against shellSurface's VTK)."""
 import math
+import os
 
 import numpy as np
 
-from .. import foamdict
+from .. import coordinates, foamdict, kinematics
 
 
 class Shell:
@@ -23,9 +25,9 @@ class Shell:
         plan = e.sub("planform")
         self.Lx = float(plan["Lx"])
         self.Ly = float(plan["Ly"])
-        kin = e.sub("kinematics")
-        self.names = list(kin)
-        self.terms = [(int(t["xPower"]), int(t["yPower"]), float(t["coefficient"])) for t in kin.values()]
+        case = os.path.dirname(os.path.dirname(os.path.abspath(props_path)))
+        self.names = coordinates.coordinate_names(case)
+        self.terms = kinematics.terms_of(e, self.names)
         surf = d.get("surface", {}) if isinstance(d.get("surface"), dict) else {}
         self.model = str(surf.get("model", "largeRotation"))
         self.raw = d
@@ -35,17 +37,8 @@ class Shell:
         return np.array([float(mapping[n]) for n in self.names])
 
     def wd(self, q, m, n, x, y):
-        """d^m/dx^m d^n/dy^n of w = sum q_j c_j x^a y^b (numpy broadcasting)."""
-        x = np.asarray(x, dtype=float)
-        y = np.asarray(y, dtype=float)
-        out = np.zeros(np.broadcast(x, y).shape)
-        for qj, (a, b, c) in zip(q, self.terms):
-            if a < m or b < n:
-                continue
-            fa = math.factorial(a) / math.factorial(a - m)
-            fb = math.factorial(b) / math.factorial(b - n)
-            out = out + qj * c * fa * fb * x ** (a - m) * y ** (b - n)
-        return out
+        """d^m/dx^m d^n/dy^n of w (numpy broadcasting)."""
+        return kinematics.w_derivative(self.terms, q, m, n, x, y, self.Lx, self.Ly)
 
     def tip_deflection(self, q):
         """w(Lx, 0) (m), the shallow tip deflection of shellEquilibria."""
@@ -74,8 +67,9 @@ class Shell:
         px, pz = self._centreline(q, x.ravel())
         px, pz = px.reshape(x.shape), pz.reshape(x.shape)
         th = self.wd(q, 1, 0, x, 0.0 * y)
-        lift = self.wd(q, 0, 2, x, y) * 0.5 * y * y
-        return px - lift * np.sin(th), y.copy(), pz + lift * np.cos(th)
+        lift = self.wd(q, 0, 0, x, y) - self.wd(q, 0, 0, x, 0.0 * y)  # the offset w(x, y) - w(x, 0)
+        root = float(self.wd(q, 0, 0, 0.0, 0.0))  # an imperfect clamp's root lift
+        return px - lift * np.sin(th), y.copy(), pz + root + lift * np.cos(th)
 
     def grid(self, q, nx=41, ny=21):
         """The whole span: X, Y, Z of shape (ny, nx)."""

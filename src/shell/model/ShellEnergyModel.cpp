@@ -59,6 +59,7 @@ ShellEnergyModel::ShellEnergyModel(const ShellParameters& parameters, const Kine
     if (airyOrder < 0 || airyOrder > 30)
         throw InputError("airyOrder must be between 0 and 30, got " + std::to_string(airyOrder));
     buildBending();
+    bendingDiagonal_ = bending_.hessian(Eigen::VectorXd::Zero(size())).diagonal();
     buildMembrane();
     total_ = bending_;
     total_ += membrane_;
@@ -113,9 +114,13 @@ Eigen::VectorXd ShellEnergyModel::coordinateScale() const
     for (int j = 0; j < size(); ++j) {
         const auto& t = kinematics_.term(j);
         if (!t.monomial()) {
-            // x^a P_n(2x/Lx - 1) y^b P_m(2y/Ly) (a >= 2): the slope at the
-            // corner, c (a + n (n + 1)) Lx^(a-1) (Ly/2)^b, never zero.
-            s[j] = 1.0 / std::abs(kinematics_.termAt(j, Lx, halfLy).wx);
+            // A Legendre term: the amplitude whose bending energy equals that
+            // of the uniform curvature c x^2 turning the tip by one radian,
+            // sqrt(D11 Lx Ly / K_jj) / Lx (exact for c x^2 P_0 P_0). The corner
+            // slope would over-weight the fast-turning factors (scaled bending
+            // Hessian condition 4e7 at degree 9 against 4e4 with this).
+            const double Ly = parameters_.planform.Ly, D11 = parameters_.stiffness.D(0, 0);
+            s[j] = std::sqrt(D11 * Lx * Ly / bendingDiagonal_[j]) / Lx;
             continue;
         }
         // Largest slope w_x (at the corner x = Lx, y = Ly/2) per unit q_j;

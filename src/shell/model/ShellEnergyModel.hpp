@@ -55,8 +55,9 @@ public:
     const EnergyPolynomial& restraint() const { return restraint_; }
 
     /// A natural size of each coordinate: q_j times it is the tip rotation
-    /// the term alone would give (a dimensionless O(1) number). Solvers work
-    /// in q / scale.
+    /// the term alone would give (a dimensionless O(1) number; for a term
+    /// with Legendre factors, the tip rotation of the uniform curvature of
+    /// equal bending energy). Solvers work in q / scale.
     Eigen::VectorXd coordinateScale() const;
 
     /// Membrane energy by solving the Ritz system at q (not through the
@@ -82,6 +83,7 @@ private:
     Kinematics kinematics_;
     int airyOrder_;
     EnergyPolynomial bending_, membrane_, restraint_, total_;
+    Eigen::VectorXd bendingDiagonal_;  // K_jj of the bending form (Legendre terms' scale)
     Eigen::MatrixXd ritzMatrix_;
     Eigen::LLT<Eigen::MatrixXd> ritzFactor_;
     std::vector<Eigen::MatrixXd> loadQuadratic_;  // B_i: b_i = q.B_i.q - beta_i

@@ -255,6 +255,23 @@ def properties_cases():
     add("props.kinematics.duplicateMonomial",
         m_add((K,), "q5", [("xPower", "2"), ("yPower", "0"), ("coefficient", "1")]), ["q5", "twice"])
     add("props.kinematics.termNotDict", m_set((K, "q3"), "1"), ["q3"])
+    # Legendre factors: the degree read like a power; a factor that makes a
+    # term a combination of the others (x^2 P_1(2x/Lx - 1) of q1 and q3) is named
+    add("props.kinematics.xLegendreNegative",
+        m_add((K,), "p5", [("xPower", "2"), ("yPower", "0"), ("coefficient", "1"), ("xLegendre", "-1")]),
+        ["xLegendre"])
+    add("props.kinematics.yLegendreFraction",
+        m_add((K,), "p5", [("xPower", "2"), ("yPower", "0"), ("coefficient", "1"), ("yLegendre", "2.5")]),
+        ["yLegendre"])
+    add("props.kinematics.xLegendreHuge",
+        m_add((K,), "p5", [("xPower", "2"), ("yPower", "0"), ("coefficient", "1"), ("xLegendre", "1000")]),
+        ["xLegendre"])
+    add("props.kinematics.legendreDependent",
+        m_add((K,), "p5", [("xPower", "2"), ("yPower", "0"), ("coefficient", "1"), ("xLegendre", "1")]),
+        ["p5", "linear combination"])
+    add("props.kinematics.legendreOnRoot",
+        m_add((K,), "p5", [("xPower", "1"), ("yPower", "0"), ("coefficient", "1"), ("xLegendre", "2")]),
+        ["p5", "power of x"])
     add("props.kinematics.termEmpty", m_set((K, "q3"), []), ["xPower", "q3"])
 
     # Membrane
