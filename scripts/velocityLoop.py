@@ -191,31 +191,33 @@ class Context:
         loop starts from the most curled one (the largest tip rotation: the shape
         the shell is released in, as in the wind tunnel), whichever the
         minimiser from q = 0 (q_min) reached. The stable states come from
-        shellEquilibria -allEquilibria '(0)' (the homotopy: every equilibrium,
-        for up to HOMOTOPY_MAX_COORDINATES coordinates; beyond, the minimiser's
-        state, said so in the record)."""
+        shellEquilibria: every one by the homotopy for up to 8 coordinates
+        (-unloadedStates); beyond, those its tip-load study finds (Newton's
+        starts and the traced path's stable crossings of F = 0), recorded as
+        not exhaustive (statesExhaustive false, monostable unknown when one)."""
         names = coordinates.coordinate_names(self.case)
-        if len(names) > HOMOTOPY_MAX_COORDINATES:
-            if which != "curled":
-                raise coupling.CouplingError(f"--start {which}: the stable unloaded states are searched by the "
-                                             f"homotopy, for at most {HOMOTOPY_MAX_COORDINATES} coordinates "
-                                             f"(this case has {len(names)})")
-            return {"q": q_min, "stableUnloadedStates": None, "monostable": None,
-                    "choice": f"the minimum reached from q = 0 (the stable unloaded states were not searched: "
-                              f"{len(names)} coordinates, the homotopy's limit is {HOMOTOPY_MAX_COORDINATES})"}
         tool = os.path.join(self.apps, "shellEquilibria")
+        # Up to 8 coordinates every stable state by the homotopy (-unloadedStates);
+        # beyond, the whole tip-load study, whose traced path also finds the
+        # opened states Newton's starts miss (where it crosses F = 0 stably).
+        many = len(names) > HOMOTOPY_MAX_COORDINATES
+        option, result = (["-noPlot"], "thresholds.json") if many else (["-unloadedStates"], "unloadedStates.json")
         try:
-            p = subprocess.run([tool, "-case", self.shell_case, "-allEquilibria", "(0)"], capture_output=True,
+            p = subprocess.run([tool, "-case", self.shell_case] + option, capture_output=True,
                                text=True, cwd=self.shell_case, env=dict(os.environ, PWD=self.shell_case))
         except OSError as e:
             raise coupling.CouplingError(f"cannot run {tool}: {e.strerror}") from None
-        path = os.path.join(self.shell_case, "postProcessing", "shellEquilibria", "allEquilibria.json")
+        path = os.path.join(self.shell_case, "postProcessing", "shellEquilibria", result)
         if p.returncode != 0 or not os.path.isfile(path):
-            raise coupling.CouplingError("shellEquilibria -allEquilibria '(0)' (the stable unloaded states) "
+            raise coupling.CouplingError(f"shellEquilibria {' '.join(option)} (the stable unloaded states) "
                                          "failed:\n" + (p.stdout + p.stderr)[-2000:])
         with open(path) as f:
-            t = json.load(f)["loads"][0]
-        found = [e["q"] for e in t["equilibria"] if e["stable"]]
+            t = json.load(f)
+        if many:
+            t = {"states": t.get("unloadedStableStatesFound") or [t["unloaded"]], "exhaustive": False,
+                 "method": t.get("unloadedStatesMethod", "")}
+        found = t["states"]
+        exhaustive = bool(t["exhaustive"])
         if not found:
             raise coupling.CouplingError("shellEquilibria found no stable unloaded state")
         states = [[float(s[k]) for k in names] for s in found]
@@ -233,7 +235,10 @@ class Context:
             q = self.shell(states[best], [0.0] * len(q_min))["q"]
         return {"q": q, "stableUnloadedStates": states,
                 "tipRotations_deg": [math.degrees(r) for r in rotation],
-                "monostable": len(states) == 1, "statesMethod": "total-degree homotopy (every path accounted for)",
+                # monostable only when the search was exhaustive (up to 8
+                # coordinates); beyond, the states Newton's starts reached
+                "monostable": (len(states) == 1) if exhaustive else (False if len(states) > 1 else None),
+                "statesExhaustive": exhaustive, "statesMethod": t["method"],
                 "start": which,
                 "choice": "the most curled stable unloaded state (largest tip rotation)" if which == "curled"
                           else "the flattest stable unloaded state (smallest tip rotation; --start flattest)"}

@@ -458,6 +458,9 @@ int main(int argc, char* argv[])
     argList::addOption("lambda", "value", "with -loadDirection: also list the equilibria at this lambda");
     argList::addOption("allEquilibria", "(F1 F2 ...)",
         "every equilibrium at these tip loads (N) by homotopy, any kinematics (allEquilibria.json)");
+    argList::addBoolOption("unloadedStates",
+        "only the stable unloaded states (unloadedStates.json): every one by the homotopy for up to 8"
+        " coordinates, else those Newton's starts reach (a lower bound, said so)");
 
     #include "setRootCase.H"
     #include "createTime.H"
@@ -496,6 +499,38 @@ int main(int argc, char* argv[])
             sh::writeFrozenLoadJson(outDir/"frozenLoad.json", model, frozen, result);
             Info<< sh::summariseFrozenLoad(result).c_str()
                 << "Wrote " << outDir/"frozenLoad.json" << nl << "End" << endl;
+        }
+        catch (const sh::InputError& e)
+        {
+            FatalErrorInFunction << "Invalid input: " << e.what() << exit(FatalError);
+        }
+        catch (const sh::ConvergenceError& e)
+        {
+            FatalErrorInFunction << "Did not converge: " << e.what() << exit(FatalError);
+        }
+        return 0;
+    }
+
+    if (args.found("unloadedStates"))
+    {
+        try
+        {
+            const sh::ShellEnergyModel model(inputs.parameters, inputs.kinematics, inputs.airyOrder);
+            const sh::UnloadedStates unloaded = sh::findStableUnloadedStates(model);
+            using sh::json::Json;
+            Json t;
+            t["description"] = "stable equilibria of the unloaded shell; q in SI units";
+            t["exhaustive"] = unloaded.exhaustive;
+            t["method"] = unloaded.method;
+            Json all = Json::array();
+            for (const Eigen::VectorXd& q : unloaded.states) all.push_back(stateJson(inputs.kinematics, q));
+            t["states"] = all;
+            mkDir(outDir);
+            sh::json::writeFile(outDir/"unloadedStates.json", t);
+            Info<< unloaded.states.size() << " stable unloaded state(s), "
+                << (unloaded.exhaustive ? "every one" : "not an exhaustive search") << " ("
+                << unloaded.method.c_str() << ")" << nl
+                << "Wrote " << outDir/"unloadedStates.json" << nl << "End" << endl;
         }
         catch (const sh::InputError& e)
         {

@@ -33,6 +33,8 @@
 #                              cap, divergence (no tools)
 #   velocityLoop.curledStart   two stable unloaded states (degree-5 aileron): the loop starts
 #                              from the most curled; loopCase recorded monostable
+#   velocityLoop.manyCoordinatesStart  9 Legendre coordinates: the start from the
+#                              tip-load study's states (not exhaustive), --start flattest
 #   velocityLoop.schedule      uniform and adaptive schedules on a scripted two-branch shell:
 #                              snaps bracketed to snapResolution, decisions from the record (no tools)
 #   velocityLoop.fuzz          scripts/fuzzInputs.py --quick: mutated system/velocityLoop,
@@ -80,6 +82,7 @@ velocity_loop_test(lock 180 tools)
 velocity_loop_test(spaces 120 tools)
 velocity_loop_test(coupling 30)
 velocity_loop_test(curledStart 120 tools)
+velocity_loop_test(manyCoordinatesStart 400 tools)
 
 add_test(NAME foamCoupling.velocityLoop.schedule
   COMMAND ${SNAPFOAM_LOOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/scheduleTest.py

@@ -38,6 +38,8 @@ Usage: velocityLoopTest.py <check> --work DIR --apps BUILD/apps --lib BUILD/src/
   curledStart   a shell with two stable unloaded states starts from the most curled
                 one (homotopy), with --start flattest from the other (and a resume
                 without it is refused); the paper's three terms are recorded monostable
+  manyCoordinatesStart  9 coordinates (beyond the homotopy): the states of the
+                tip-load study, not exhaustive; --start flattest at the opened one
 
 Each check works in a fresh copy of the case in WORK/<check>; exit 0 on success,
 1 with the reason (and the driver's output) on failure.
@@ -896,6 +898,42 @@ def do_curled_start(args):
           f"start {got:.1f} deg, --start flattest {got_flat:.1f} deg")
 
 
+def do_many_coordinates_start(args):
+    """Beyond the homotopy's 8 coordinates (the complete degree-6 ansatz in
+    Legendre coordinates, 9 of them): the stable unloaded states come from
+    shellEquilibria's tip-load study (the opened one only from its traced
+    path), recorded as not exhaustive; --start flattest begins at the opened
+    one, the default at the curled one."""
+    sys.path.insert(0, os.path.join(HERE, "..", "..", "scripts"))
+    import ansatzStudy
+    from snapfoamloop import coordinates
+    with open(os.path.join(HERE, "..", "..", "cases", "aileron", "constant", "shellProperties")) as f:
+        text = f.read()
+    text, n = re.subn(r"^kinematics[^\n]*\n\{.*?^\}", ansatzStudy.kinematics_block(
+        ansatzStudy.ansatz(6, basis="legendre")), text, count=1, flags=re.M | re.S)
+    check(n == 1, "no kinematics block in cases/aileron/constant/shellProperties")
+    # one choice (each costs the whole tip-load study, about a minute): the
+    # flattest, the state only the traced path finds; the curled one must be
+    # among the states (the pick by max is curledStart's)
+    loop = Loop(args, "manyCoordinates")
+    with open(os.path.join(loop.case, "constant", "shellProperties"), "w") as f:
+        f.write(text)
+    status, output = loop.run("--max-steps", "0", "--start", "flattest")
+    check(status == 0, "--max-steps 0 --start flattest failed on the 9-coordinate shell", output)
+    start = loop.progress()["start"]
+    check(len(loop.progress()["names"]) == 9, f"coordinates {loop.progress()['names']}")
+    check(start["statesExhaustive"] is False and start["monostable"] is False
+          and len(start["stableUnloadedStates"]) >= 2,
+          f"the 9-coordinate shell: expected two or more stable unloaded states, not exhaustive: {start}")
+    rot = start["tipRotations_deg"]
+    got = math.degrees(coordinates.tip_rotation(loop.case, start["q"]))
+    want = min(rot, key=abs)
+    check(abs(got - want) < 1e-3 * abs(want) + 1e-6 and abs(got) < 60.0 and max(abs(r) for r in rot) > 120.0,
+          f"--start flattest began at {got:.2f} deg, not the opened {want:.2f} deg of {rot} (with a curled one)")
+    print(f"manyCoordinatesStart: 9 coordinates, stable unloaded tip rotations {', '.join(f'{r:.1f}' for r in rot)}"
+          f" deg (not exhaustive: the tip-load study's states); --start flattest {got:.1f} deg")
+
+
 def do_tools(args):
     """Every tool the coupled checks need is there (a missing one FAILS)."""
     missing = [t for t in ("blockMesh", "snappyHexMesh", "checkMesh", "mapFields", "simpleFoam", "decomposePar",
@@ -915,7 +953,8 @@ CHECKS = {"run": do_run, "resume": do_resume, "kill": do_kill, "meshFailure": do
           "mapFailure": do_map_failure, "notConverged": do_not_converged, "missingKey": do_missing_key,
           "faults": do_faults, "fixedPoint": do_fixed_point, "stall": do_stall, "decompose": do_decompose,
           "fingerprint": do_fingerprint, "corrupt": do_corrupt, "lock": do_lock, "spaces": do_spaces,
-          "coupling": do_coupling, "tools": do_tools, "curledStart": do_curled_start}
+          "coupling": do_coupling, "tools": do_tools, "curledStart": do_curled_start,
+          "manyCoordinatesStart": do_many_coordinates_start}
 
 
 def main():
