@@ -95,7 +95,9 @@ def kinematics_block(terms):
     return "\n".join(lines)
 
 
-def write_case(work, terms, airy):
+def write_case(work, terms, airy, switches=""):
+    """A scratch shellEquilibria case: the aileron's shellProperties with these
+    terms, Airy order and root `switches` (e.g. "clamp { ... }") added."""
     def edit(text):
         text, n = re.subn(r"^kinematics[^\n]*\n\{.*?^\}", kinematics_block(terms), text, count=1,
                           flags=re.M | re.S)
@@ -104,8 +106,57 @@ def write_case(work, terms, airy):
         text, n = re.subn(r"airyOrder\s+\d+;", "airyOrder %d;" % airy, text, count=1)
         if n != 1:
             sys.exit("no airyOrder in cases/aileron/constant/shellProperties")
-        return text
+        return re.sub(r"^membrane", switches + "\nmembrane", text, count=1, flags=re.M) if switches else text
     rootSwitchStudy.scratch_shell_case(work, edit)
+
+
+# A foam foundation of modulus k = 2 E_f / t_f (N/m^3) under the clamped depth
+# Lc = 30 mm: k_w = k Lc, k_s = k Lc^3 / 12 (docs/model.md 3.2)
+FOAM_DEPTH = 0.03
+
+
+def foam_clamp(k):
+    return "clamp { rootDisplacementStiffness %.6g; rootSlopeStiffness %.6g; }" % (
+        k * FOAM_DEPTH, k * FOAM_DEPTH ** 3 / 12)
+
+
+def clamp_map(app, degree, basis, airy, foams, out, scratch):
+    """F1, F2 and the stable unloaded states of one ansatz with a foam clamp of
+    each modulus (and the perfect clamp first): OUT/ansatz-<basis>-d<degree>-clamp.csv."""
+    terms = ansatz(degree, basis=basis)
+    rows = []
+    for k in [None] + list(foams):
+        work = os.path.join(scratch, "clamp%s" % ("rigid" if k is None else "%g" % k))
+        write_case(work, terms, airy, "" if k is None else foam_clamp(k))
+        res, seconds = run(app, work, [])
+        row = {"basis": basis, "degree": degree, "coordinates": len(terms) + (0 if k is None else 2),
+               "airyOrder": airy, "foam_N_m3": "" if k is None else k, "wall_s": round(seconds, 1)}
+        if res.returncode != 0:
+            row["error"] = (res.stdout + res.stderr).strip().splitlines()[-1][:200]
+        else:
+            t = json.load(open(os.path.join(work, "postProcessing", "shellEquilibria", "thresholds.json")))
+            names = [x.name for x in terms] + ([] if k is None else ["qc", "qs"])
+            full = kinematics.terms_of_list(terms, names)
+            rot = lambda q: math.degrees(float(kinematics.w_derivative(full, [q[n] for n in names], 1, 0, LX, 0.0,
+                                                                         LX, LY)))
+            found = t.get("unloadedStableStatesFound", [t["unloaded"]])
+            row.update(F2_N=t.get("F2"), F1_N=t.get("F1"), tipRotation_deg=round(rot(t["unloaded"]), 2),
+                       unloadedStable=t.get("unloadedStableEquilibria"),
+                       unloadedTipRotations_deg=" ".join("%.1f" % rot(q) for q in found),
+                       monostableUnloaded=t.get("monostableUnloaded"))
+        print("degree %d %s, foam %s: F2 %s N, F1 %s N, stable unloaded %s (%s deg), %.0f s" % (
+            degree, basis, "rigid" if k is None else "%g N/m^3" % k, row.get("F2_N"), row.get("F1_N"),
+            row.get("unloadedStable"), row.get("unloadedTipRotations_deg"), seconds), flush=True)
+        rows.append(row)
+    keys = ["basis", "degree", "coordinates", "airyOrder", "foam_N_m3", "F2_N", "F1_N", "tipRotation_deg",
+            "unloadedStable", "unloadedTipRotations_deg", "monostableUnloaded", "wall_s", "error"]
+    path = os.path.join(out, "ansatz-%s-d%d-clamp.csv" % (basis, degree))
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=keys)
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: r.get(k, "") for k in keys})
+    print("wrote", path)
 
 
 def run(app, work, extra):
@@ -189,8 +240,17 @@ def main():
     ap.add_argument("--no-odd", action="store_true", help="skip the variants with the terms odd in y")
     ap.add_argument("--second-airy", type=int, default=0, metavar="ORDER",
                     help="the second Airy order from degree 5 on (default: 12 below degree 8, 14 from it)")
+    ap.add_argument("--foam", type=float, nargs="+", metavar="K",
+                    help="only map the imperfect clamp: the ansatz of --max-degree with a foam clamp of each "
+                         "modulus K (N/m^3; k_w = K 0.03 m, k_s = K 0.03^3/12 m^3) and the rigid one, Airy --airy")
     a = ap.parse_args()
     app = os.path.join(a.build, "apps", "shellEquilibria")
+    if a.foam:
+        os.makedirs(a.out, exist_ok=True)
+        scratch = tempfile.mkdtemp(prefix="ansatzClamp-")
+        clamp_map(app, a.max_degree, a.basis, a.airy, a.foam, a.out, scratch)
+        shutil.rmtree(scratch, ignore_errors=True)
+        return
     if a.choose is not None:
         scratch = tempfile.mkdtemp(prefix="ansatzChoose-")
         chosen = choose(app, a.choose, a.max_degree, a.airy, scratch, a.basis)

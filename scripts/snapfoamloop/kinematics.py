@@ -33,11 +33,16 @@ def describe(t):
 def terms_of(entries, names=None):
     """The Terms of shellProperties' Entries (kinematics {} in order, then the
     root coordinates among `names`, the case's coordinate names)."""
-    out = []
-    for name, t in entries.sub("kinematics").items():
-        out.append(Term(name, int(t["xPower"]), int(t["yPower"]), float(t["coefficient"]),
-                        int(t.get("xLegendre", 0)), int(t.get("yLegendre", 0))))
-    for name in names or []:
+    out = [Term(name, int(t["xPower"]), int(t["yPower"]), float(t["coefficient"]),
+                int(t.get("xLegendre", 0)), int(t.get("yLegendre", 0)))
+           for name, t in entries.sub("kinematics").items()]
+    return terms_of_list(out, names or [])
+
+
+def terms_of_list(terms, names):
+    """`terms` (kinematics {} as Terms) with the root coordinates among `names` appended."""
+    out = list(terms)
+    for name in names:
         if name in ROOT_TERMS and all(t.name != name for t in out):
             a, b, c = ROOT_TERMS[name]
             out.append(Term(name, a, b, c))

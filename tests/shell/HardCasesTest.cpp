@@ -397,3 +397,25 @@ TEST(HardCases, BranchFollowingAndThresholdsRefuseBadInput)
     expectInputError([&] { followStableBranchToFold(model, tip, Eigen::Vector3d::Zero(), 0.0, INFINITY); },
                      "end load");
 }
+
+// Near a minimum far from the origin the energy's value is a sum of terms far
+// larger than the decrease a Newton step makes, so Armijo's test sees only
+// round-off. Newton must still converge on the gradient (it stalled before:
+// zero-length steps at a relative gradient of 3e-9 with 36 coordinates under
+// a large flow load). A quadratic with its minimum at 3e4: the value's terms
+// are 1e10, the decrease from 1e-5 away 1e-8.
+TEST(HardCases, NewtonConvergesWhereTheValueIsAtItsRoundOff)
+{
+    const Eigen::Vector3d A(1.0, 10.0, 100.0), xStar(3e4, -2e4, 1e4);
+    EnergyPolynomial E(3);
+    E.addQuadraticForm(A.asDiagonal().toDenseMatrix());
+    E.addLinear(-A.cwiseProduct(xStar));
+    E.constant() = 0.5 * xStar.dot(A.cwiseProduct(xStar));
+    const Eigen::Vector3d start = xStar + Eigen::Vector3d(1e-5, -1e-5, 1e-5);
+    MinimiserOptions o;
+    ASSERT_GT(relativeLoadedGradient(E, Eigen::Vector3d::Zero(), start), o.gradientTolerance);
+    const MinimiserResult r = minimiseLoadedEnergy(E, Eigen::Vector3d::Zero(), start, o);
+    EXPECT_TRUE(r.converged) << r.message;
+    EXPECT_LT(r.iterations, 10) << r.message;
+    EXPECT_LT((r.x - xStar).norm(), 1e-9 * xStar.norm());
+}

@@ -5,6 +5,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <limits>
 #include <nlopt.hpp>
 #include <sstream>
 #include <vector>
@@ -28,7 +29,21 @@ struct LoadedEnergy {
     {
         return g.norm() / (H.norm() * (x.norm() + 1.0) + f.norm());
     }
+    /// The relative gradient that round-off alone leaves at x: 64 unit
+    /// round-offs of the summed absolute terms (energy and load). Many
+    /// coordinates under a large load cancel terms far larger than the
+    /// gradient, and Newton then stalls above a fixed tolerance.
+    double relativeRoundoff(const Eigen::MatrixXd& H, const Eigen::VectorXd& x) const
+    {
+        const Eigen::VectorXd terms = energy.gradientTermMagnitudes(x) + f.cwiseAbs();
+        return 64.0 * std::numeric_limits<double>::epsilon() * terms.norm()
+               / (H.norm() * (x.norm() + 1.0) + f.norm());
+    }
 };
+
+// Iterations before the round-off floor is computed (it costs a copy of the
+// polynomial): a well-conditioned minimisation converges long before.
+constexpr int kRoundoffCheckAfter = 30;
 
 double endEigenvalue(const Eigen::MatrixXd& H)
 {
@@ -44,11 +59,18 @@ void newton(const LoadedEnergy& le, const MinimiserOptions& options, MinimiserRe
     Eigen::VectorXd g(n), gTrial(n);
     Eigen::MatrixXd H(n, n), HTrial(n, n);
     double value = le.evaluate(x, g, H);
+    double tolerance = options.gradientTolerance;
     for (int it = 0; it < options.maxIterations; ++it, ++out.iterations) {
         const auto eig = symmetricSpectrum(H, "local minimiser: Hessian at an iterate");
         out.residual = le.relativeGradient(g, H, x);
         out.smallestEigenvalue = eig.eigenvalues()[0];
-        if (out.residual < options.gradientTolerance && out.smallestEigenvalue > 0) { out.converged = true; return; }
+        if (it == kRoundoffCheckAfter && out.residual >= tolerance) {
+            // Stalled above the tolerance: where round-off is the floor, the
+            // floor is the tolerance (said in the result, never silent).
+            out.roundoffFloor = le.relativeRoundoff(H, x);
+            tolerance = std::max(tolerance, out.roundoffFloor);
+        }
+        if (out.residual < tolerance && out.smallestEigenvalue > 0) { out.converged = true; return; }
         const double lambdaMax = std::max(std::abs(eig.eigenvalues()[n - 1]), 1e-300);
         Eigen::VectorXd shifted = eig.eigenvalues();
         for (Eigen::Index i = 0; i < n; ++i) shifted[i] = std::max(std::abs(shifted[i]), 1e-8 * lambdaMax);
@@ -57,10 +79,19 @@ void newton(const LoadedEnergy& le, const MinimiserOptions& options, MinimiserRe
         const double slope = g.dot(step);
         bool accepted = false;
         double alpha = 1.0;
+        // Near a minimum the decrease Armijo asks for falls below the
+        // round-off of the energy's value (a sum of terms far larger than it,
+        // under a large load): there a step is taken when the value is level
+        // to that round-off and the gradient shrinks. (Accepting any level
+        // step stalled Newton: 470 zero-length steps at a relative gradient
+        // of 3e-9, 36 coordinates under 256 times the 5 m/s flow load.)
+        // (the size of the terms: the value, the load's work and x.H.x)
+        const double level = 1e-12 * (std::abs(value) + std::abs(le.f.dot(x)) + std::abs(x.dot(H * x)));
+        const double gNorm = g.norm();
         for (int k = 0; k < 60 && !accepted; ++k, alpha *= 0.5) {
             const Eigen::VectorXd trial = x + alpha * step;
             const double v = le.evaluate(trial, gTrial, HTrial);
-            if (v <= value + 1e-4 * alpha * slope || std::abs(v - value) <= 1e-15 * std::abs(value)) {
+            if (v <= value + 1e-4 * alpha * slope || (std::abs(v - value) <= level && gTrial.norm() < gNorm)) {
                 x = trial;
                 value = v;
                 g = gTrial;
@@ -72,7 +103,7 @@ void newton(const LoadedEnergy& le, const MinimiserOptions& options, MinimiserRe
     }
     out.residual = le.relativeGradient(g, H, x);
     out.smallestEigenvalue = endEigenvalue(H);
-    out.converged = out.residual < options.gradientTolerance && out.smallestEigenvalue > 0;
+    out.converged = out.residual < tolerance && out.smallestEigenvalue > 0;
 }
 
 void lbfgs(const LoadedEnergy& le, const MinimiserOptions& options, MinimiserResult& out, std::ostringstream& msg)
@@ -135,6 +166,9 @@ MinimiserResult minimiseLoadedEnergy(const EnergyPolynomial& scaledEnergy, const
     msg << (out.converged ? "converged" : "NOT converged") << " after " << out.iterations
         << " iterations, relative gradient " << out.residual << ", smallest Hessian eigenvalue "
         << out.smallestEigenvalue;
+    if (out.roundoffFloor > options.gradientTolerance)
+        msg << " (tolerance " << options.gradientTolerance << " raised to the round-off floor "
+            << out.roundoffFloor << ")";
     out.message = msg.str();
     return out;
 }

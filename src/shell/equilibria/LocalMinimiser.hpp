@@ -31,6 +31,10 @@ struct MinimiserResult {
     bool converged = false;          ///< gradient below tolerance and Hessian positive definite
     double residual = 0;             ///< relative gradient at x
     double smallestEigenvalue = 0;   ///< of the Hessian at x
+    /// The relative gradient round-off leaves (0: not needed): computed when
+    /// Newton has not converged after 30 iterations, and then the tolerance
+    /// when larger (many coordinates under a large load).
+    double roundoffFloor = 0;
     std::string message;
 };
 

@@ -319,6 +319,16 @@ Eigen::MatrixXd EnergyPolynomial::hessianDirectionalDerivative(const Eigen::Ref<
     return T;
 }
 
+Eigen::VectorXd EnergyPolynomial::gradientTermMagnitudes(const Eigen::Ref<const Eigen::VectorXd>& q) const
+{
+    SNAPFOAM_ASSERT(q.size() == n_, "state has the wrong size");
+    EnergyPolynomial a(*this);
+    for (auto* t : {&a.c1_, &a.c2_, &a.c3_, &a.c4_})
+        for (double& v : *t) v = std::abs(v);
+    a.pack();
+    return a.gradient(q.cwiseAbs());
+}
+
 EnergyPolynomial EnergyPolynomial::scaled(const Eigen::Ref<const Eigen::VectorXd>& s) const
 {
     SNAPFOAM_ASSERT(s.size() == n_, "scale has the wrong size");

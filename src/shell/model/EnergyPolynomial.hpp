@@ -65,6 +65,13 @@ public:
     Eigen::MatrixXd hessianDirectionalDerivative(const Eigen::Ref<const Eigen::VectorXd>& q,
                                                  const Eigen::Ref<const Eigen::VectorXd>& v) const;
 
+    /// Sum over the terms of each gradient component of their absolute
+    /// values at q: the scale of the gradient's round-off (unit round-off
+    /// times this, times the operations' count), where the terms cancel near
+    /// an equilibrium. Builds a copy with absolute coefficients: for the rare
+    /// caller that needs the round-off floor, not the hot path.
+    Eigen::VectorXd gradientTermMagnitudes(const Eigen::Ref<const Eigen::VectorXd>& q) const;
+
     /// The same function of the scaled coordinates qs, q = diag(scale) qs.
     EnergyPolynomial scaled(const Eigen::Ref<const Eigen::VectorXd>& scale) const;
 
