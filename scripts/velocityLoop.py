@@ -41,6 +41,16 @@ from snapfoamloop.lock import Lock, LockBusy  # noqa: E402
 HOMOTOPY_MAX_COORDINATES = 8  # as shellEquilibria's homotopyMaxCoordinates (3^N paths)
 
 
+def failure_reason(text):
+    """The line of a tool's failure that says why: the one after OpenFOAM's
+    'FOAM FATAL ERROR' banner where there is one, else the first line."""
+    lines = [l.strip() for l in text.splitlines() if l.strip()]
+    for i, l in enumerate(lines):
+        if "FATAL ERROR" in l and i + 1 < len(lines):
+            return lines[0].rstrip(":") + ": " + lines[i + 1]
+    return lines[0] if lines else text
+
+
 class InputError(Exception):
     """Bad inputs: exit 2 with the message, nothing run."""
 
@@ -177,7 +187,7 @@ class Context:
             up = self.shell(q, [f * ratio for f in forces])
             down = self.shell(q, [0.0] * len(q))
         except coupling.CouplingError as e:
-            return None, None, str(e).splitlines()[0]
+            return None, None, failure_reason(str(e))
         above = below = None
         if up["snapped"] and up.get("snapLoadFraction") is not None:
             above = U * math.sqrt(1.0 + up["snapLoadFraction"] * (ratio - 1.0))

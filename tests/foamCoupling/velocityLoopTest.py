@@ -741,6 +741,12 @@ def do_coupling(args):
     ends."""
     sys.path.insert(0, os.path.join(HERE, "..", "..", "scripts"))
     from snapfoamloop import coupling
+    import velocityLoop
+    # a failed frozen-direction estimate records why, not OpenFOAM's banner
+    why = velocityLoop.failure_reason("shellStep failed:\n\n\n--> FOAM FATAL ERROR: \nquasi-static step: the landing "
+                                      "is not a converged stable minimum\n\n    From function main")
+    check(why == "shellStep failed: quasi-static step: the landing is not a converged stable minimum",
+          f"failure_reason kept {why!r}")
 
     class Cfg:
         relaxation, tolerance, maxFixedPoint, stallWindow = 0.5, 1e-6, 40, 3
