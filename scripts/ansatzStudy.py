@@ -243,8 +243,16 @@ def main():
     ap.add_argument("--foam", type=float, nargs="+", metavar="K",
                     help="only map the imperfect clamp: the ansatz of --max-degree with a foam clamp of each "
                          "modulus K (N/m^3; k_w = K 0.03 m, k_s = K 0.03^3/12 m^3) and the rigid one, Airy --airy")
+    ap.add_argument("--merge", nargs="+", metavar="CSV",
+                    help="only merge earlier runs' CSVs into OUT/NAME.csv and its plot (no runs)")
+    ap.add_argument("--name", default="ansatz", help="with --merge: the output's name")
     a = ap.parse_args()
     app = os.path.join(a.build, "apps", "shellEquilibria")
+    if a.merge:
+        rows = [r for path in a.merge for r in read_rows(path)]
+        rows.sort(key=lambda r: (r.get("basis", ""), r["oddInY"], r["degree"], r["airyOrder"]))
+        write_rows(rows, os.path.join(a.out, a.name + ".csv"), os.path.join(a.out, a.name + ".png"))
+        return
     if a.foam:
         os.makedirs(a.out, exist_ok=True)
         scratch = tempfile.mkdtemp(prefix="ansatzClamp-")
@@ -304,64 +312,105 @@ def main():
                   % (degree, " + odd" if odd else "", len(terms), airy, row["F2_N"], row["F1_N"],
                      row["tipRotation_deg"], row["unloadedStable"], row["unloadedMethod"][:40], seconds))
             rows.append(row)
-    keys = ["basis", "degree", "oddInY", "coordinates", "airyOrder", "F2_N", "F1_N", "tipRotation_deg", "tipDeflection_m",
-            "edgeDeflection_m", "unloadedStable", "unloadedTipRotations_deg", "monostableUnloaded", "homotopyPaths", "homotopyFinite",
-            "homotopyReal", "homotopy_s", "wall_s", "unloadedMethod", "method", "terms", "error"]
-    with open(os.path.join(a.out, "ansatz%s.csv" % suffix), "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=keys)
-        w.writeheader()
-        for r in rows:
-            w.writerow({k: r.get(k, "") for k in keys})
-    plot(rows, os.path.join(a.out, "ansatz%s.png" % suffix))
-    print("\n| complete degree | odd in y | N | Airy order | F2 (N) | F1 (N) | unloaded tip rotation (deg) |"
-          " stable unloaded states (tip rotation, deg) | homotopy paths / finite / real at F = 0 | wall s |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
-    f = lambda v, s="%.3f": "none" if v in (None, "") else s % v
-    for r in rows:
-        if "error" in r:
-            print("| %d | %s | %d | %d | failed: %s |" % (r["degree"], "yes" if r["oddInY"] else "no",
-                                                         r["coordinates"], r["airyOrder"], r["error"]))
-            continue
-        print("| %d | %s | %d | %d | %s | %s | %.2f | %s: %s%s | %s | %.2f |" % (
-            r["degree"], "yes" if r["oddInY"] else "no", r["coordinates"], r["airyOrder"], f(r["F2_N"]),
-            f(r["F1_N"]), r["tipRotation_deg"], r["unloadedStable"], r["unloadedTipRotations_deg"],
-            " (exhaustive)" if r["unloadedMethod"].startswith("exhaustive") else " (found by Newton)",
-            "%d / %d / %d" % (r["homotopyPaths"], r["homotopyFinite"], r["homotopyReal"])
-            if "homotopyPaths" in r else "-", r["wall_s"]))
+    write_rows(rows, os.path.join(a.out, "ansatz%s.csv" % suffix), os.path.join(a.out, "ansatz%s.png" % suffix))
     shutil.rmtree(scratch, ignore_errors=True)
 
 
+KEYS = ["basis", "degree", "oddInY", "coordinates", "airyOrder", "F2_N", "F1_N", "tipRotation_deg", "tipDeflection_m",
+        "edgeDeflection_m", "unloadedStable", "unloadedTipRotations_deg", "monostableUnloaded", "homotopyPaths",
+        "homotopyFinite", "homotopyReal", "homotopy_s", "wall_s", "unloadedMethod", "method", "terms", "error"]
+
+
+def write_rows(rows, csv_path, png_path):
+    """The study's CSV, its plot and the markdown table (printed)."""
+    with open(csv_path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=KEYS)
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: r.get(k, "") for k in KEYS})
+    plot(rows, png_path)
+    print("\n| basis | complete degree | odd in y | N | Airy order | F2 (N) | F1 (N) | unloaded tip rotation (deg) |"
+          " stable unloaded states (tip rotation, deg) | homotopy paths / finite / real at F = 0 | wall s |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    f = lambda v, s="%.3f": "none" if v in (None, "") else s % v
+    for r in rows:
+        if "error" in r:
+            print("| %s | %d | %s | %d | %d | failed: %s |" % (r.get("basis", "monomial"), r["degree"],
+                  "yes" if r["oddInY"] else "no", r["coordinates"], r["airyOrder"], r["error"]))
+            continue
+        print("| %s | %d | %s | %d | %d | %s | %s | %.2f | %s: %s%s | %s | %.1f |" % (
+            r.get("basis", "monomial"), r["degree"], "yes" if r["oddInY"] else "no", r["coordinates"], r["airyOrder"],
+            f(r["F2_N"]), f(r["F1_N"]), r["tipRotation_deg"], r["unloadedStable"], r["unloadedTipRotations_deg"],
+            " (exhaustive)" if str(r["unloadedMethod"]).startswith("exhaustive") else " (found by Newton)",
+            "%d / %d / %d" % (r["homotopyPaths"], r["homotopyFinite"], r["homotopyReal"])
+            if r.get("homotopyPaths") not in (None, "") else "-", r["wall_s"]))
+
+
+def read_rows(path):
+    """Rows of an ansatz CSV with their numbers typed (for --merge)."""
+    ints = ("degree", "oddInY", "coordinates", "airyOrder", "unloadedStable", "homotopyPaths", "homotopyFinite",
+            "homotopyReal")
+    floats = ("F2_N", "F1_N", "tipRotation_deg", "tipDeflection_m", "edgeDeflection_m", "homotopy_s", "wall_s")
+    rows = []
+    for r in csv.DictReader(open(path)):
+        r = {k: v for k, v in r.items() if v != ""}
+        for k in ints:
+            if k in r:
+                r[k] = int(r[k])
+        for k in floats:
+            if k in r:
+                r[k] = float(r[k])
+        r.setdefault("F2_N", None)
+        r.setdefault("F1_N", None)
+        r.setdefault("basis", "monomial")
+        rows.append(r)
+    return rows
+
+
 def plot(rows, path):
+    """F2, F1, the unloaded tip rotation and the cost against N: one line per
+    basis and y-parity at Airy order 8 and one at each row's higher order."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     ok = [r for r in rows if "error" not in r]
-    fig, ax = plt.subplots(1, 3, figsize=(15, 4.6))
-    for odd, airy, style in ((False, 8, "o-"), (False, 12, "s--"), (True, 8, "^:"), (True, 12, "v:")):
-        sel = [r for r in ok if r["oddInY"] == odd and r["airyOrder"] == airy]
-        if airy == 12:  # the order-12 line starts from the order-8 value at the lowest degrees
-            sel = [r for r in ok if r["oddInY"] == odd and (r["airyOrder"] == 12 or r["degree"] < 5)]
-        if not sel:
-            continue
-        lab = ("even" if not odd else "even + odd") + " in y, Airy %d" % airy
-        n = [r["coordinates"] for r in sel]
-        ax[0].plot(n, [r["F2_N"] if r["F2_N"] is not None else float("nan") for r in sel], style, label="F2, " + lab)
-        ax[0].plot(n, [r["F1_N"] if r["F1_N"] is not None else float("nan") for r in sel], style, alpha=0.5,
-                   label="F1, " + lab)
-        ax[1].plot(n, [r["tipRotation_deg"] for r in sel], style, label=lab)
-        ax[2].semilogy(n, [r["wall_s"] for r in sel], style, label="shellEquilibria, " + lab)
-        hs = [r for r in sel if "homotopy_s" in r]
-        if hs:
-            ax[2].semilogy([r["coordinates"] for r in hs], [max(r["homotopy_s"], 1e-3) for r in hs], style,
-                           alpha=0.5, label="homotopy at F = 0, " + lab)
-    ax[0].set(xlabel="coordinates N", ylabel="tip load (N)", title="Bistability thresholds (shallow tip load)")
-    ax[1].set(xlabel="coordinates N", ylabel="unloaded tip rotation (deg)", title="Unloaded shape")
-    ax[2].set(xlabel="coordinates N", ylabel="wall time (s)", title="Cost")
+    fig, ax = plt.subplots(1, 3, figsize=(15, 4.8))
+    styles = {"monomial": ("o", "tab:blue"), "legendre": ("s", "tab:red")}
+    for basis in sorted({r.get("basis", "monomial") for r in ok}):
+        marker, colour = styles.get(basis, ("^", "tab:green"))
+        for odd in (False, True):
+            for higher in (False, True):
+                sel = [r for r in ok if r.get("basis", "monomial") == basis and bool(r["oddInY"]) == odd]
+                by_degree = {}
+                for r in sel:
+                    keep = by_degree.get(r["degree"])
+                    if keep is None or (r["airyOrder"] > keep["airyOrder"]) == higher:
+                        by_degree[r["degree"]] = r
+                sel = [by_degree[d] for d in sorted(by_degree)]
+                if not sel or (higher and all(r["airyOrder"] == 8 for r in sel)):
+                    continue
+                lab = "%s%s, Airy %s" % (basis, " + odd in y" if odd else "", "12-14" if higher else "8")
+                style = dict(marker=marker, color=colour, linestyle="--" if higher else "-",
+                             alpha=0.6 if odd else 1.0, markerfacecolor="none" if higher else colour)
+                n = [r["coordinates"] for r in sel]
+                nan = float("nan")
+                ax[0].plot(n, [r["F2_N"] if r["F2_N"] is not None else nan for r in sel], label="F2, " + lab, **style)
+                ax[0].plot(n, [r["F1_N"] if r["F1_N"] is not None else nan for r in sel], label="F1, " + lab,
+                           **dict(style, alpha=0.45))
+                ax[1].plot(n, [r["tipRotation_deg"] for r in sel], label=lab, **style)
+                ax[2].semilogy(n, [r["wall_s"] for r in sel], label="shellEquilibria, " + lab, **style)
+    ax[0].axhline(0.0, color="k", lw=0.6)
+    ax[0].set(xlabel="coordinates N", ylabel="tip load (N)",
+              title="Bistability thresholds (shallow tip load)\nF1 < 0: the opened state survives unloading")
+    ax[1].set(xlabel="coordinates N", ylabel="unloaded tip rotation (deg)", title="Unloaded (curled) shape")
+    ax[2].set(xlabel="coordinates N", ylabel="wall time (s, 2 shared cores)", title="Cost of the tip-load study")
     for x in ax:
         x.grid(alpha=0.3)
         x.legend(fontsize=7)
-    fig.suptitle("Polynomial ansatz of complete degree 3..8 (perfect clamp, paper parameters; "
-                 "scripts/ansatzStudy.py, cases/aileron shell)", fontsize=10)
+    degrees = sorted({r["degree"] for r in ok})
+    fig.suptitle("Polynomial ansatz of complete degree %d..%d (perfect clamp, paper parameters; "
+                 "scripts/ansatzStudy.py, cases/aileron shell)" % (degrees[0], degrees[-1]) if degrees else "",
+                 fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
 
