@@ -183,16 +183,18 @@ def thresholds_of(app, work, terms, airy):
     return (t.get("F2"), t.get("F1"), shape(terms, t["unloaded"])[0]), None, seconds
 
 
-def choose(app, tolerance, max_degree, airy, scratch, basis="monomial"):
+def choose(results_of, tolerance, max_degree, basis="monomial"):
     """Model only what the scene needs: add the terms of the next complete degree
     until F2, F1 (relative to F2) and the unloaded tip rotation (relative to
     itself) change by less than `tolerance` over two consecutive degrees (one
     small change can be a coincidence: the sequence is not monotone). Prints
-    the degrees tried and the kinematics block chosen; returns its terms or None."""
+    the degrees tried and the kinematics block chosen; returns its terms or None.
+    results_of(degree, terms) -> ((F2, F1, tip rotation), error, seconds): a
+    run of shellEquilibria, or the row of a stored study (--merge)."""
     history = []
     for degree in range(3, max_degree + 1):
         terms = ansatz(degree, basis=basis)
-        result, error, seconds = thresholds_of(app, os.path.join(scratch, "choose%d" % degree), terms, airy)
+        result, error, seconds = results_of(degree, terms)
         if error:
             print("degree %d (N = %d): shellEquilibria failed: %s" % (degree, len(terms), error))
             return None
@@ -203,7 +205,7 @@ def choose(app, tolerance, max_degree, airy, scratch, basis="monomial"):
             rot, seconds)
         if len(history) >= 2:
             changes = []
-            for (d0, _, a2, a1, ar), (d1, _, b2, b1, br) in zip(history[-3:-1], history[-2:]):
+            for (d0, _, a2, a1, ar), (d1, _, b2, b1, br) in list(zip(history[:-1], history[1:]))[-2:]:
                 if None in (a2, b2, a1, b1):
                     changes.append(float("inf"))
                     continue
@@ -213,8 +215,8 @@ def choose(app, tolerance, max_degree, airy, scratch, basis="monomial"):
             print(line)
             if len(changes) >= 2 and max(changes[-2:]) < tolerance:
                 degree, terms = history[-2][0], history[-2][1]
-                print("chosen: complete degree %d, N = %d (the next two degrees change F2, F1 and the unloaded "
-                      "tip rotation by less than %g)" % (degree, len(terms), tolerance))
+                print("chosen: complete degree %d, N = %d (F2, F1 and the unloaded tip rotation change by less "
+                      "than %g from the degree below it and to the degree above it)" % (degree, len(terms), tolerance))
                 print(kinematics_block(terms))
                 return terms
         else:
@@ -251,6 +253,17 @@ def main():
     if a.merge:
         rows = [r for path in a.merge for r in read_rows(path)]
         rows.sort(key=lambda r: (r.get("basis", ""), r["oddInY"], r["degree"], r["airyOrder"]))
+        if a.choose is not None:
+            # the rule on a stored study: per degree the row of this basis,
+            # even in y, at the highest Airy order it has
+            def stored(degree, terms):
+                sel = [r for r in rows if r.get("basis") == a.basis and not r["oddInY"] and r["degree"] == degree
+                       and "error" not in r]
+                if not sel:
+                    return None, "no row of degree %d (%s) in the merged CSVs" % (degree, a.basis), 0.0
+                r = max(sel, key=lambda r: r["airyOrder"])
+                return (r["F2_N"], r["F1_N"], r["tipRotation_deg"]), None, r["wall_s"]
+            sys.exit(0 if choose(stored, a.choose, a.max_degree, a.basis) else 2)
         write_rows(rows, os.path.join(a.out, a.name + ".csv"), os.path.join(a.out, a.name + ".png"))
         return
     if a.foam:
@@ -261,7 +274,8 @@ def main():
         return
     if a.choose is not None:
         scratch = tempfile.mkdtemp(prefix="ansatzChoose-")
-        chosen = choose(app, a.choose, a.max_degree, a.airy, scratch, a.basis)
+        chosen = choose(lambda degree, terms: thresholds_of(app, os.path.join(scratch, "choose%d" % degree), terms,
+                                                            a.airy), a.choose, a.max_degree, a.basis)
         shutil.rmtree(scratch, ignore_errors=True)
         sys.exit(0 if chosen else 2)
     os.makedirs(a.out, exist_ok=True)

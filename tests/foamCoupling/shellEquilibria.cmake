@@ -108,3 +108,12 @@ set_tests_properties(foamCoupling.shellEquilibria.richerAnsatzThresholds PROPERT
   PASS_REGULAR_EXPRESSION "richerAnsatzCheck: OK"
   FAIL_REGULAR_EXPRESSION "richerAnsatzCheck: FAILED|Traceback"
   TIMEOUT 600)
+
+# The "model only what the scene needs" rule of ansatzStudy.py --choose on
+# synthetic stored studies with known answers (no tools, a second).
+add_test(NAME foamCoupling.ansatzChoose
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/ansatzChooseTest.py ${CMAKE_CURRENT_BINARY_DIR}/ansatzChoose)
+set_tests_properties(foamCoupling.ansatzChoose PROPERTIES
+  PASS_REGULAR_EXPRESSION "ansatzChooseTest: OK"
+  FAIL_REGULAR_EXPRESSION "ansatzChooseTest: FAILED|Traceback"
+  TIMEOUT 60)
