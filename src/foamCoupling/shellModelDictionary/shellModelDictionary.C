@@ -277,39 +277,32 @@ sh::Kinematics readKinematics
         const Foam::dictionary& t = e.dict();
         sh::PolynomialTerm term;
         term.name = e.keyword();
-        for (const char* key : {"xPower", "yPower"})
+        // The powers a, b (required) and the optional Legendre factors
+        // P_n(2x/Lx - 1), P_m(2y/Ly): the same functions as the monomials of
+        // those degrees, in well-conditioned coordinates.
+        const std::pair<const char*, int*> integers[] =
         {
-            const Foam::label power = readNonNegativeLabel(t, key);
-            if (power > maxPolynomialPower)
+            {"xPower", &term.xPower}, {"yPower", &term.yPower},
+            {"xLegendre", &term.xLegendre}, {"yLegendre", &term.yLegendre}
+        };
+        for (const auto& [key, target] : integers)
+        {
+            const bool optional = target == &term.xLegendre || target == &term.yLegendre;
+            if (optional && !t.found(key, Foam::keyType::LITERAL)) continue;
+            const Foam::label value = readNonNegativeLabel(t, key);
+            if (value > maxPolynomialPower)
             {
                 FatalIOErrorInFunction(t)
                     << "Entry '" << key << "' in " << t.name() << ": value "
-                    << power << " is above " << maxPolynomialPower
-                    << " (the largest power of a kinematics term)"
+                    << value << " is above " << maxPolynomialPower
+                    << (optional ? " (the largest degree of a Legendre factor)"
+                                 : " (the largest power of a kinematics term)")
                     << Foam::nl << Foam::exit(Foam::FatalIOError);
             }
-            (std::string(key) == "xPower" ? term.xPower : term.yPower) =
-                int(power);
+            *target = int(value);
         }
         term.coefficient =
             bounded(t, "coefficient", readFiniteScalar(t, "coefficient"), 1e6, "");
-        // Optional Legendre factors P_n(2x/Lx - 1), P_m(2y/Ly): the same
-        // functions as the monomials of those degrees, well conditioned.
-        for (const char* key : {"xLegendre", "yLegendre"})
-        {
-            if (!t.found(key, Foam::keyType::LITERAL)) continue;
-            const Foam::label degree = readNonNegativeLabel(t, key);
-            if (degree > maxPolynomialPower)
-            {
-                FatalIOErrorInFunction(t)
-                    << "Entry '" << key << "' in " << t.name() << ": value "
-                    << degree << " is above " << maxPolynomialPower
-                    << " (the largest degree of a Legendre factor)"
-                    << Foam::nl << Foam::exit(Foam::FatalIOError);
-            }
-            (std::string(key) == "xLegendre" ? term.xLegendre : term.yLegendre) =
-                int(degree);
-        }
         terms.push_back(term);
     }
     try
