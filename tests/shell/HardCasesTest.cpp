@@ -419,3 +419,32 @@ TEST(HardCases, NewtonConvergesWhereTheValueIsAtItsRoundOff)
     EXPECT_LT(r.iterations, 10) << r.message;
     EXPECT_LT((r.x - xStar).norm(), 1e-9 * xStar.norm());
 }
+
+// A tolerance below what double precision can reach: Newton stalls at the
+// gradient's round-off, and after 30 iterations the tolerance becomes that
+// floor (the classical bound of the gradient's sums), said in the message; a
+// state away from the minimum is still refused.
+TEST(HardCases, NewtonStopsAtTheGradientsRoundOffFloorAndSaysSo)
+{
+    Eigen::Matrix3d A;
+    A << 1.0, 0.3, 0.0, 0.3, 10.0, 2.0, 0.0, 2.0, 100.0;
+    const Eigen::Vector3d xStar(3.1234567, -2.7182818, 1.4142136);
+    EnergyPolynomial E(3);
+    E.addQuadraticForm(A);
+    E.addLinear(-A * xStar);
+    // and a quartic 1/2 (|x|^2 - |xStar|^2)^2, stationary at xStar (which
+    // stays the minimum), so that no step lands on it exactly
+    E.addHalfSquareOfQuadratic(-xStar.squaredNorm(), Eigen::Matrix3d::Identity());
+    MinimiserOptions o;
+    o.gradientTolerance = 1e-30;
+    const MinimiserResult r = minimiseLoadedEnergy(E, Eigen::Vector3d::Zero(), Eigen::Vector3d(0.5, 0.5, 0.5), o);
+    EXPECT_TRUE(r.converged) << r.message;
+    EXPECT_GT(r.roundoffFloor, o.gradientTolerance);
+    EXPECT_LT(r.roundoffFloor, 1e-13);  // a few unit round-offs for three coordinates
+    EXPECT_NE(r.message.find("round-off floor"), std::string::npos) << r.message;
+    EXPECT_LT((r.x - xStar).norm(), 1e-12 * xStar.norm());
+    // the floor never excuses a state that is not a minimum: one iteration allowed
+    o.maxIterations = 1;
+    const MinimiserResult early = minimiseLoadedEnergy(E, Eigen::Vector3d::Zero(), Eigen::Vector3d(0.5, 0.5, 0.5), o);
+    EXPECT_FALSE(early.converged) << early.message;
+}

@@ -29,14 +29,19 @@ struct LoadedEnergy {
     {
         return g.norm() / (H.norm() * (x.norm() + 1.0) + f.norm());
     }
-    /// The relative gradient that round-off alone leaves at x: 64 unit
-    /// round-offs of the summed absolute terms (energy and load). Many
-    /// coordinates under a large load cancel terms far larger than the
-    /// gradient, and Newton then stalls above a fixed tolerance.
+    /// The relative gradient that round-off alone can leave at x: the
+    /// classical bound of a floating-point sum, (terms - 1) unit round-offs
+    /// times the summed absolute terms (energy and load), with the number of
+    /// terms of one gradient component of a quartic in N coordinates, about
+    /// N^3/6 + N^2 + N + 1. Many coordinates under a large load cancel terms
+    /// far larger than the gradient, and Newton then stalls above a fixed
+    /// tolerance (36 coordinates: at 1.4e-10 against 1e-10).
     double relativeRoundoff(const Eigen::MatrixXd& H, const Eigen::VectorXd& x) const
     {
+        const double n = static_cast<double>(x.size());
+        const double count = n * n * n / 6.0 + n * n + n + 1.0;
         const Eigen::VectorXd terms = energy.gradientTermMagnitudes(x) + f.cwiseAbs();
-        return 64.0 * std::numeric_limits<double>::epsilon() * terms.norm()
+        return count * std::numeric_limits<double>::epsilon() * terms.norm()
                / (H.norm() * (x.norm() + 1.0) + f.norm());
     }
 };
