@@ -240,6 +240,8 @@ def main():
                          "the same functions, well conditioned; legendre writes OUT/ansatz-legendre.{csv,png}")
     ap.add_argument("--min-degree", type=int, default=3)
     ap.add_argument("--no-odd", action="store_true", help="skip the variants with the terms odd in y")
+    ap.add_argument("--odd-degrees", type=int, nargs="+", metavar="D",
+                    help="only the variants with the terms odd in y (twist), at these degrees")
     ap.add_argument("--second-airy", type=int, default=0, metavar="ORDER",
                     help="the second Airy order from degree 5 on (default: 12 below degree 8, 14 from it)")
     ap.add_argument("--foam", type=float, nargs="+", metavar="K",
@@ -282,7 +284,9 @@ def main():
     scratch = tempfile.mkdtemp(prefix="ansatzStudy-")
     rows = []
     variants = [(d, False) for d in range(a.min_degree, a.max_degree + 1)]
-    if not a.no_odd:
+    if a.odd_degrees:
+        variants = [(d, True) for d in a.odd_degrees]
+    elif not a.no_odd:
         variants += [(d, True) for d in (4, 5, 6) if a.min_degree <= d <= a.max_degree]
     suffix = "" if a.basis == "monomial" else "-" + a.basis
     for degree, odd in variants:
