@@ -135,10 +135,8 @@ def clamp_map(app, degree, basis, airy, foams, out, scratch):
             row["error"] = (res.stdout + res.stderr).strip().splitlines()[-1][:200]
         else:
             t = json.load(open(os.path.join(work, "postProcessing", "shellEquilibria", "thresholds.json")))
-            names = [x.name for x in terms] + ([] if k is None else ["qc", "qs"])
-            full = kinematics.terms_of_list(terms, names)
-            rot = lambda q: math.degrees(float(kinematics.w_derivative(full, [q[n] for n in names], 1, 0, LX, 0.0,
-                                                                         LX, LY)))
+            full = kinematics.terms_of_list(terms, [] if k is None else ["qc", "qs"])
+            rot = lambda q: shape(full, q)[0]
             found = t.get("unloadedStableStatesFound", [t["unloaded"]])
             row.update(F2_N=t.get("F2"), F1_N=t.get("F1"), tipRotation_deg=round(rot(t["unloaded"]), 2),
                        unloadedStable=t.get("unloadedStableEquilibria"),

@@ -59,7 +59,6 @@ ShellEnergyModel::ShellEnergyModel(const ShellParameters& parameters, const Kine
     if (airyOrder < 0 || airyOrder > 30)
         throw InputError("airyOrder must be between 0 and 30, got " + std::to_string(airyOrder));
     buildBending();
-    bendingDiagonal_ = bending_.hessian(Eigen::VectorXd::Zero(size())).diagonal();
     buildMembrane();
     total_ = bending_;
     total_ += membrane_;
@@ -120,7 +119,7 @@ Eigen::VectorXd ShellEnergyModel::coordinateScale() const
             // slope would over-weight the fast-turning factors (scaled bending
             // Hessian condition 4e7 at degree 9 against 4e4 with this).
             const double Ly = parameters_.planform.Ly, D11 = parameters_.stiffness.D(0, 0);
-            s[j] = std::sqrt(D11 * Lx * Ly / bendingDiagonal_[j]) / Lx;
+            s[j] = std::sqrt(D11 * Lx * Ly / bending_.quadratic(j, j)) / Lx;
             continue;
         }
         // Largest slope w_x (at the corner x = Lx, y = Ly/2) per unit q_j;

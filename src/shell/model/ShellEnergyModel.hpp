@@ -83,7 +83,6 @@ private:
     Kinematics kinematics_;
     int airyOrder_;
     EnergyPolynomial bending_, membrane_, restraint_, total_;
-    Eigen::VectorXd bendingDiagonal_;  // K_jj of the bending form (Legendre terms' scale)
     Eigen::MatrixXd ritzMatrix_;
     Eigen::LLT<Eigen::MatrixXd> ritzFactor_;
     std::vector<Eigen::MatrixXd> loadQuadratic_;  // B_i: b_i = q.B_i.q - beta_i
