@@ -14,10 +14,12 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 
 option(SNAPFOAM_WITH_OPENFOAM "Build the OpenFOAM coupling and utilities" ON)
 option(SNAPFOAM_BUILD_TESTS "Build the GoogleTest suite" ON)
-# Checks of our own code (docs/sanitizers.md): warnings are errors in the
-# shell library, its tests and benches; the sanitizer build instruments the
-# same targets (not the OpenFOAM-linked code, whose headers we do not control).
-option(SNAPFOAM_WERROR "Warnings are errors in src/shell, tests/shell and bench" ON)
+# Checks of our own code (docs/sanitizers.md): warnings are errors in all of it
+# (the shell library, its tests and benches, the OpenFOAM coupling library and
+# the apps; OpenFOAM's headers are system headers, so their warnings do not
+# count); the sanitizer build instruments the shell targets only (not the
+# OpenFOAM-linked code, whose libraries are not instrumented).
+option(SNAPFOAM_WERROR "Warnings are errors in our own code (src, apps, tests/shell, bench)" ON)
 option(SNAPFOAM_SANITIZE "AddressSanitizer + UndefinedBehaviorSanitizer for src/shell, tests/shell and bench" OFF)
 if(SNAPFOAM_SANITIZE AND SNAPFOAM_WITH_OPENFOAM)
   message(FATAL_ERROR "SNAPFOAM_SANITIZE instruments the shell library only: configure a separate build with "

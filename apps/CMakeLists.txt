@@ -25,7 +25,8 @@ function(snapfoam_add_foam_app name)
   add_executable(${name} ${sources})
   target_include_directories(${name} PRIVATE ${dir})
   target_link_libraries(${name} PRIVATE OpenFOAM::finiteVolume snapfoam::foamCoupling ${arg_LINK})
-  target_compile_options(${name} PRIVATE -Wall -Wextra -Wno-unused-parameter)
+  target_compile_options(${name} PRIVATE -Wall -Wextra -Wno-unused-parameter
+                                         $<$<BOOL:${SNAPFOAM_WERROR}>:-Werror>)
   # All apps side by side in build/apps/, whichever folder declared them.
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/apps)
 endfunction()

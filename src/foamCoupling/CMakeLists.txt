@@ -30,4 +30,5 @@ target_link_libraries(snapfoamFoamCoupling PUBLIC OpenFOAM::dynamicFvMesh OpenFO
 # OpenFOAM's own warning set (wmake c++WARN); OpenFOAM headers are system headers here.
 target_compile_options(snapfoamFoamCoupling PRIVATE
   -Wall -Wextra -Wold-style-cast -Wnon-virtual-dtor -Wno-unused-parameter
-  -Wno-invalid-offsetof -Wno-attributes -Wno-unknown-pragmas)
+  -Wno-invalid-offsetof -Wno-attributes -Wno-unknown-pragmas
+  $<$<BOOL:${SNAPFOAM_WERROR}>:-Werror>)

@@ -23,6 +23,9 @@ endfunction()
 foreach(app dictionaryReadingTest fvCFDCheck)
   add_executable(${app} ${app}/${app}.C)
   target_link_libraries(${app} PRIVATE OpenFOAM::finiteVolume snapfoam::foamCoupling)
+  # The apps' warning set (apps/CMakeLists.txt): our own code, warnings are errors.
+  target_compile_options(${app} PRIVATE -Wall -Wextra -Wno-unused-parameter
+                                        $<$<BOOL:${SNAPFOAM_WERROR}>:-Werror>)
 endforeach()
 target_link_libraries(fvCFDCheck PRIVATE
   OpenFOAM::incompressibleTurbulenceModels OpenFOAM::forces Eigen3::Eigen)

@@ -287,7 +287,7 @@ Kinematics richerAnsatz(int n, bool odd)
 // No exact method to compare with beyond three coordinates: every equilibrium
 // that plain Newton reaches from 300 random starts must be one the homotopy
 // found (a miss fails), and the unloaded shell keeps its single stable state.
-// The independent solver PHCpack checks the counts (tests/shell/phcpackCheck.py).
+// The independent solver PHCpack checks the counts (tests/foamCoupling/homotopyCheck.py).
 TEST(AllEquilibria, RicherAnsatzContainsEveryEquilibriumNewtonReaches)
 {
     for (auto [n, odd] : {std::pair{5, false}, std::pair{5, true}}) {

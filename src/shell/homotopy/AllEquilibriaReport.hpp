@@ -2,7 +2,7 @@
 // allEquilibria.json: every equilibrium of the shell at chosen tip loads (the
 // homotopy's), with every path's fate and the polynomial system itself in
 // the scaled coordinates the homotopy solved, so that an independent solver
-// (PHCpack: tests/shell/phcpackCheck.py) can solve the same system.
+// (PHCpack: tests/foamCoupling/homotopyCheck.py) can solve the same system.
 #pragma once
 
 #include "homotopy/AllEquilibria.hpp"
