@@ -38,7 +38,7 @@ import time
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 from snapfoamloop import foamdict, report  # noqa: E402
-from snapfoamloop.figures import data, flow, forces, shapes, tipload  # noqa: E402
+from snapfoamloop.figures import common, data, flow, forces, shapes, tipload  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -64,12 +64,16 @@ def caption(kind, d):
          f"{report.esc(d.shell.model)} surface."
     th = d.thresholds or {}
     return {
-        "tipload": "Left: tip deflection w(L<sub>x</sub>, 0) of the clamped shell against a tip dead load "
-                   "(shallow description, the paper's figure 2), every equilibrium branch of "
-                   "<code>shellEquilibria</code>, stable solid, unstable dashed; F1 = "
+        "tipload": "Top: tip deflection w(L<sub>x</sub>, 0) of the clamped shell against a tip dead load "
+                   "(shallow description, the paper's figure 2) from <code>shellEquilibria</code>: "
+                   + ("the one path traced by continuation from the unloaded state (a richer ansatz or the "
+                      "imperfect clamp: the exhaustive search does not apply), "
+                      if tipload.traced(d) else "every equilibrium branch of the sweep, ")
+                   + "stable solid, unstable dashed; F1 = "
                    f"{report.fmt(th.get('F1'))} N, F2 = {report.fmt(th.get('F2'))} N marked at the folds. "
-                   "Middle and right: the stable shapes at the sweep load nearest F1 (just above) and F2 "
-                   "(just below), the two states between which the shell can jump. " + cs,
+                   "Bottom: at F1 and at F2, the fold state (thresholds.json: the stable branch that ends "
+                   "there) and the other stable state(s) at the same load (the row of each other stable "
+                   "stretch of branches.csv nearest that load): the states between which the shell jumps. " + cs,
         "shapes": "Side view (x, z) of the shell at every step of the velocity loop: centreline y = 0 (thick) and "
                   "outline (free edge and tip, thin), coloured by velocity; one panel per stretch of the loop "
                   "between snaps, the state before a snap dashed black, after it red (compare the paper's "
@@ -139,10 +143,16 @@ def main(argv=None):
         path = os.path.join(out, f"{fid}.png")
         entry = {"id": fid, "title": title, "file": None, "caption": caption(fid, d)}
         try:
+            # (path or None, reason) or, for some figures, (path, reason, notes, info): notes are the parts the
+            # figure could not show (named on the page), info goes to report.json
             result = job(path)
             made, reason = result[0], result[1]
             if len(result) > 2 and result[2]:
-                entry["missing"] = result[2]
+                entry["missing" if fid == "flow" else "notes"] = result[2]
+            if len(result) > 3 and result[3]:
+                entry["info"] = result[3]
+            if made and common.layout(made):
+                entry["layout"] = common.layout(made)
         except Exception as e:  # noqa: BLE001 - one failed figure must not lose the others
             import traceback
             traceback.print_exc()

@@ -214,6 +214,8 @@ def figure_html(f):
         if f.get("missing"):
             extra = ('<p class="missing">Not drawn (no sample): ' + esc("; ".join(f["missing"])) +
                      ". <code>scripts/paperFigures.py --resolve-flow</code> solves them again.</p>")
+        if f.get("notes"):
+            extra += '<p class="missing">Not shown: ' + esc("; ".join(f["notes"])) + ".</p>"
         return (f'<figure id="{esc(f["id"])}"><img src="{esc(f["file"])}" alt="{esc(f["title"])}">'
                 f'<figcaption><b>{esc(f["title"])}.</b> {f["caption"]}</figcaption></figure>{extra}')
     return f'<h3>{esc(f["title"])}</h3><p class="missing">Not drawn: {esc(f["reason"])}.</p>'
@@ -283,7 +285,8 @@ def write(d, out_dir, figures, versions, mesh, command, seconds, flow_note):
         f.write("\n".join(parts))
     os.replace(path + ".tmp", path)
     manifest = {"case": d.name, "scheme": d.scheme, "coordinates": d.names, "made": when,
-                "figures": [{k: f.get(k) for k in ("id", "file", "title", "reason", "missing")} for f in figures],
+                "figures": [{k: f.get(k) for k in ("id", "file", "title", "reason", "missing", "notes",
+                                                          "info", "layout")} for f in figures],
                 "snapThroughVelocity": s.get("snapThroughVelocity"), "snapBackVelocity": s.get("snapBackVelocity"),
                 "F1": (d.thresholds or {}).get("F1"), "F2": (d.thresholds or {}).get("F2"),
                 "flowSolves": s.get("flowSolves"), "cells": d.cells(), "versions": versions, "meshError": mesh}

@@ -8,6 +8,7 @@
 #   report.tools         chromium is installed (./Allwmake installs it): a missing one FAILS
 #   report.geometry      the report's S(x, y) from q against shellSurface's VTK (2 and 3 coordinates)
 #   report.snap          synthetic snapping record on snapCase's shell: 5 figures, all loaded
+#   report.tracedTipLoad traced-path tip-load study (imperfect clamp): two states per 3-D panel
 #   report.noSnap        the real loop on loopCase with the yPlane sample: flow figure from it
 #   report.missingImage  a deleted figure must be detected as not loaded (the negative check)
 
@@ -29,5 +30,6 @@ report_test(tools 60)
 set_tests_properties(foamCoupling.report.tools PROPERTIES FIXTURES_SETUP reportTools)
 report_test(geometry 60 velocityLoopTools)
 report_test(snap 180 "reportTools;velocityLoopTools")
+report_test(tracedTipLoad 120 "reportTools;velocityLoopTools")
 report_test(noSnap 300 "reportTools;velocityLoopTools")
 report_test(missingImage 180 "reportTools;velocityLoopTools")

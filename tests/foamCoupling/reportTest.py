@@ -20,6 +20,9 @@ Usage: reportTest.py <check> --work DIR --apps BUILD/apps --lib BUILD/src/foamCo
   missingImage  the snap report with forces.png deleted in a copy: the check must
                 find exactly that image not loaded and the page must show its warning
                 (the test fails if the missing image is not detected)
+  tracedTipLoad the tip-load figure of a traced-path study (the aileron's shell with an
+                imperfect clamp): two states in each 3-D panel (the fold state and the
+                other stable state at its load), the path drawn as one
   geometry      the report's surface S(x, y) from q (scripts/snapfoamloop/figures/
                 geometry.py) against shellSurface's VTK for loopCase and snapCase: < 1e-6 m
   tools         chromium is installed (./Allwmake installs Debian's chromium)
@@ -283,10 +286,54 @@ def do_snap(args):
           "the page does not name the states around the snaps")
     check("Case <code>snap</code>" in page and "fixedPoint" in page, "captions do not name the case and scheme")
     check("spread of the last solves" in page, "the non-converged step's spread is not in the key numbers")
+    tip = [x for x in manifest["figures"] if x["id"] == "tipload"][0]
+    states = [(p["fold"], p["states"]) for p in (tip.get("info") or {}).get("panels", [])]
+    check(states == [("F1", 2), ("F2", 2)], f"states in the tip-load 3-D panels {states}, expected two at F1 and F2")
     check("error bars (error model)" not in page, "an error-model bar quoted for a case the tables are not of")
     for name in ("q1", "q4"):
         check(f"kinematics {name}" in page, f"coordinate {name} missing from the settings table")
     check("q3" not in page.split("Case settings")[1], "a third coordinate q3 appears in the settings")
+
+
+def do_traced_tip_load(args):
+    """The tip-load figure of a traced-path study: the aileron's shell with an
+    imperfect clamp (5 coordinates, q1 q3 q4 qc qs), for which shellEquilibria
+    traces one path by continuation (thresholds.json method) instead of the
+    exhaustive sweep. Its F1 (14.0 N) and F2 (23.5 N) are both on the curled
+    branch's load range (0 to F2), so each 3-D panel must show two states: the
+    fold state and the stable state of the other stretch at that load. The
+    sweep's equal-load rule found at most one (an empty F1 panel on the
+    36-coordinate aileron)."""
+    case = fresh(args.work, "tracedTipLoad")
+    copy_case(os.path.join(ROOT, "cases", "aileron"), case)
+    props = os.path.join(case, "constant", "shellProperties")
+    text = open(props).read()
+    text, n = re.subn(r"^membrane\b", "clamp { rootDisplacementStiffness 3e7; rootSlopeStiffness 2e5; }\nmembrane",
+                      text, count=1, flags=re.M)
+    check(n == 1, "no membrane entry in the aileron's shellProperties to put the clamp before")
+    open(props, "w").write(text)
+    env = tool_environment(args.lib)
+    status, out = run([os.path.join(args.apps, "shellEquilibria"), "-case", case, "-noPlot"], env=dict(env, PWD=case),
+                      cwd=case, timeout=120)
+    check(status == 0, "shellEquilibria on the aileron with an imperfect clamp failed", out)
+    with open(os.path.join(case, "postProcessing", "shellEquilibria", "thresholds.json")) as f:
+        th = json.load(f)
+    check(th["shallowDeadLoad"]["method"].startswith("pseudo-arclength continuation"),
+          f"not a traced-path study: {th['shallowDeadLoad']['method']}")
+    check(th.get("F1") is not None and 0 < th["F1"] < th["F2"], f"F1 {th.get('F1')}, F2 {th.get('F2')}: "
+          "the case was chosen for 0 < F1 < F2 (both folds within the curled branch's loads)")
+    paper_figures(case, env)
+    manifest, page = check_page(case, ("tipload", "shapes3d"))  # shapes3d: the unloaded state alone
+    tip = [x for x in manifest["figures"] if x["id"] == "tipload"][0]
+    info = tip.get("info") or {}
+    check(info.get("traced") is True, f"the figure did not see a traced path: {info}")
+    panels = {p["fold"]: p for p in info.get("panels", [])}
+    for name in ("F1", "F2"):
+        check(name in panels and panels[name]["states"] == 2,
+              f"{name} panel: {panels.get(name)} (expected the fold state and one other stable state)")
+    check(not tip.get("notes"), f"the figure names parts it could not show: {tip.get('notes')}")
+    check("traced by continuation" in page, "the caption does not say the path is traced")
+    print(f"  traced path: F1 {th['F1']:.4g} N, F2 {th['F2']:.4g} N, two states in each 3-D panel")
 
 
 def do_no_snap(args):
@@ -374,7 +421,7 @@ def do_tools(args):
     print(f"  {out.strip().splitlines()[-1]}")
 
 
-CHECKS = {"snap": do_snap, "noSnap": do_no_snap, "missingImage": do_missing_image, "geometry": do_geometry,
+CHECKS = {"snap": do_snap, "noSnap": do_no_snap, "tracedTipLoad": do_traced_tip_load, "missingImage": do_missing_image, "geometry": do_geometry,
           "tools": do_tools}
 
 

@@ -1,25 +1,59 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Shared matplotlib set-up: Agg (headless), fonts readable at the width the
-page shows the figures (about 1000 px for 12 in at 100 dpi), atomic saves."""
+"""Shared matplotlib set-up: Agg (headless), atomic saves, and fonts that are
+readable at the size the page shows the figures.
+
+The page (report.py) shows every figure at PAGE_WIDTH_PX CSS pixels wide, and
+a CSS inch is 96 px. A figure PAGE_WIDTH_IN = PAGE_WIDTH_PX / 96 inches wide
+is therefore shown at its own size whatever the DPI it is saved at (DPI only
+sets the sharpness), so a font of s pt in matplotlib is s pt on the page.
+Every figure is made that wide and no text is below MIN_FONT_PT; save()
+measures both on the figure it writes (layout(), in report.json, checked by
+tests/foamCoupling/reportTest.py against the width Chromium displays)."""
 import os
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.text  # noqa: E402
 
-plt.rcParams.update({"font.size": 11, "axes.titlesize": 11, "axes.labelsize": 11, "legend.fontsize": 9,
-                     "xtick.labelsize": 10, "ytick.labelsize": 10, "figure.dpi": 100})
+PAGE_WIDTH_PX = 1168
+PAGE_WIDTH_IN = PAGE_WIDTH_PX / 96.0
+MIN_FONT_PT = 10.0
+DPI = 144  # 1.5 device pixels per CSS pixel: sharp on high-density screens
 
-DPI = 110
+plt.rcParams.update({"font.size": 11, "axes.titlesize": 11, "axes.labelsize": 11, "legend.fontsize": 10,
+                     "xtick.labelsize": 10, "ytick.labelsize": 10, "figure.dpi": 100,
+                     "figure.titlesize": 12})
+
+_LAYOUT = {}
+
+
+def _min_font(fig):
+    """The smallest font (pt) of any visible, non-empty text of the figure
+    (titles, labels, tick labels, legends, annotations)."""
+    def shown(t):
+        return t.get_visible() and t.get_text().strip() and (t.axes is None or t.axes.get_visible())
+    sizes = [t.get_fontsize() for t in fig.findobj(matplotlib.text.Text) if shown(t)]
+    return min(sizes) if sizes else None
 
 
 def save(fig, path):
+    fig.canvas.draw()  # ticks and legends are made at draw time
+    width_in = float(fig.get_size_inches()[0])
+    min_pt = _min_font(fig)
     tmp = path + ".tmp.png"
     fig.savefig(tmp, dpi=DPI)
     os.replace(tmp, path)
     plt.close(fig)
+    _LAYOUT[os.path.abspath(path)] = {"widthIn": round(width_in, 4), "dpi": DPI,
+                                      "minFontPt": None if min_pt is None else float(min_pt)}
     return path
+
+
+def layout(path):
+    """{widthIn, dpi, minFontPt} of a figure save() wrote, or None."""
+    return _LAYOUT.get(os.path.abspath(path))
 
 
 def segments(points, stable_flags):
