@@ -27,6 +27,7 @@
 // DIR/cpp.json (these timings) for bench/numpyReference.py, which times a
 // plain numpy implementation of the same model on the same coefficients.
 #include "core/Error.hpp"
+#include "core/Json.hpp"
 #include "equilibria/EquilibriumStudy.hpp"
 #include "equilibria/LoadSweep.hpp"
 #include "equilibria/LocalMinimiser.hpp"
@@ -169,25 +170,27 @@ EvalTiming timeEvaluation(const EnergyPolynomial& p, Eigen::VectorXd q, int eval
 
 void writeEnergyJson(const std::string& path, const ShellEnergyModel& m, const Eigen::VectorXd& tip)
 {
+    namespace json = snapfoam::shell::json;
     const auto& p = m.total();
     const int n = p.size();
-    std::ofstream os(path);
-    os.precision(17);
-    os << "{\"n\": " << n << ", \"c0\": " << p.constant() << ", \"c1\": [";
-    for (int i = 0; i < n; ++i) os << (i ? "," : "") << p.linear(i);
-    os << "], \"c2\": [";
-    for (int i = 0; i < n * n; ++i) os << (i ? "," : "") << p.quadratic(i / n, i % n);
-    os << "], \"c3\": [";
-    for (int i = 0; i < n * n * n; ++i) os << (i ? "," : "") << p.cubic(i / (n * n), (i / n) % n, i % n);
-    os << "], \"c4\": [";
+    // Flat row-major coefficient arrays, as bench/numpyReference.py reads them.
+    json::Json c2 = json::Json::array(), c3 = json::Json::array(), c4 = json::Json::array();
+    Eigen::VectorXd c1(n);
+    for (int i = 0; i < n; ++i) c1[i] = p.linear(i);
+    for (int i = 0; i < n * n; ++i) c2.push_back(json::number(p.quadratic(i / n, i % n)));
+    for (int i = 0; i < n * n * n; ++i) c3.push_back(json::number(p.cubic(i / (n * n), (i / n) % n, i % n)));
     for (int i = 0; i < n * n * n * n; ++i)
-        os << (i ? "," : "") << p.quartic(i / (n * n * n), (i / (n * n)) % n, (i / n) % n, i % n);
-    os << "], \"scale\": [";
-    const Eigen::VectorXd s = m.coordinateScale();
-    for (int i = 0; i < n; ++i) os << (i ? "," : "") << s[i];
-    os << "], \"tip\": [";
-    for (int i = 0; i < n; ++i) os << (i ? "," : "") << tip[i];
-    os << "]}\n";
+        c4.push_back(json::number(p.quartic(i / (n * n * n), (i / (n * n)) % n, (i / n) % n, i % n)));
+    json::Json out;
+    out["n"] = n;
+    out["c0"] = json::number(p.constant());
+    out["c1"] = json::array(c1);
+    out["c2"] = c2;
+    out["c3"] = c3;
+    out["c4"] = c4;
+    out["scale"] = json::array(m.coordinateScale());
+    out["tip"] = json::array(tip);
+    json::writeFile(path, out, -1);
 }
 
 struct CaseTiming {
@@ -326,13 +329,17 @@ int main(int argc, char** argv)
         const std::string dir = argv[1];
         const ShellEnergyModel model(paper, Kinematics::paperAnsatz(), 8);
         writeEnergyJson(dir + "/energy.json", model, shallowTipLoadDirection(model));
-        std::ofstream os(dir + "/cpp.json");
-        os.precision(10);
-        os << "{\"eval_s\": " << cases[0].eval.packed << ", \"eval_dense_s\": " << cases[0].eval.dense
-           << ", \"sweep_s\": " << cases[0].sweep << ", \"thresholds_s\": " << cases[0].fastThresholds
-           << ", \"thresholds_dense_s\": " << cases[0].denseThresholds
-           << ", \"equilibria\": " << cases[0].equilibria << ", \"F1\": " << cases[0].F1
-           << ", \"F2\": " << cases[0].F2 << "}\n";
+        namespace json = snapfoam::shell::json;
+        json::Json timing;
+        timing["eval_s"] = json::number(cases[0].eval.packed);
+        timing["eval_dense_s"] = json::number(cases[0].eval.dense);
+        timing["sweep_s"] = json::number(cases[0].sweep);
+        timing["thresholds_s"] = json::number(cases[0].fastThresholds);
+        timing["thresholds_dense_s"] = json::number(cases[0].denseThresholds);
+        timing["equilibria"] = cases[0].equilibria;
+        timing["F1"] = json::number(cases[0].F1);
+        timing["F2"] = json::number(cases[0].F2);
+        json::writeFile(dir + "/cpp.json", timing);
     }
     return 0;
 }
