@@ -238,11 +238,20 @@ def synthetic_snap_case(args, name):
         rows.append(row)
         steps.append({"step": i, "U": U, "direction": direction, "branch": branch, "snapped": snapped})
         if U > 0:
-            s = {"step": i, "U_m_s": U, "scheme": "fixedPoint", "tag": tag, "pass": 0}
+            s = {"step": i, "U_m_s": U, "scheme": "fixedPoint", "tag": tag, "pass": 0, "probe": ""}
             s.update({f"shape_{n}": v for n, v in zip(names, q)})
             s.update({"drag_N": drag, "lift_N": lift, "cells": 14000 + i})
             solves.append(s)
             synthetic_plane(os.path.join(case, "loopWork", tag, "postProcessing", "yPlane", "40"), U, 0.1)
+    # An adaptive schedule's probe that snapped and was bisected away (not promoted): record.py writes its
+    # solve after every step's, with `step` the index of the next accepted step (4, the step before the
+    # snap-through) and its own velocity and snapped shape; it is not a solve of step 4
+    qp = state(Fmax * (3.5 / 3.5) ** 2, opened_id)
+    probe = {"step": 4, "U_m_s": 3.5, "scheme": "fixedPoint", "tag": "probe000.fp0", "pass": 0, "probe": 0}
+    probe.update({f"shape_{n}": v for n, v in zip(names, qp)})
+    probe.update({"drag_N": 0.0015 * 3.5 ** 2, "lift_N": 0.0008 * 3.5 ** 2, "cells": 14100})
+    solves.append(probe)
+    synthetic_plane(os.path.join(case, "loopWork", "probe000.fp0", "postProcessing", "yPlane", "40"), 3.5, 0.1)
     loop = os.path.join(case, "postProcessing", "loop")
     os.makedirs(loop)
     write_csv(os.path.join(loop, "loop.csv"), rows)
@@ -289,6 +298,11 @@ def do_snap(args):
     tip = [x for x in manifest["figures"] if x["id"] == "tipload"][0]
     states = [(p["fold"], p["states"]) for p in (tip.get("info") or {}).get("panels", [])]
     check(states == [("F1", 2), ("F2", 2)], f"states in the tip-load 3-D panels {states}, expected two at F1 and F2")
+    flow_panels = {p["step"]: p for p in ([x for x in manifest["figures"] if x["id"] == "flow"][0].get("info") or {})
+                   .get("panels", [])}
+    check(4 in flow_panels and flow_panels[4]["solve"] == "step004.fp0",
+          f"the flow panel before the snap-through shows solve {flow_panels.get(4)}, not step 4's own step004.fp0 "
+          "(the adaptive schedule's probe row is not a solve of that step)")
     check("error bars (error model)" not in page, "an error-model bar quoted for a case the tables are not of")
     for name in ("q1", "q4"):
         check(f"kinematics {name}" in page, f"coordinate {name} missing from the settings table")

@@ -116,8 +116,14 @@ class CaseData:
         return None
 
     def last_solve(self, step):
-        """The last flow solve of a step (solves.csv): its folder tag and shape."""
-        sel = [s for s in self.solves if int(s["step"]) == int(step)]
+        """The last flow solve of a step (solves.csv): its folder tag and shape.
+        An adaptive schedule's probe that was not accepted as a step has a row
+        of its own whose `step` is the index of the NEXT accepted step (the
+        number of steps when it was taken) and comes after every step's rows:
+        it is another velocity, often on the other branch, never a solve of
+        that step (a promoted probe's solves are written as its step's, with
+        an empty probe cell)."""
+        sel = [s for s in self.solves if int(s["step"]) == int(step) and (s.get("probe") or "") == ""]
         return sel[-1] if sel else None
 
     def plane_sample(self, tag, U=None, q=None):

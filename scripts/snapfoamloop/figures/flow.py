@@ -192,7 +192,9 @@ def draw(d, path):
         axes[k // ncol][k % ncol].set_visible(False)
     fig.suptitle(f"Flow in the symmetry plane y = 0 (OpenFOAM surfaces sample of p and U), case {d.name}")
     fig.tight_layout()
-    return save(fig, path), None, missing
+    info = {"panels": [{"label": label, "step": int(row["step"]), "U_m_s": float(row["U_m_s"]), "solve": tag}
+                       for label, row, tag, q, sample in have]}
+    return save(fig, path), None, missing, info
 
 
 def resolve(d, apps, np_, work, log=print):
