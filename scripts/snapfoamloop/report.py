@@ -13,8 +13,9 @@ import html
 import json
 import math
 import os
+import re
 
-from . import kinematics
+from . import foamdict, kinematics
 from .figures.data import num
 
 CHECK_SCRIPT = """
@@ -92,6 +93,25 @@ def dict_rows(d, prefix=""):
     return rows
 
 
+def settings_rows(path):
+    """(rows, note) of a case dictionary for the settings tables, (None, '') when
+    it does not exist. An #include line (system/shellCoupling includes
+    system/velocityLoop, shown in its own table) is left out and named."""
+    if not os.path.isfile(path):
+        return None, ""
+    with open(path) as f:
+        text = f.read()
+    includes = re.findall(r'^\s*#include\s+"([^"]+)"', text, re.M)
+    text = re.sub(r'^\s*#include\s+"[^"]+"[^\n]*$', "", text, flags=re.M)
+    try:
+        values = foamdict.parse(text, path)
+    except foamdict.DictError as e:
+        return [("(not read)", esc(str(e)))], ""
+    values.pop("FoamFile", None)
+    note = f"; it includes {', '.join(includes)} (that table)" if includes else ""
+    return dict_rows(values), note
+
+
 def force_with_bar(r, key, mesh):
     """'23.46 N' plus the spread of a non-converged fixed point and, where the
     case has one, the error model's bar for its settings (figures/data.py
@@ -105,6 +125,27 @@ def force_with_bar(r, key, mesh):
     if rel is not None and v != 0.0:
         s += f" &plusmn; {rel * abs(v):.2g} N (error model: {100 * rel:.2g}%)"
     return s
+
+
+def bracket_pm(v, bracket):
+    """'2.75 &plusmn; 0.25 m/s': the middle of the snap's bracket (the last
+    velocity on the old branch, the first on the new) and its half-width; the
+    recorded velocity when there is no bracket."""
+    if not bracket or len(bracket) != 2 or None in bracket:
+        return f"{v:g} m/s (no bracket recorded)"
+    lo, hi = sorted(float(x) for x in bracket)
+    return f"{(lo + hi) / 2:.4g} &plusmn; {(hi - lo) / 2:.2g} m/s"
+
+
+def snap_velocity(v, bracket, errors):
+    text = bracket_pm(v, bracket)
+    if bracket and len(bracket) == 2 and None not in bracket:
+        text += f" (the snap happened between {bracket[0]:g} and {bracket[1]:g} m/s; first velocity on the new " \
+                f"branch {v:g} m/s)"
+    e = (errors or {}).get("snapVelocity")
+    if e is not None:
+        text += f"; error model &plusmn; {e:.2g} m/s"
+    return text
 
 
 def chosen_rows(d):
@@ -139,10 +180,16 @@ def chosen_rows(d):
 def key_numbers(d, mesh, versions, extra):
     K = []  # (quantity, value html, source)
     th = d.thresholds or {}
+    errors = (mesh or {}).get("errors") or {}
+
+    def threshold(v):
+        if v is None:
+            return "none"
+        rel = errors.get("thresholds")
+        return f"{v:.4g} N" + (f" &plusmn; {rel * abs(v):.2g} N (error model: {100 * rel:.2g}%)" if rel else "")
     if th:
-        K.append(("F1 (snap-back threshold, tip dead load)", f"{th.get('F1'):.4g} N" if th.get("F1") else "none",
-                  "shellEquilibria/thresholds.json"))
-        K.append(("F2 (snap-through threshold, tip dead load)", f"{th.get('F2'):.4g} N" if th.get("F2") else "none",
+        K.append(("F1 (snap-back threshold, tip dead load)", threshold(th.get("F1")), "shellEquilibria/thresholds.json"))
+        K.append(("F2 (snap-through threshold, tip dead load)", threshold(th.get("F2")),
                   "shellEquilibria/thresholds.json"))
     else:
         K.append(("F1, F2", "not computed (no shellEquilibria output)", ""))
@@ -151,14 +198,12 @@ def key_numbers(d, mesh, versions, extra):
     if d.rows:
         finished = "" if s.get("finished") else " (loop not finished)"
         if s.get("snapThroughVelocity") is not None:
-            lo, hi = s.get("snapThroughBracket") or [None, None]
-            K.append(("snap-through velocity", f"{s['snapThroughVelocity']:g} m/s (between {lo:g} and {hi:g} m/s)",
-                      "loop/loop.json"))
+            K.append(("snap-through velocity", snap_velocity(s["snapThroughVelocity"], s.get("snapThroughBracket"),
+                                                             errors), "loop/loop.json"))
         else:
             K.append(("snap-through velocity", f"none up to {Umax:g} m/s{finished}", "loop/loop.json"))
         if s.get("snapBackVelocity") is not None:
-            lo, hi = s.get("snapBackBracket") or [None, None]
-            K.append(("snap-back velocity", f"{s['snapBackVelocity']:g} m/s (between {lo:g} and {hi:g} m/s)",
+            K.append(("snap-back velocity", snap_velocity(s["snapBackVelocity"], s.get("snapBackBracket"), errors),
                       "loop/loop.json"))
         else:
             why = "" if s.get("snapThroughVelocity") is not None else " (no snap-through to come back from)"
@@ -197,8 +242,15 @@ def key_numbers(d, mesh, versions, extra):
     cells = d.cells()
     level = (d.velocity_loop or {}).get("meshLevel", "?")
     if cells:
-        K.append(("mesh size", f"{cells[0]}-{cells[1]} cells (level {esc(level)}; remeshed at every solve)",
-                  "loop/solves.csv cells"))
+        made, remeshes, solves = d.meshes()
+        size = f"{cells[0]}-{cells[1]} cells" if cells[0] != cells[1] else f"{cells[0]} cells"
+        if d.scheme == "movingMesh":
+            how = (f"movingMesh: {made} mesh{'es' if made != 1 else ''} for {solves} flow solves; the mesh moves "
+                   f"with the shell and was made again {remeshes} time{'s' if remeshes != 1 else ''} where it "
+                   "could not follow")
+        else:
+            how = f"{d.scheme}: a new mesh for every flow solve ({made} meshes for {solves} solves)"
+        K.append(("mesh size", f"{size}, level {esc(level)} ({esc(how)})", "loop/solves.csv cells, tag"))
     if mesh:
         K.append(("error bars (error model)", esc(mesh["text"]), esc(mesh["source"])))
     for k, v in versions.items():
@@ -236,9 +288,11 @@ def write(d, out_dir, figures, versions, mesh, command, seconds, flow_note):
     if d.rows:
         Umax = max(float(r["U_m_s"]) for r in d.rows)
         if s.get("snapThroughVelocity") is not None:
-            verdict = (f"The shell <b>snaps through at {s['snapThroughVelocity']:g} m/s</b>" +
-                       (f" and <b>back at {s['snapBackVelocity']:g} m/s</b>" if s.get("snapBackVelocity") is not None
-                        else " and does not snap back") + f" in the loop 0 &rarr; {Umax:g} &rarr; 0 m/s")
+            verdict = (f"The shell <b>snaps through at {bracket_pm(s['snapThroughVelocity'], s.get('snapThroughBracket'))}"
+                       "</b>" +
+                       (f" and <b>back at {bracket_pm(s['snapBackVelocity'], s.get('snapBackBracket'))}</b>"
+                        if s.get("snapBackVelocity") is not None else " and does not snap back")
+                       + f" in the loop 0 &rarr; {Umax:g} &rarr; 0 m/s")
         else:
             verdict = f"<b>No snap</b> in the loop 0 &rarr; {Umax:g} &rarr; 0 m/s"
         parts.append(f"<p>{verdict} (coupling scheme {esc(d.scheme)}; the wind tunnel snapped at about 29 m/s and "
@@ -268,7 +322,9 @@ def write(d, out_dir, figures, versions, mesh, command, seconds, flow_note):
     sh = d.shell.raw
     kin = [(esc(n), esc(f"q {t.c:.6g} {kinematics.describe(t)}")) for n, t in zip(d.names, d.shell.terms)]
     shell_rows = []
-    for block in ("planform", "naturalShape", "stiffness", "membrane", "surface"):
+    # every block that changes the shell's equilibria (support: the rotational stiffness of a compliant support,
+    # clamp: the imperfect clamp's stiffnesses, equilibria: the tip-load study's range), not only the coordinates
+    for block in ("planform", "naturalShape", "stiffness", "membrane", "surface", "support", "clamp", "equilibria"):
         if isinstance(sh.get(block), dict):
             shell_rows += dict_rows(sh[block], block + ".")
     parts.append("<h3>constant/shellProperties</h3>" + table(shell_rows + [("kinematics " + a, b) for a, b in kin],
@@ -277,6 +333,12 @@ def write(d, out_dir, figures, versions, mesh, command, seconds, flow_note):
         parts.append("<h3>system/velocityLoop</h3>" + table(dict_rows(d.velocity_loop), ["entry", "value"]))
     if d.flow_conditions:
         parts.append("<h3>system/flowConditions</h3>" + table(dict_rows(d.flow_conditions), ["entry", "value"]))
+    for rel, why in (("system/shellCoupling", "the coupling inside one flow solve (movingMesh)"),
+                     ("constant/turbulenceProperties", "the turbulence model"),
+                     ("system/accuracy", "the error budget the settings were chosen for")):
+        rows, note = settings_rows(os.path.join(d.case, rel))
+        if rows is not None:
+            parts.append(f"<h3>{esc(rel)}</h3><p>{esc(why)}{esc(note)}</p>" + table(rows, ["entry", "value"]))
     parts.append('<pre id="image-check">not run</pre>')
     parts.append(CHECK_SCRIPT)
     parts.append("</body></html>\n")

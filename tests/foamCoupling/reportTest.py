@@ -290,7 +290,9 @@ def do_snap(args):
     check(manifest["coordinates"] == ["q1", "q4"], f"coordinates {manifest['coordinates']}")
     check(manifest["snapThroughVelocity"] == 3.0 and manifest["snapBackVelocity"] == 1.5,
           f"snap velocities in report.json: {manifest['snapThroughVelocity']}, {manifest['snapBackVelocity']}")
-    check("snaps through at 3 m/s" in page and "back at 1.5 m/s" in page, "the page does not name the snaps")
+    # the brackets [2.5, 3] and [2, 1.5] of loop.json as middle +- half-width
+    check("snaps through at 2.75 &plusmn; 0.25 m/s" in page and "back at 1.75 &plusmn; 0.25 m/s" in page,
+          "the page does not name the snaps with their brackets")
     check("after the snap-through" in page and "before the snap-back" in page,
           "the page does not name the states around the snaps")
     check("Case <code>snap</code>" in page and "fixedPoint" in page, "captions do not name the case and scheme")
@@ -303,7 +305,15 @@ def do_snap(args):
     check(4 in flow_panels and flow_panels[4]["solve"] == "step004.fp0",
           f"the flow panel before the snap-through shows solve {flow_panels.get(4)}, not step 4's own step004.fp0 "
           "(the adaptive schedule's probe row is not a solve of that step)")
-    check("error bars (error model)" not in page, "an error-model bar quoted for a case the tables are not of")
+    # snapCase's set-up is not the aileron's: the page must say there are no bars and why, not leave them out
+    check("error bars (error model)" in page and "no error bars" in page and "differs in" in page,
+          "the page does not say why the error model gives no bars")
+    check("&plusmn;" not in page.split("Key numbers")[1].split("Figures")[0].replace(
+        "2.75 &plusmn; 0.25", "").replace("1.75 &plusmn; 0.25", ""),
+          "an error-model bar quoted for a case the tables are not of")
+    check("a new mesh for every flow solve (14 meshes for 14 solves)" in page,
+          "the mesh row does not count the fixed point's meshes (13 loaded steps of one solve each, 1 probe)")
+    check("equilibria.nLoads" in page, "the equilibria block of shellProperties is not in the settings")
     for name in ("q1", "q4"):
         check(f"kinematics {name}" in page, f"coordinate {name} missing from the settings table")
     check("q3" not in page.split("Case settings")[1], "a third coordinate q3 appears in the settings")
@@ -347,6 +357,9 @@ def do_traced_tip_load(args):
               f"{name} panel: {panels.get(name)} (expected the fold state and one other stable state)")
     check(not tip.get("notes"), f"the figure names parts it could not show: {tip.get('notes')}")
     check("traced by continuation" in page, "the caption does not say the path is traced")
+    for entry in ("clamp.rootDisplacementStiffness", "clamp.rootSlopeStiffness", "<h3>system/shellCoupling</h3>",
+                  "<h3>constant/turbulenceProperties</h3>", "RAS.RASModel"):
+        check(entry in page, f"{entry} is not in the case settings")
     print(f"  traced path: F1 {th['F1']:.4g} N, F2 {th['F2']:.4g} N, two states in each 3-D panel")
 
 

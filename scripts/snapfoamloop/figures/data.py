@@ -160,6 +160,15 @@ class CaseData:
         c = [int(float(s["cells"])) for s in self.solves if s.get("cells") not in (None, "")]
         return (min(c), max(c)) if c else None
 
+    def meshes(self):
+        """(meshes made, remeshes, flow solves) from solves.csv: a solve with a
+        cell count made its mesh; under movingMesh a solve that reuses the
+        previous mesh leaves it empty, and a mesh made because the previous
+        one could not follow the shell has the tag <solve>.r<n>."""
+        made = [s for s in self.solves if s.get("cells") not in (None, "")]
+        remeshes = [s for s in made if re.search(r"\.r\d+$", s.get("tag") or "")]
+        return len(made), len(remeshes), len(self.solves)
+
 
 def run_text(args, cwd=None, timeout=30):
     try:
@@ -197,11 +206,20 @@ def mesh_error_statement(root, case_name, case_dir=None):
     """The case's predicted error bars from the error model
     (snapfoamloop/errorbudget.py: the measured tables of docs/benchmarks/ for
     the case's mesh level, coupling, stopping rule, Airy order and schedule);
-    None for a case whose set-up the tables were not measured on
-    (errorbudget.tables_apply: cases/aileron's flow set-up and geometry)."""
+    for a case whose set-up the tables were not measured on
+    (errorbudget.tables_apply: cases/aileron's flow set-up and geometry), the
+    statement that there are none and why."""
     from .. import errorbudget
-    if not case_dir or not errorbudget.tables_apply(case_dir)[0]:
+    if not case_dir:
         return None
+    applies, differ = errorbudget.tables_apply(case_dir)
+    if not applies:
+        # said on the page, not left out: a missing bar must not read as a small one
+        return {"source": "scripts/snapfoamloop/errorbudget.py (tables_apply)", "relative": {},
+                "text": "no error bars: the error model's tables (docs/benchmarks/) were measured on cases/aileron's "
+                        f"flow set-up and shell geometry, and this case differs in {differ}; the only bars on this "
+                        "page are the snap brackets and, for a non-converged fixed point, the spread of its last "
+                        "solves"}
     try:
         bars = errorbudget.error_bars(case_dir)
     except Exception as e:  # the report names what is missing instead of a bar
