@@ -15,6 +15,9 @@ void CouplingOptions::validate() const
         throw InputError("coupling foldAccept must lie in (0, 1), got " + std::to_string(foldAccept));
     if (!(foldApproach > 0.0 && foldApproach < 1.0))
         throw InputError("coupling foldApproach must lie in (0, 1), got " + std::to_string(foldApproach));
+    if (!(divergenceFactor > 1.0) || !std::isfinite(divergenceFactor))
+        throw InputError("coupling divergenceFactor must be a finite number above 1, got "
+                         + std::to_string(divergenceFactor));
     if (maxApproach < 1) throw InputError("coupling maxApproach must be at least 1, got " + std::to_string(maxApproach));
     if (step.loadIncrements < 1)
         throw InputError("loadIncrements must be at least 1, got " + std::to_string(step.loadIncrements));
@@ -86,6 +89,11 @@ CouplingUpdate ShellCouplingIteration::update(const Eigen::Ref<const Eigen::Vect
         history_.push_back(u);
         return u;
     }
+    if (diverging(u.residual)) {
+        u.diverged = true;
+        history_.push_back(u);
+        return u;
+    }
 
     // The accelerator works on the scaled load (O(1) per coordinate)
     const Eigen::VectorXd x = load_.cwiseProduct(scale_);
@@ -117,6 +125,15 @@ CouplingUpdate ShellCouplingIteration::update(const Eigen::Ref<const Eigen::Vect
     load_ = target;
     history_.push_back(u);
     return u;
+}
+
+bool ShellCouplingIteration::diverging(double residual) const
+{
+    if (!std::isfinite(residual)) return true;
+    if (history_.empty()) return false;
+    for (const CouplingUpdate& u : history_)
+        if (u.snapped) return false;  // another branch: the first residual says nothing about it
+    return residual > 1.0 && residual > options_.divergenceFactor * history_.front().residual;
 }
 
 void ShellCouplingIteration::restart()

@@ -22,6 +22,13 @@
 // (the branch cannot carry the flow's load however the step is relaxed) is
 // crossed: that is a snap, recorded, and the accelerator restarts on the new
 // branch. Converged: r_k < tolerance; then no move is proposed.
+// Diverged: r_k not finite, or r_k > 1 and r_k > divergenceFactor r_0 with
+// no snap since r_0 (r_0 the first residual of this iteration): the rule of
+// the velocity loop's fixed point (scripts/snapfoamloop/coupling.py
+// DIVERGENCE_FACTOR, the same value: tests/foamCoupling/movingMeshTest.py
+// compares them); then no move is proposed either. A scaled residual of 1
+// is a shape one coordinate scale away from its own equilibrium: no longer
+// a coupling that relaxation can still bring in.
 #pragma once
 
 #include "coupling/FixedPointAccelerator.hpp"
@@ -41,6 +48,7 @@ struct CouplingOptions {
     double foldAccept = 0.05;  ///< a fold within this fraction of the full step is crossed
     double foldApproach = 0.9; ///< else the step stops at this fraction of the way to it
     int maxApproach = 8;       ///< shortened steps tried per update
+    double divergenceFactor = 10;  ///< diverged: residual > 1 and > this x the first, no snap since
 
     /// Throws InputError naming the bad entry.
     void validate() const;
@@ -51,6 +59,7 @@ struct CouplingUpdate {
     int index = 0;                 ///< 0, 1, ... in the order of the calls
     double residual = 0;           ///< scaled |G(q_k) - q_k|
     bool converged = false;        ///< residual < tolerance: no move
+    bool diverged = false;         ///< the divergence rule (above): no move
     bool fullStepSnaps = false;    ///< the unrelaxed step G(q_k) left the branch
     Eigen::VectorXd state;         ///< q_k (the shape the forces belong to)
     Eigen::VectorXd forces;        ///< F(q_k)
@@ -94,6 +103,7 @@ public:
 
 private:
     StepResult step(const Eigen::Ref<const Eigen::VectorXd>& target) const;
+    bool diverging(double residual) const;
     double scaledNorm(const Eigen::Ref<const Eigen::VectorXd>& dq) const;
     double scaledLoadNorm(const Eigen::Ref<const Eigen::VectorXd>& dF) const;
 
