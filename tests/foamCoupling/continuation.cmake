@@ -45,25 +45,22 @@ continuation_test(scaling 300 velocityLoopTools)
 continuation_test(scalingSnap 300 velocityLoopTools)
 
 # The end-to-end study needs the C++ tool: a fixture that checks the built
-# shellContinuation (a missing one fails the study instead of dropping it).
-if(TARGET shellContinuation)
-  add_test(NAME foamCoupling.continuation.shellContinuation
+# shellContinuation (a missing one fails the study instead of dropping it; the
+# tests are registered whatever is built, so a missing target is a CMake error).
+add_test(NAME foamCoupling.continuation.shellContinuation
     COMMAND ${CMAKE_COMMAND} -DREQUIRE_TOOLS=continuation
             -P ${CMAKE_CURRENT_SOURCE_DIR}/expectOutput.cmake -- shellContinuation=$<TARGET_FILE:shellContinuation>)
-  set_tests_properties(foamCoupling.continuation.shellContinuation PROPERTIES
-    FIXTURES_SETUP continuationTool)
-  continuation_test(study 3600 "velocityLoopTools;continuationTool")
-endif()
+set_tests_properties(foamCoupling.continuation.shellContinuation PROPERTIES
+  FIXTURES_SETUP continuationTool)
+continuation_test(study 3600 "velocityLoopTools;continuationTool")
 
 # The aileron's measured solves (tests/foamCoupling/aileronStore/solves.json, the study of
 # docs/results.md section 5): shellContinuation on them, no CFD, a few seconds.
-if(TARGET shellContinuation)
-  add_test(NAME foamCoupling.continuation.aileronStore
+add_test(NAME foamCoupling.continuation.aileronStore
     COMMAND ${SNAPFOAM_LOOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/aileronStore/aileronStoreTest.py
             --work ${CMAKE_CURRENT_BINARY_DIR}/continuation/aileronStore
             --apps $<TARGET_FILE_DIR:shellContinuation>
             --lib $<TARGET_FILE_DIR:snapfoamFoamCoupling>)
-  set_tests_properties(foamCoupling.continuation.aileronStore PROPERTIES
+set_tests_properties(foamCoupling.continuation.aileronStore PROPERTIES
     ENVIRONMENT "${SNAPFOAM_FOAM_TEST_ENVIRONMENT};PWD=${CMAKE_CURRENT_BINARY_DIR}"
     TIMEOUT 300 FIXTURES_REQUIRED continuationTool)
-endif()

@@ -265,8 +265,9 @@ TEST(HardCases, HighAiryOrderGivesTheSameThresholds)
     ASSERT_TRUE(t20.fast.snapThrough && t20.fast.snapBack && t8.fast.snapThrough && t8.fast.snapBack);
     EXPECT_NEAR(t20.fast.snapThrough->load, t8.fast.snapThrough->load, 3e-5 * t8.fast.snapThrough->load);
     EXPECT_NEAR(t20.fast.snapBack->load, t8.fast.snapBack->load, 3e-5 * t8.fast.snapBack->load);
-    EXPECT_NEAR(t8.fast.snapThrough->load, 25.872, 5e-4);
-    EXPECT_NEAR(t8.fast.snapBack->load, 14.306, 5e-4);
+    // The values themselves are pinned from outside the code by
+    // IndependentHeadlineNumbersTest (a brute-force energy); here only the
+    // agreement between Airy orders counts.
     // Not the same number twice: order 20 does move the folds.
     EXPECT_GT(std::abs(t20.fast.snapThrough->load - t8.fast.snapThrough->load), 1e-6);
 }
@@ -381,7 +382,10 @@ TEST(HardCases, BranchFollowingAndThresholdsRefuseBadInput)
     try {
         const auto f = followStableBranchToFold(model, tip, 1e4 * Eigen::Vector3d(1, -1, 1), 0.0, 60.0);
         ASSERT_TRUE(f);
-        EXPECT_NEAR(f->load, 25.872, 5e-4);
+        // The same fold as the threshold search from the unloaded state.
+        const auto reference = locateBistabilityThresholds(model, finder, tip, 60.0).snapThrough;
+        ASSERT_TRUE(reference);
+        EXPECT_NEAR(f->load, reference->load, 1e-9 * reference->load);
     } catch (const ConvergenceError& e) {
         EXPECT_NE(std::string(e.what()).find("no stable equilibrium near the start"), std::string::npos) << e.what();
     }

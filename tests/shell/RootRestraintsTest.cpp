@@ -119,8 +119,8 @@ TEST(RootRestraints, PerfectClampIsThePaperModelBitForBit)
     const auto [F1a, F2a] = exhaustiveThresholds(a);
     EXPECT_EQ(F1, F1a);
     EXPECT_EQ(F2, F2a);
-    EXPECT_NEAR(F1, 14.306, 5e-4);
-    EXPECT_NEAR(F2, 25.872, 5e-4);
+    // F1 and F2 themselves are pinned from outside the code by
+    // IndependentHeadlineNumbersTest; a zero restraint must not move them.
 }
 
 // -----------------------------------------------------------------------------
