@@ -75,7 +75,7 @@ def analyse(out, tolerances, velocities, levels=("coarse",)):
     rows = []
     for level, tol, U in itertools.product(levels, tolerances, velocities):
         A, B = by.get((level, f"tol{tol:g}-A", U)), by.get((level, f"tol{tol:g}-B", U))
-        row = {"level": level, "tolerance": tol, "U": U, "finished": bool(A and B)}
+        row = {"scheme": meshStudy.SCHEME, "level": level, "tolerance": tol, "U": U, "finished": bool(A and B)}
         if A and B:
             row["converged"] = bool(A["converged"] and B["converged"])
             for q in QUANTITIES:
@@ -99,7 +99,7 @@ def analyse(out, tolerances, velocities, levels=("coarse",)):
     with open(os.path.join(out, "couplingTolerance.json"), "w") as f:
         json.dump({"rows": rows, "summary": summary, "method": __doc__.split("Usage")[0].strip()}, f, indent=1)
     if rows:
-        keys = sorted({k for r in rows for k in r}, key=lambda k: (k not in ("level", "tolerance", "U", "finished"), k))
+        keys = sorted({k for r in rows for k in r}, key=lambda k: (k not in ("scheme", "level", "tolerance", "U", "finished"), k))
         with open(os.path.join(out, "couplingTolerance.csv"), "w", newline="") as f:
             w = csv.DictWriter(f, fieldnames=keys)
             w.writeheader()

@@ -54,6 +54,7 @@ from snapfoamloop.config import LoopConfig  # noqa: E402
 QUANTITIES = ("drag", "lift", "F_q1", "F_q3", "F_q4", "q1", "q3", "q4")
 FS = 1.25                # Roache's safety factor for three or more grids
 P_FORMAL = 2.0           # formal order of the discretisation (linearUpwind / limitedLinear, Gauss linear)
+SCHEME = "movingMesh"   # every solve of the study: one coupled shellSimpleFoam solve (in every csv row)
 DEFAULT_RECORD = os.path.join(HERE, "..", "docs", "benchmarks", "loops", "loop-movingMesh.csv")
 
 
@@ -154,12 +155,12 @@ def run_one(case, out_dir, apps, level, U, q0, np_, variant, log):
     cfg = LoopConfig(case)
     if "/" in level or not os.path.isfile(os.path.join(case, "system", "meshLevels", level)):
         raise SystemExit(f"no mesh level {level} in {case}/system/meshLevels")
-    cfg.scheme, cfg.meshLevel, cfg.np = "movingMesh", level, np_
+    cfg.scheme, cfg.meshLevel, cfg.np = SCHEME, level, np_
     work = os.path.join(out_dir, "work", f"{variant}-{level}-U{U:g}-np{np_}")
     shutil.rmtree(work, ignore_errors=True)
     os.makedirs(work)
     ctx = velocityLoop.Context(case, work, apps, cfg, log)
-    scheme = coupling.SCHEMES["movingMesh"](ctx, cfg)
+    scheme = coupling.SCHEMES[SCHEME](ctx, cfg)
     mon = MemoryMonitor()
     mon.start()
     t0 = time.time()
@@ -383,14 +384,14 @@ def analyse(case, results, np_, variant="kEpsilon"):
 
 def write_csv(path, rows):
     import csv
-    fields = ["U", "quantity", "level", "h_over_hcoarse", "cells", "value", "converged", "wall_s", "solverClock_s", "solverCPU_s",
+    fields = ["scheme", "U", "quantity", "level", "h_over_hcoarse", "cells", "value", "converged", "wall_s", "solverClock_s", "solverCPU_s",
               "snappyHexMesh_s",
               "flowIterations", "peakRSSPerRank_MiB", "relErrorVsExtrapolated", "observedOrder", "convergence",
               "extrapolated", "GCI_fine", "GCI_fine_pLimited2", "extrapolated_pLimited2", "relDiffFinestTwo"]
     with open(path, "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=fields)
         w.writeheader()
-        w.writerows(rows)
+        w.writerows(dict(r, scheme=SCHEME) for r in rows)
 
 
 def plot(rows, summary, path, case):
@@ -459,7 +460,7 @@ def plot(rows, summary, path, case):
     ax.set_title("drag against cell size (*: Richardson extrapolation, dashed: f_ext + C h^p)")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=9)
-    fig.suptitle(f"Mesh convergence of the consistent coupled state: {os.path.basename(case)}, scheme movingMesh "
+    fig.suptitle(f"Mesh convergence of the consistent coupled state: {os.path.basename(case)}, scheme {SCHEME} "
                  "(shellSimpleFoam), kEpsilon\nlevels coarse/medium/fine/xfine: h_coarse / 1, 1.5, 2, 3; each level its own "
                  "consistent state", fontsize=13)
     fig.tight_layout()

@@ -111,7 +111,7 @@ def analyse(out):
         rec, s = load(folder)
         probes = [p for p in rec.get("probes", []) if p.get("promotedToStep") is None]
         runs = rec["steps"] + probes
-        row = {"variant": name, "finished": s["finished"], "steps": len(rec["steps"]), "probes": len(probes),
+        row = {"variant": name, "scheme": s.get("scheme"), "finished": s["finished"], "steps": len(rec["steps"]), "probes": len(probes),
                "flowSolves": s["flowSolves"],
                "flowIterations": sum(x["iterations"] for r in runs for x in r["solves"]),
                "wall_s": s["wall_s"], "notConverged": len(s["notConverged"])}
