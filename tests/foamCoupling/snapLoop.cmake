@@ -8,16 +8,26 @@
 # after velocityLoop.cmake (its tools fixture: a missing tool fails velocityLoop.tools).
 # SPDX-License-Identifier: GPL-3.0-or-later
 #
-#   snapLoop.fixedPoint   the consistent scheme (the default of cases/aileron)
-#   snapLoop.lagged       the paper's scheme (a snap re-solved to the consistent state)
+#   snapLoop.fixedPoint          the consistent fixed point (a fresh mesh per solve)
+#   snapLoop.lagged              the paper's scheme (a snap re-solved to the consistent state)
+#   snapLoop.movingMesh          one coupled solve per velocity, the mesh moving with the
+#                                shell (shellSimpleFoam)
+#   snapLoop.movingMeshAdaptive  the default of cases/aileron: movingMesh with the adaptive
+#                                schedule (each snap bisected to 0.25 m/s)
 
-foreach(scheme fixedPoint lagged movingMesh)
-  add_test(NAME foamCoupling.snapLoop.${scheme}
+foreach(variant fixedPoint lagged movingMesh movingMeshAdaptive)
+  string(REGEX REPLACE "Adaptive$" "" scheme ${variant})
+  set(schedule uniform)
+  if(NOT variant STREQUAL scheme)
+    set(schedule adaptive)
+  endif()
+  add_test(NAME foamCoupling.snapLoop.${variant}
     COMMAND ${SNAPFOAM_LOOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/snapLoopTest.py ${scheme}
+            --schedule ${schedule}
             --work ${CMAKE_CURRENT_BINARY_DIR}/snapLoop
             --apps $<TARGET_FILE_DIR:shellStep>
             --lib $<TARGET_FILE_DIR:snapfoamFoamCoupling>)
-  set_tests_properties(foamCoupling.snapLoop.${scheme} PROPERTIES
+  set_tests_properties(foamCoupling.snapLoop.${variant} PROPERTIES
     ENVIRONMENT "${SNAPFOAM_FOAM_TEST_ENVIRONMENT};PWD=${CMAKE_CURRENT_BINARY_DIR}"
     TIMEOUT 1800
     FIXTURES_REQUIRED velocityLoopTools)

@@ -6,6 +6,8 @@ on tests/foamCoupling/snapCase, a small soft shell that snaps through near
 run with one coupling scheme to the end, then checked from outside the loop.
 
 Usage: snapLoopTest.py <scheme> --work DIR --apps BUILD/apps --lib BUILD/src/foamCoupling
+       [--schedule uniform|adaptive]   (adaptive: the default of cases/aileron,
+                                        each snap bisected to 0.25 m/s)
        [--finished CASE]   (check a finished loop in CASE instead of running one)
 
 Checks (each failure names what it compared):
@@ -18,10 +20,11 @@ Checks (each failure names what it compared):
                generalised forces measured at the last state before each snap,
                frozen in direction (shellEquilibria -loadDirection: exhaustive
                equilibria and Moore-Spence folds, not the loop's path
-               follower): the frozen fold lies above the last velocity the
-               branch carried and at most one velocity step beyond the loop's
-               snap velocity (the direction is that of the last shape; the
-               loop's own fold lies between the two velocities)
+               follower): for the consistent schemes (fixedPoint, movingMesh)
+               the frozen fold lies inside the loop's bracket (above the last
+               velocity the branch carried, at or below the snap velocity; on
+               the way down the mirror image); for the lagged scheme, whose
+               load lags the shape, at most one velocity step beyond it
   landings     each landing state, under its own measured forces frozen in
                direction, is one of the stable equilibria of the exhaustive
                search at its load, and on the other branch: the landing of the
@@ -86,7 +89,8 @@ def read_png_text(path):
 class Case:
     def __init__(self, args):
         self.scheme = args.scheme
-        self.root = os.path.join(os.path.abspath(args.work), args.scheme)
+        self.name = args.scheme + ("" if args.schedule == "uniform" else "-" + args.schedule)
+        self.root = os.path.join(os.path.abspath(args.work), self.name)
         self.case = os.path.join(self.root, "snapCase")
         self.apps = os.path.abspath(args.apps)
         if os.path.isdir(self.root):
@@ -98,6 +102,12 @@ class Case:
             text = f.read()
         text, n = re.subn(r"\nscheme(\s+)\w+;", rf"\nscheme\g<1>{args.scheme};", text)
         check(n == 1, f"{path}: no scheme entry to set")
+        if args.schedule == "adaptive":
+            # The aileron's schedule: a snap found by a step is bisected from
+            # the last accepted state to snapResolution; no fold guidance.
+            text, n = re.subn(r"\nschedule(\s+)uniform;", "\nschedule\\g<1>adaptive;\nsnapResolution 0.25;\nfoldGuidance 0;",
+                              text)
+            check(n == 1, f"{path}: no 'schedule uniform;' entry to change")
         with open(path, "w") as f:
             f.write(text)
         self.env = tool_environment(args.lib)
@@ -116,7 +126,7 @@ class Case:
             f.write(p.stdout + p.stderr)
         tail = "\n".join((p.stdout + p.stderr).splitlines()[-30:])
         check(p.returncode == 0, f"the loop failed (exit {p.returncode}):\n{tail}")
-        print(f"snapLoopTest {self.scheme}: loop finished in {time.time() - t0:.0f} s")
+        print(f"snapLoopTest {self.name}: loop finished in {time.time() - t0:.0f} s")
         return p.stdout
 
     # -- the shell tools, in folders of their own (not the loop's case) -------
@@ -179,6 +189,7 @@ def main():
     ap.add_argument("--work", required=True)
     ap.add_argument("--apps", required=True)
     ap.add_argument("--lib", required=True)
+    ap.add_argument("--schedule", choices=("uniform", "adaptive"), default="uniform")
     ap.add_argument("--finished", help="a case whose loop has finished: check it, run nothing")
     args = ap.parse_args()
     c = Case(args)
@@ -226,7 +237,10 @@ def main():
             check(s["converged"], f"step {s['step']} at {s['U']} m/s is not converged: the checks need its forces")
         check(summary["snapThroughBracket"] == [before_up["U"], s_up["U"]], "snap-through bracket")
         check(summary["snapBackBracket"] == [before_down["U"], s_down["U"]], "snap-back bracket")
-        du = abs(s_up["U"] - before_up["U"])
+        # The lagged scheme's load lags the shape by one step, so its snap may come
+        # one step late; the consistent schemes snap inside their own bracket.
+        slack_up = abs(s_up["U"] - before_up["U"]) if args.scheme == "lagged" else 0.0
+        slack_down = abs(s_down["U"] - before_down["U"]) if args.scheme == "lagged" else 0.0
 
         def lam(U):
             return 0.5 * c.rho * U * U
@@ -246,9 +260,9 @@ def main():
         check(driver is not None and abs(driver - u_fold) <= SAME_FOLD * u_fold,
               f"step {before_up['step']}: the loop's frozen-direction fold above ({driver} m/s, its load path) "
               f"differs from the exhaustive study's {u_fold:.6g} m/s")
-        check(before_up["U"] < u_fold <= s_up["U"] + du,
+        check(before_up["U"] < u_fold <= s_up["U"] + slack_up,
               f"snap-through at {s_up['U']} m/s, frozen-direction fold {u_fold:.4g} m/s outside "
-              f"({before_up['U']}, {s_up['U'] + du}]")
+              f"({before_up['U']}, {s_up['U'] + slack_up}]")
 
         direction = [F / lam(before_down["U"]) for F in before_down["forces"]]
         study = c.frozen(direction, 1.5 * lam(before_down["U"]))
@@ -262,9 +276,9 @@ def main():
         check(driver is not None and abs(driver - u_fold) <= SAME_FOLD * u_fold,
               f"step {before_down['step']}: the loop's frozen-direction fold below ({driver} m/s, its load path) "
               f"differs from the exhaustive study's {u_fold:.6g} m/s")
-        check(s_down["U"] - du <= u_fold < before_down["U"],
+        check(s_down["U"] - slack_down <= u_fold < before_down["U"],
               f"snap-back at {s_down['U']} m/s, frozen-direction fold {u_fold:.4g} m/s outside "
-              f"[{s_down['U'] - du}, {before_down['U']})")
+              f"[{s_down['U'] - slack_down}, {before_down['U']})")
 
         # -- landings --------------------------------------------------------
         q0 = c.unloaded()
