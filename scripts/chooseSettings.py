@@ -56,6 +56,13 @@ def main():
     a = ap.parse_args()
     case = os.path.abspath(a.case)
     try:
+        applies, differ = errorbudget.tables_apply(case)
+        if not applies:
+            # the tables say how well cases/aileron's set-up is solved, not another one's
+            raise errorbudget.BudgetError(
+                f"{case}: the measured tables (docs/benchmarks/) are of cases/aileron's flow set-up and shell "
+                f"geometry, and this case differs in {differ}: no error bar can be predicted for it (measure its "
+                "own tables with bench/all.py)")
         tables = errorbudget.Tables()
         now = errorbudget.case_settings(case)
         budget = errorbudget.read_accuracy(case)
@@ -69,6 +76,11 @@ def main():
         f"{k} {fmt_error(k, v)}" for k, v in present["errors"].items()))
     if present["wall_s"] is not None:
         print(f"  predicted wall time of the loop on this machine (2 cores, quiet): {present['wall_s'] / 60:.1f} min")
+    model = errorbudget.model_errors(case)
+    print("  not covered by these bars (errors of the model, not of its solution; measured where stated):")
+    print(f"    shape model (kinematics): {model['shapeModel']['text']}")
+    print(f"    turbulence model: {model['turbulenceModel']['text']}")
+    print(f"    not measured: {'; '.join(model['notMeasured'])}")
     if budget is None:
         print(f"  no {os.path.join(case, 'system', 'accuracy')}: nothing to choose (see --help for its entries)")
         return 0
@@ -87,7 +99,7 @@ def main():
     changed = [k for k in errorbudget.KNOBS if chosen.get(k) != now.get(k)]
     print("  changes: " + (", ".join(f"{k} {now.get(k)} -> {chosen.get(k)}" for k in changed) or "none"))
     record = {"budget": budget, "chosen": chosen, "predicted": pred, "unmet": unmet, "present": now,
-              "presentPredicted": present, "written": bool(a.write and changed)}
+              "presentPredicted": present, "modelErrors": model, "written": bool(a.write and changed)}
     if a.write and changed:
         errorbudget.apply(case, chosen)
         print("  written into system/velocityLoop, system/controlDict, constant/shellProperties")

@@ -433,6 +433,122 @@ def tables_apply(case):
     return (not differ), ", ".join(differ)
 
 
+# --- modelling errors: what the numerical error bars do not cover --------------
+# Measured, not estimated: each comes from a stored study (the source is named in the
+# output), and none is added to the numerical bars (they are errors of the model, not
+# of its solution: a user decides which model to trust, the bars say how well it is
+# solved).
+ANSATZ_STUDY = os.path.join(ROOT, "docs", "model", "ansatz-legendre.csv")
+CONVERGED_LOOP = "docs/model.md 8.3 (docs/model/convergedLoop-legendre12.csv)"
+
+
+def _ansatz_signature(terms):
+    """The set {(i, j)} such that the case's kinematics span x^2 x^i y^j, or
+    None when the terms are not of that form (root coordinates, x^a with a < 2,
+    a span that is not a down-set, so no study row can have it). A Legendre
+    term x^2 P_i(2x/Lx-1) P_j(2y/Ly) spans the same space as x^2 x^i y^j together
+    with the lower terms, so a down-set of (i, j) (j' of j's parity) is one space
+    in either basis."""
+    sig = set()
+    for t in terms:
+        if t.a < 2:
+            return None
+        if t.n == 0 and t.m == 0:
+            i, j = t.a - 2, t.b
+        elif t.a == 2 and t.b == 0:
+            i, j = t.n, t.m
+        else:
+            return None
+        sig.add((i, j))
+    for i, j in sig:
+        for i2 in range(i + 1):
+            for j2 in range(j % 2, j + 1, 2):
+                if (i2, j2) not in sig:
+                    return None
+    return frozenset(sig)
+
+
+def _study_signature(text):
+    """'p0_0 p1_0 p0_2' -> {(0, 0), (1, 0), (0, 2)}."""
+    out = set()
+    for word in text.split():
+        m = re.fullmatch(r"p(\d+)_(\d+)", word)
+        if not m:
+            return None
+        out.add((int(m.group(1)), int(m.group(2))))
+    return frozenset(out)
+
+
+def shape_model_error(case):
+    """The truncation error of the case's kinematics (its tip-load threshold F2
+    against the most converged ansatz of the Legendre study, docs/model.md 7.1),
+    or the reason it is unknown."""
+    import csv
+    from . import kinematics
+    try:
+        terms, _, _ = kinematics.read(os.path.join(case, "constant", "shellProperties"))
+    except (foamdict.DictError, OSError, KeyError, ValueError) as e:
+        return {"error": None, "text": f"unknown: the kinematics could not be read ({e})"}
+    if not os.path.isfile(ANSATZ_STUDY):
+        return {"error": None, "text": f"unknown: no {os.path.relpath(ANSATZ_STUDY, ROOT)}"}
+    with open(ANSATZ_STUDY) as f:
+        rows = [r for r in csv.DictReader(f) if r["basis"] == "legendre" and not r["error"] and r["F2_N"]]
+    finest = max(rows, key=lambda r: (int(r["degree"]), int(r["airyOrder"])))
+    ref = float(finest["F2_N"])
+    # the reference's own uncertainty: the change of F2 from the degree below it (same Airy order)
+    below = [r for r in rows if int(r["degree"]) == int(finest["degree"]) - 1 and r["airyOrder"] == finest["airyOrder"]]
+    ref_spread = abs(float(below[0]["F2_N"]) / ref - 1) if below else None
+    sig = _ansatz_signature(terms)
+    match = [r for r in rows if sig is not None and _study_signature(r["terms"]) == sig]
+    where = (f"docs/model.md 7.1, {os.path.relpath(ANSATZ_STUDY, ROOT)}: F2 of the Legendre degree "
+             f"{finest['degree']} ansatz ({finest['coordinates']} coordinates, Airy order {finest['airyOrder']}) "
+             f"{ref:.4g} N" + (f", itself within {100 * ref_spread:.2g}% of degree {int(finest['degree']) - 1}"
+                               if ref_spread is not None else ""))
+    if not match:
+        return {"error": None, "reference_N": ref,
+                "text": "unknown for these kinematics (not a case of the ansatz study; run scripts/ansatzStudy.py "
+                        f"to measure it); {where}"}
+    row = max(match, key=lambda r: int(r["airyOrder"]))
+    F2 = float(row["F2_N"])
+    err = abs(F2 / ref - 1)
+    text = (f"the tip-load threshold F2 of these kinematics ({row['coordinates']} coordinates) is {F2:.4g} N "
+            f"against {where}: {100 * err:.3g}% off")
+    if int(row["degree"]) == 3:  # the paper's three coordinates
+        text += (f"; under the flow the converged ansatz snaps through at 24.5 +- 0.2 m/s where these "
+                 f"kinematics open without a snap up to 35 m/s ({CONVERGED_LOOP})")
+    return {"error": err, "F2_N": F2, "reference_N": ref, "text": text}
+
+
+def turbulence_model_error():
+    """The largest relative change of drag, lift and F_q1 at the same fixed shapes
+    when kEpsilon is replaced by kOmegaSST (docs/benchmarks.md, "Flow mesh",
+    turbulence model), or None with the reason."""
+    try:
+        ke = _load("stoppingRule.json")["settled"]
+        sst = _load("turbulenceModel-kOmegaSST.json")["settled"]
+    except (BudgetError, KeyError) as e:
+        return {"errors": None, "text": f"unknown: {e}"}
+    common = sorted(set(ke) & set(sst), key=float)
+    change = {q: [sst[U][FORCE_KEY[q]] / ke[U][FORCE_KEY[q]] - 1 for U in common] for q in QUANTITIES}
+    errors = {q: max(abs(c) for c in change[q]) for q in QUANTITIES}
+    direction = ("always less load" if all(c < 0 for q in QUANTITIES for c in change[q]) else
+                 "always more load" if all(c > 0 for q in QUANTITIES for c in change[q]) else "of either sign")
+    return {"errors": errors, "velocities": [float(U) for U in common],
+            "text": "kOmegaSST against this case's kEpsilon with wall functions on the same fixed shapes (coarse "
+                    f"mesh, {', '.join(common)} m/s; docs/benchmarks/turbulenceModel-kOmegaSST.json): drag "
+                    f"{100 * errors['drag']:.2g}%, lift {100 * errors['lift']:.2g}%, generalised forces "
+                    f"{100 * errors['generalisedForces']:.2g}%, {direction}; prism layers not tried"}
+
+
+def model_errors(case):
+    """What the numerical bars do not cover, measured where it was: the shape
+    model's truncation and the turbulence model; the rest named."""
+    return {"shapeModel": shape_model_error(case), "turbulenceModel": turbulence_model_error(),
+            "notMeasured": ["the membrane boundary conditions at the free edges (docs/model.md)",
+                            "unsteadiness of the wake (a steady RANS; the kOmegaSST solve at 25 m/s oscillates)",
+                            "velocities outside 15-35 m/s (the tables' range)"]}
+
+
 def error_bars(case, tables=None):
     """The case's own predicted error bars (its present settings), for loop.json
     and the report: {quantity: relative error or m/s, None where unknown}."""
@@ -443,5 +559,5 @@ def error_bars(case, tables=None):
     s = case_settings(case)
     p = predict(tables, s)
     return {"settings": s, "errors": p["errors"], "predictedWall_s": p["wall_s"],
-            "meshNotes": tables.mesh_notes.get(s["meshLevel"], []),
+            "meshNotes": tables.mesh_notes.get(s["meshLevel"], []), "modelErrors": model_errors(case),
             "source": "scripts/snapfoamloop/errorbudget.py on docs/benchmarks/*.json (measured on 2 cores)"}

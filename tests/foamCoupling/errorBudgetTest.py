@@ -19,6 +19,8 @@ scripts/snapfoamloop/errorbudget.py), no tools:
 
 Usage: errorBudgetTest.py --work DIR"""
 import argparse
+import csv
+import json
 import os
 import re
 import shutil
@@ -137,6 +139,66 @@ def main():
                 f.write(bad + "\nlift 0.2;\ngeneralisedForces 0.1;\nsnapVelocity 1;\nthresholds 1e-4;\n")
             code, out = tool(case)
             check(code == 2 and f"'{name}'" in out, f"bad accuracy {bad!r}: exit {code}\n{out}")
+
+        # -- what the numerical bars do not cover --------------------------------
+        # The shape model's truncation, computed here from the stored ansatz study
+        # (not from the error model's code): the paper's three coordinates are its
+        # degree-3 row, the reference its highest degree at the highest Airy order.
+        with open(os.path.join(ROOT, "docs", "model", "ansatz-legendre.csv")) as f:
+            rows = [r for r in csv.DictReader(f) if r["basis"] == "legendre" and r["F2_N"] and not r["error"]]
+        ref = max(rows, key=lambda r: (int(r["degree"]), int(r["airyOrder"])))
+        paper = max((r for r in rows if r["terms"] == "p0_0 p1_0 p0_2"), key=lambda r: int(r["airyOrder"]))
+        expected = abs(float(paper["F2_N"]) / float(ref["F2_N"]) - 1)
+        me = errorbudget.model_errors(case)
+        got = me["shapeModel"]["error"]
+        check(got is not None and abs(got - expected) <= 1e-12 * expected,
+              f"shape-model error {got} of the paper's kinematics, expected {expected} from the ansatz study")
+        check("24.5" in me["shapeModel"]["text"], "the paper's kinematics: the converged loop's snap is not named")
+        # the same space in the Legendre basis, in another order: the same row
+        props = os.path.join(case, "constant", "shellProperties")
+        with open(props) as f:
+            original = f.read()
+        legendre = re.sub(r"^kinematics\b.*?\n\}", "kinematics\n{\n"
+                          "    a { xPower 2; yPower 0; coefficient 0.5; xLegendre 0; yLegendre 2; }\n"
+                          "    b { xPower 2; yPower 0; coefficient 0.5; }\n"
+                          "    c { xPower 2; yPower 0; coefficient 0.5; xLegendre 1; }\n}",
+                          original, count=1, flags=re.S | re.M)
+        check(legendre != original, "shellProperties: no kinematics {} block to replace")
+        with open(props, "w") as f:
+            f.write(legendre)
+        got = errorbudget.model_errors(case)["shapeModel"]["error"]
+        check(got is not None and abs(got - expected) <= 1e-12 * expected,
+              f"the paper's space in Legendre terms: shape-model error {got}, expected {expected}")
+        # a space the study does not have (x^3 without x^2): unknown, and said
+        with open(props, "w") as f:
+            f.write(re.sub(r"^kinematics\b.*?\n\}", "kinematics\n{\n"
+                           "    a { xPower 3; yPower 0; coefficient 0.5; }\n"
+                           "    b { xPower 2; yPower 2; coefficient 0.5; }\n}", original, count=1, flags=re.S | re.M))
+        sm = errorbudget.model_errors(case)["shapeModel"]
+        check(sm["error"] is None and sm["text"].startswith("unknown"), f"an unstudied ansatz: {sm}")
+        with open(props, "w") as f:
+            f.write(original)
+        tm = errorbudget.model_errors(case)["turbulenceModel"]
+        with open(os.path.join(ROOT, "docs", "benchmarks", "stoppingRule.json")) as f:
+            ke = json.load(f)["settled"]["25"]["drag"]
+        with open(os.path.join(ROOT, "docs", "benchmarks", "turbulenceModel-kOmegaSST.json")) as f:
+            sst = json.load(f)["settled"]["25"]["drag"]
+        check(tm["errors"]["drag"] >= abs(sst / ke - 1) - 1e-12, f"turbulence-model drag error {tm['errors']}")
+        os.remove(os.path.join(case, "system", "accuracy"))  # the last bad one above
+        code, out = tool(case)
+        check("not covered" in out and "kOmegaSST" in out and "F2" in out,
+              f"chooseSettings does not print what its bars do not cover:\n{out}")
+        print(f"model errors: shape model {100 * expected:.3g}% in F2, turbulence model "
+              f"{100 * tm['errors']['drag']:.2g}% in drag")
+
+        # tables measured on another set-up say nothing about this one: refused
+        other = os.path.join(a.work, "otherSetUp")
+        shutil.rmtree(other, ignore_errors=True)
+        shutil.copytree(case, other)
+        with open(os.path.join(other, "system", "flowConditions"), "a") as f:
+            f.write("\n// changed\n")
+        code, out = tool(other)
+        check(code == 2 and "system/flowConditions" in out, f"another flow set-up: exit {code}\n{out}")
     except Failure as e:
         print(f"errorBudgetTest: FAILED: {e}")
         return 1
