@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""The flow in the y = 0 plane (the paper's figure 5 right): pressure
-(colour) and in-plane streamlines around the shell, at the lowest and the
+"""The flow in the y = 0 plane (the paper's figure 5 right): the pressure
+coefficient (colour, one scale for every panel) and in-plane streamlines around the shell, at the lowest and the
 highest velocity of the loop and before and after each snap.
 
 The data are OpenFOAM's own: the `yPlane` surfaces function object of the
@@ -20,7 +20,7 @@ import shutil
 
 import numpy as np
 
-from .common import plt, save
+from .common import PAGE_WIDTH_IN, plt, save
 
 FO = """
     // Added by scripts/paperFigures.py --resolve-flow (the report's flow figure)
@@ -146,9 +146,9 @@ def draw(d, path):
     n = len(have)
     ncol = min(n, 2)
     nrow = (n + ncol - 1) // ncol
-    fig, axes = plt.subplots(nrow, ncol, figsize=(7.0 * ncol, 5.0 * nrow), squeeze=False)
-    for k, (label, row, tag, q, (pts, p, U, folder)) in enumerate(have):
-        ax = axes[k // ncol][k % ncol]
+    # the panels' data first: one pressure scale for all of them needs every panel's values
+    panels = []
+    for label, row, tag, q, (pts, p, U, folder) in have:
         cx, cz = sh.centreline(q, n=241)
         L = sh.Lx
         x0, x1 = cx.min() - 0.8 * L, cx.max() + 1.6 * L
@@ -158,42 +158,49 @@ def draw(d, path):
         z0, z1 = max(z0, pts[:, 2].min()), min(z1, pts[:, 2].max())
         pad = 0.3 * L
         sel = (pts[:, 0] > x0 - pad) & (pts[:, 0] < x1 + pad) & (pts[:, 2] > z0 - pad) & (pts[:, 2] < z1 + pad)
-        X, Z = pts[sel, 0], pts[sel, 2]
-        tri = mtri.Triangulation(X, Z)
+        tri = mtri.Triangulation(pts[sel, 0], pts[sel, 2])
         tri.set_mask(_crossing_mask(tri, cx, cz))
-        if d.rho:
-            pv, plabel = p[sel] * d.rho, "pressure p - p_outlet (Pa)"
-        else:
-            pv, plabel = p[sel], "kinematic pressure p (m^2/s^2)"
-        lim = np.percentile(np.abs(pv), 99) or 1.0
-        cs = ax.tricontourf(tri, pv, levels=np.linspace(-lim, lim, 41), cmap="RdBu_r", extend="both")
-        cb = fig.colorbar(cs, ax=ax, shrink=0.9)
-        cb.set_label(plabel)
+        # simpleFoam's p is kinematic (p/rho): Cp = p / (U^2/2) needs no density, and makes panels at different
+        # velocities comparable on one scale (the kinematic pressure grows as U^2)
+        Uinf = float(row["U_m_s"])
+        cp = p[sel] / (0.5 * Uinf * Uinf)
+        panels.append((label, tag, folder, cx, cz, (x0, x1, z0, z1), tri, cp, U[sel]))
+    lim = float(np.percentile(np.abs(np.concatenate([pn[7] for pn in panels])), 99)) or 1.0
+    lim = float(np.ceil(lim * 20) / 20)  # a round full scale (steps of 0.05)
+    levels = np.linspace(-lim, lim, 41)
+    # constrained layout: one colour bar for every panel (the scale is shared), beside them
+    fig, axes = plt.subplots(nrow, ncol, figsize=(PAGE_WIDTH_IN, 4.6 * nrow + 0.6), squeeze=False,
+                             layout="constrained")
+    for k, (label, tag, folder, cx, cz, (x0, x1, z0, z1), tri, cp, Us) in enumerate(panels):
+        ax = axes[k // ncol][k % ncol]
+        cs = ax.tricontourf(tri, cp, levels=levels, cmap="RdBu_r", extend="both")
         gx = np.linspace(x0, x1, 160)
         gz = np.linspace(z0, z1, int(160 * (z1 - z0) / (x1 - x0)) + 2)
         GX, GZ = np.meshgrid(gx, gz)
-        ux = mtri.LinearTriInterpolator(tri, U[sel, 0])(GX, GZ)
-        uz = mtri.LinearTriInterpolator(tri, U[sel, 2])(GX, GZ)
+        ux = mtri.LinearTriInterpolator(tri, Us[:, 0])(GX, GZ)
+        uz = mtri.LinearTriInterpolator(tri, Us[:, 2])(GX, GZ)
         speed = np.ma.sqrt(ux ** 2 + uz ** 2)
         ax.streamplot(gx, gz, ux.filled(np.nan), uz.filled(np.nan), color="k", linewidth=0.6, density=1.4,
                       arrowsize=0.7)
         ax.plot(cx, cz, color="gold", lw=3.5, solid_capstyle="round")
         ax.plot(cx, cz, color="k", lw=1.2, label="shell centreline (shape solved)")
-        ax.plot([], [], color="k", lw=0.6, label=f"streamlines of (U_x, U_z); |U| max {float(speed.max()):.3g} m/s")
+        ax.plot([], [], color="k", lw=0.6, label=f"streamlines of (U_x, U_z)\n|U| max {float(speed.max()):.3g} m/s")
         ax.set_xlim(x0, x1)
         ax.set_ylim(z0, z1)
         ax.set_aspect("equal")
         ax.set_xlabel("x (m, flow direction)")
         ax.set_ylabel("z (m)")
         again = " (solved again by --resolve-flow)" if "flowWork" in folder else ""
-        ax.set_title(f"{label}\ncase {d.name}, scheme {d.scheme}\nsolve {tag}{again}", fontsize=10)
-        ax.legend(loc="lower right", fontsize=8, framealpha=0.85)
+        ax.set_title(f"{label}\ncase {d.name}, scheme {d.scheme}, solve {tag}{again}", fontsize=10)
+        ax.legend(loc="lower right", framealpha=0.85)
     for k in range(n, nrow * ncol):
         axes[k // ncol][k % ncol].set_visible(False)
+    cb = fig.colorbar(cs, ax=[a for a in axes.ravel() if a.get_visible()], shrink=min(0.9, 0.45 + 0.2 * nrow),
+                      ticks=np.linspace(-lim, lim, 5), format="%.3g")
+    cb.set_label("pressure coefficient Cp = (p - p_outlet) / (rho U^2 / 2), every panel")
     fig.suptitle(f"Flow in the symmetry plane y = 0 (OpenFOAM surfaces sample of p and U), case {d.name}")
-    fig.tight_layout()
     info = {"panels": [{"label": label, "step": int(row["step"]), "U_m_s": float(row["U_m_s"]), "solve": tag}
-                       for label, row, tag, q, sample in have]}
+                       for label, row, tag, q, sample in have], "cpScale": [-lim, lim]}
     return save(fig, path), None, missing, info
 
 
