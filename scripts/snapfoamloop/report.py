@@ -16,6 +16,7 @@ import os
 import re
 
 from . import foamdict, kinematics
+from .figures.common import PAGE_WIDTH_PX
 from .figures.data import num
 
 CHECK_SCRIPT = """
@@ -24,7 +25,8 @@ window.addEventListener("load", function () {
   var imgs = document.images, results = [], failed = [];
   for (var i = 0; i < imgs.length; i++) {
     var ok = imgs[i].complete && imgs[i].naturalWidth > 0;
-    results.push({src: imgs[i].getAttribute("src"), naturalWidth: imgs[i].naturalWidth, ok: ok});
+    results.push({src: imgs[i].getAttribute("src"), naturalWidth: imgs[i].naturalWidth, ok: ok,
+                  displayedWidth: imgs[i].getBoundingClientRect().width});
     if (!ok) failed.push(imgs[i].getAttribute("src"));
   }
   document.getElementById("image-check").textContent =
@@ -40,17 +42,20 @@ window.addEventListener("load", function () {
 """
 
 STYLE = """
-body { font-family: sans-serif; max-width: 1200px; margin: 1em auto; padding: 0 1em; line-height: 1.4; color: #222; }
+body { font-family: sans-serif; max-width: %(w)dpx; margin: 1em auto; padding: 0 16px; line-height: 1.4; color: #222; }
 h1 { font-size: 1.6em; } h2 { border-bottom: 1px solid #ccc; padding-bottom: 0.2em; margin-top: 1.6em; }
 table { border-collapse: collapse; margin: 0.6em 0; font-size: 0.95em; }
 td, th { border: 1px solid #bbb; padding: 0.25em 0.6em; text-align: left; vertical-align: top; }
 th { background: #f0f0f0; } td.n { text-align: right; font-variant-numeric: tabular-nums; }
-figure { margin: 1.2em 0; } figure img { max-width: 100%; border: 1px solid #ddd; }
+figure { margin: 1.2em 0; }
+figure img { display: block; width: 100%%; max-width: %(w)dpx; height: auto; box-sizing: border-box;
+             border: 1px solid #ddd; }
+details.q summary { cursor: pointer; color: #555; } div.q { max-width: 36em; font-size: 0.9em; }
 figcaption { font-size: 0.95em; color: #333; margin-top: 0.3em; }
 .missing { background: #fff4e0; border-left: 4px solid #e0a030; padding: 0.4em 0.8em; }
 #image-warning { background: #ffe0e0; border-left: 4px solid #d03030; padding: 0.4em 0.8em; }
 code { background: #f4f4f4; padding: 0 0.2em; } pre#image-check { display: none; }
-"""
+""" % {"w": PAGE_WIDTH_PX}  # figures are shown PAGE_WIDTH_PX wide, the width figures/common.py draws them for
 
 
 def esc(x):
@@ -110,6 +115,16 @@ def settings_rows(path):
     values.pop("FoamFile", None)
     note = f"; it includes {', '.join(includes)} (that table)" if includes else ""
     return dict_rows(values), note
+
+
+def q_cell(names, q):
+    """The coordinates of a loop step: inline for a few, else folded away (a
+    36-coordinate ansatz would make every row 36 numbers wide) into a
+    <details> that wraps 'name value' pairs."""
+    if len(q) <= 4:
+        return esc(" ".join(f"{v:.4g}" for v in q))
+    pairs = ", ".join(f"{esc(n)}&nbsp;{v:.4g}" for n, v in zip(names, q))
+    return f'<details class="q"><summary>{len(q)} values</summary><div class="q">{pairs}</div></details>'
 
 
 def force_with_bar(r, key, mesh):
@@ -313,8 +328,7 @@ def write(d, out_dir, figures, versions, mesh, command, seconds, flow_note):
             rows.append((int(r["step"]), float(r["U_m_s"]), esc(r["direction"]), float(r["drag_N"]),
                          float(r["lift_N"]), round(d.shell.tip_rotation_deg(q), 1), esc(r["branch"]),
                          "yes" if r.get("snapped") == "1" else "", int(float(r.get("flowSolves") or 0)),
-                         "yes" if r.get("converged") == "1" else "NO",
-                         esc(" ".join(f"{v:.4g}" for v in q))))
+                         "yes" if r.get("converged") == "1" else "NO", q_cell(d.names, q)))
         parts.append(table(rows, ["step", "U (m/s)", "direction", "drag (N)", "lift (N)", "tip rotation (deg)",
                                   "branch", "snapped", "flow solves", "converged", "q"]))
         parts.append("</details>")

@@ -101,8 +101,10 @@ def render(index, shot):
     exe = chromium()
     url = "file://" + os.path.abspath(index)
     with tempfile.TemporaryDirectory(prefix="snapfoam-chromium-") as profile:
+        # a proxy that does not exist: a page that fetched anything from the network would lose it (offline)
         common = [exe, "--headless", "--disable-gpu", "--no-sandbox", "--hide-scrollbars",
-                  f"--user-data-dir={profile}", "--virtual-time-budget=15000"]
+                  f"--user-data-dir={profile}", "--virtual-time-budget=15000", "--proxy-server=127.0.0.1:9",
+                  "--window-size=1280,6000"]
         status, out = run(common + ["--dump-dom", url], timeout=120)
         check(status == 0, f"chromium --dump-dom failed (status {status})", out)
         m = re.search(r'<pre id="image-check">(.*?)</pre>', out, re.S)
@@ -111,7 +113,7 @@ def render(index, shot):
         check(text.strip() != "not run", "the page's image check did not run (no load event?)", out)
         result = json.loads(text)
         result["warningShown"] = bool(re.search(r'<p id="image-warning">[^<]+</p>', out))
-        status, out2 = run(common + ["--window-size=1280,6000", f"--screenshot={shot}", url], timeout=120)
+        status, out2 = run(common + [f"--screenshot={shot}", url], timeout=120)
         check(status == 0 and os.path.isfile(shot), f"chromium --screenshot failed (status {status})", out2)
     with open(shot, "rb") as f:
         head = f.read(24)
@@ -120,6 +122,42 @@ def render(index, shot):
     check((w, h) == (1280, 6000) and os.path.getsize(shot) > 50000,
           f"screenshot {shot}: {w}x{h}, {os.path.getsize(shot)} bytes (expected 1280x6000, > 50 kB)")
     return result
+
+
+def network_references(page):
+    """Every src/href/url() of a page that is not a local relative path."""
+    refs = re.findall(r"""(?:src|href)\s*=\s*["']([^"']*)["']""", page, re.I)
+    refs += re.findall(r"""url\(\s*["']?([^"')]*)""", page, re.I)
+    return [r for r in refs if re.match(r"^(?:[a-z][a-z0-9+.-]*:|//)", r.strip(), re.I)]
+
+
+def check_offline(page):
+    # the checker must see a network reference when there is one
+    check(network_references('<img src="https://example.org/a.png"><link href="//cdn/x.css">'
+                             '<style>b{background:url(http://x/y)}</style>') ==
+          ["https://example.org/a.png", "//cdn/x.css", "http://x/y"], "network_references misses a reference")
+    bad = network_references(page)
+    check(not bad, f"the page is not offline: it refers to {bad}")
+
+
+def check_fonts(manifest, result):
+    """Each figure drawn PAGE_WIDTH_IN wide is shown that wide, so its smallest
+    font (report.json, measured on the figure) is that size on the page:
+    apparent pt = minFontPt * displayed CSS px / (width in * 96) >= 10."""
+    shown = {r["src"]: r.get("displayedWidth") for r in result["results"]}
+    for f in manifest["figures"]:
+        if not f.get("file"):
+            continue
+        lay = f.get("layout")
+        check(lay and lay.get("minFontPt") and lay.get("widthIn"), f"{f['id']}: no layout in report.json: {lay}")
+        px = shown.get(f["file"])
+        check(px, f"{f['id']}: no displayed width from the page ({px})")
+        apparent = lay["minFontPt"] * px / (96.0 * lay["widthIn"])
+        check(apparent >= 9.95, f"{f['id']}: smallest font {lay['minFontPt']} pt in a {lay['widthIn']} in figure "
+              f"shown {px} px wide: {apparent:.3g} pt on the page (< 10)")
+        check(abs(px - 96.0 * lay["widthIn"]) <= 2, f"{f['id']}: drawn {96 * lay['widthIn']:.0f} px wide for a "
+              f"page that shows it {px} px wide")
+        print(f"  {f['id']}: smallest font {lay['minFontPt']:g} pt, shown at {apparent:.3g} pt ({px:.0f} px wide)")
 
 
 def check_page(case, expected_figures):
@@ -138,6 +176,9 @@ def check_page(case, expected_figures):
     check(result["failed"] == 0 and all(r["ok"] and r["naturalWidth"] > 0 for r in result["results"]),
           f"images that did not load: {[r for r in result['results'] if not r['ok']]}")
     check(not result["warningShown"], "the page shows its missing-image warning although all images loaded")
+    with open(os.path.join(out, "index.html")) as f:
+        check_offline(f.read())
+    check_fonts(manifest, result)
     print(f"  rendered {len(srcs)} images, all loaded: "
           + ", ".join(f"{r['src']} {r['naturalWidth']} px" for r in result["results"]))
     with open(os.path.join(out, "index.html")) as f:

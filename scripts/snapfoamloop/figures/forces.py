@@ -6,7 +6,7 @@ error bars, the wind tunnel's snap velocities (about 29 m/s up, 15-17 m/s
 down; not fitted) as labelled bands, and, when
 postProcessing/continuation/branches.csv exists, its branches on the same
 axes (stable solid, unstable dashed)."""
-from .common import plt, save, segments
+from .common import PAGE_WIDTH_IN, plt, save, segments
 from ..plot import draw_loop_paths
 
 TUNNEL = ((28.5, 29.5, "C0", "wind tunnel snap-through ~29 m/s"),
@@ -21,7 +21,7 @@ def draw(d, path):
     cont = d.continuation or []
     if cont:
         Umax = max([Umax] + [float(r["U"]) for r in cont if r.get("U") not in (None, "")])
-    fig, axes = plt.subplots(1, 2, figsize=(13, 6.2))
+    fig, axes = plt.subplots(1, 2, figsize=(PAGE_WIDTH_IN, 6.4))
     shades = ("C2", "C4", "C5", "C8", "C9")
     for ax, key, label in ((axes[0], "drag", "drag (N)"), (axes[1], "lift", "lift (N)")):
         draw_loop_paths(ax, rows, key, scheme, label_prefix="loop, ")
@@ -33,7 +33,7 @@ def draw(d, path):
             U, F = float(r["U_m_s"]), float(r[f"{key}_N"])
             ax.plot([U], [F], "*", color="k", ms=14, zorder=6)
             ax.annotate(f"{what} at {U:g} m/s", (U, F), xytext=(0, 24 if s["direction"] == "up" else -30),
-                        textcoords="offset points", ha="center", fontsize=9, arrowprops={"arrowstyle": "->"})
+                        textcoords="offset points", ha="center", fontsize=10, arrowprops={"arrowstyle": "->"})
         if d.snaps():
             ax.plot([], [], "*", color="k", ms=12, label="snap (first velocity on the other branch)")
         for b in sorted({r["branch"] for r in cont}):
@@ -52,7 +52,7 @@ def draw(d, path):
             if Umax >= lo:
                 ax.axvspan(lo, hi, color=colour, alpha=0.13, label=text)
                 ax.text((lo + hi) / 2, 0.98, text.split(" ", 3)[-1], transform=ax.get_xaxis_transform(),
-                        ha="center", va="top", fontsize=8, rotation=90, color=colour)
+                        ha="center", va="top", fontsize=10, rotation=90, color=colour)
             else:
                 outside.append(text.replace("wind tunnel ", ""))
         if outside:
@@ -61,8 +61,8 @@ def draw(d, path):
         ax.set_xlabel("freestream velocity U (m/s)")
         ax.set_ylabel(label)
         ax.grid(True, alpha=0.3)
-    axes[0].set_title(f"Drag against velocity, case {d.name}, scheme {scheme}")
-    axes[1].set_title(f"Lift against velocity, case {d.name}, scheme {scheme}")
+    axes[0].set_title(f"Drag against velocity\ncase {d.name}, scheme {scheme}")
+    axes[1].set_title(f"Lift against velocity\ncase {d.name}, scheme {scheme}")
     # one legend for both panels (the same series), below them
     handles, labels = [], []
     for ax in axes:
@@ -70,7 +70,7 @@ def draw(d, path):
             if lab not in labels:
                 handles.append(h)
                 labels.append(lab)
-    fig.legend(handles, labels, loc="lower center", ncol=2, fontsize=9, frameon=False)
+    fig.legend(handles, labels, loc="lower center", ncol=2, fontsize=10, frameon=False)
     rows_of_legend = (len(labels) + 1) // 2
     fig.tight_layout(rect=(0, 0.045 * rows_of_legend + 0.02, 1, 1))
     return save(fig, path), None

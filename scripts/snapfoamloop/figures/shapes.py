@@ -10,7 +10,7 @@ where there is one, the snapped shell."""
 import matplotlib
 import numpy as np
 
-from .common import plt, save, set_equal_3d
+from .common import PAGE_WIDTH_IN, plt, save, set_equal_3d
 
 
 def stretches(rows):
@@ -37,7 +37,7 @@ def draw_side(d, path):
     n = len(parts)
     ncol = min(n, 2)
     nrow = (n + ncol - 1) // ncol
-    fig, axes = plt.subplots(nrow, ncol, figsize=(6.4 * ncol, 4.6 * nrow), squeeze=False)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(PAGE_WIDTH_IN, 4.4 * nrow), squeeze=False)
     q0 = d.unloaded_q()
     xs_all, zs_all = [], []
     for k, ((direction, branch), sel) in enumerate(parts):
@@ -70,7 +70,7 @@ def draw_side(d, path):
             before_after = f", after the {'snap-through' if direction == 'up' else 'snap-back'}"
         elif later and later[0]["direction"] == direction:
             before_after = f", before the {'snap-through' if direction == 'up' else 'snap-back'}"
-        ax.set_title(f"velocity {direction}, branch {branch}{before_after}: {min(Us):g}-{max(Us):g} m/s "
+        ax.set_title(f"velocity {direction}, branch {branch}{before_after}\n{min(Us):g}-{max(Us):g} m/s "
                      f"({len(sel)} steps)")
         ax.set_xlabel("x (m, flow direction)")
         ax.set_ylabel("z (m)")
@@ -78,11 +78,11 @@ def draw_side(d, path):
         ax.grid(True, alpha=0.3)
         ax.plot([], [], color="k", lw=2, label="centreline y = 0")
         ax.plot([], [], color="k", lw=0.7, label="outline (free edge, tip)")
-        ax.legend(loc="best", fontsize=8)
+        ax.legend(loc="best")
     for k in range(n, nrow * ncol):
         axes[k // ncol][k % ncol].set_visible(False)
     fig.suptitle(f"Shell side view at every loop step, case {d.name}, scheme {d.scheme}, "
-                 f"{sh.model} surface (colour: velocity)")
+                 f"{sh.model} surface\n(colour: velocity)")
     fig.tight_layout(rect=(0, 0, 0.92, 0.95))
     cax = fig.add_axes((0.93, 0.12, 0.015, 0.75))
     cb = fig.colorbar(matplotlib.cm.ScalarMappable(norm=norm, cmap=cmap), cax=cax)
@@ -113,7 +113,7 @@ def draw_3d(d, path):
     if not states:
         return None, "no loop record and no unloaded state"
     sh = d.shell
-    fig = plt.figure(figsize=(5.2 * len(states), 5.0))
+    fig = plt.figure(figsize=(PAGE_WIDTH_IN, 4.8 if len(states) > 2 else 5.6))
     grids = [sh.grid(q) for _, q in states]
     allX = np.concatenate([g[0].ravel() for g in grids])
     allY = np.concatenate([g[1].ravel() for g in grids])
@@ -129,7 +129,7 @@ def draw_3d(d, path):
         ax.set_zlabel("z (m)")
         ax.view_init(elev=20, azim=-60)
         ax.set_title(label, fontsize=10)
-        ax.legend(loc="upper left", fontsize=8)
+        ax.legend(loc="upper left")
     fig.suptitle(f"Shell in 3-D, case {d.name}, scheme {d.scheme}, {sh.model} surface (flow along +x)")
     fig.tight_layout()
     return save(fig, path), None
