@@ -16,7 +16,8 @@ changed files are named). One loop per case at a time
 (CASE/postProcessing/loop.lock). Outputs in CASE/postProcessing/loop/:
 loop.csv, solves.csv, loop.json (snap velocities), loop.png,
 shapes/*.vtp + shapes.pvd. Exit status 0 when the schedule is done (or
---max-steps reached), 1 on a failed step, 2 on bad inputs.
+--max-steps reached), 1 on a failed step, 2 on bad inputs, 3 when the steps
+are done but loop.png could not be drawn (loop.json plotError).
 """
 import argparse
 import hashlib
@@ -306,6 +307,8 @@ def step_line(index, total, U, direction, out, branch, wall, eta):
     faces = f" unmapped faces {max(outside)}/{max(far)}" if outside else ""
     unmapped_starts = sum(1 for s in out.solves if "mapFields failed" in s.get("mapReason", ""))
     maps = f" mapFields FAILED x{unmapped_starts}" if unmapped_starts else ""
+    retries = sum(1 for s in out.solves if s.get("attempt", 1) > 1)
+    maps += f" safe-settings RETRY x{retries}" if retries else ""
     snap = f" SNAP (pass {out.snap_pass})" if out.snapped else ""
     if out.remeshes is not None:
         maps += f" remeshes {out.remeshes}" + ("" if out.coupled_end in (None, "converged") else f" ({out.coupled_end})")
@@ -314,6 +317,39 @@ def step_line(index, total, U, direction, out, branch, wall, eta):
     return (f"[{index + 1}/{total}] U {fmt(U)} m/s {direction:4s} {out.scheme} solves {len(out.solves)} its {its}"
             f"{status} drag {fmt(drag)} N lift {fmt(lift)} N q ({', '.join(fmt(v) for v in out.q)}){snap}"
             f" branch {branch}{faces}{maps}  {wall:.0f} s, ETA {eta / 60:.1f} min")
+
+
+def draw(rec, out_dir, log):
+    """loop.png from the outputs. A failure does not lose a finished step: the
+    loop goes on, loop.json records it (plotError) and a loop.png of fewer
+    steps is removed, so that no figure older than the record stands; the run
+    then ends with exit status 3 (plot_status). Returns the error or None."""
+    try:
+        plot.plot_loop(out_dir)
+        error = None
+    except Exception as e:  # whatever matplotlib raises: the steps are kept
+        error = f"{type(e).__name__}: {e}"
+        log(f"velocityLoop: warning: plot failed: {error}")
+        png = os.path.join(out_dir, "loop.png")
+        if os.path.exists(png):
+            os.remove(png)
+    if error != rec.extras.get("plotError"):
+        if error:
+            rec.extras["plotError"] = error
+        else:
+            rec.extras.pop("plotError", None)
+        rec.write_outputs()
+    return error
+
+
+def plot_status(plot_error, rec, log):
+    """The exit status of a run whose steps are done: 0, or 3 when loop.png
+    could not be drawn (the record and the other outputs are complete)."""
+    if not plot_error:
+        return 0
+    log(f"velocityLoop: loop.png could NOT be drawn ({plot_error}; loop.json plotError); the steps are kept in "
+        f"{rec.path}: fix the plot and run again to draw it")
+    return 3
 
 
 def error_bars(case, log):
@@ -458,6 +494,7 @@ def run(a, case, work, apps, cfg, rec, out_dir, log):
 
     session_walls = []
     new_steps = 0
+    plot_error = None
     while True:
         action = schedule.next_action(cfg, rec.steps, rec.probes)
         if action is None:
@@ -468,7 +505,7 @@ def run(a, case, work, apps, cfg, rec, out_dir, log):
             return 1
         if a.max_steps is not None and new_steps >= a.max_steps:
             log(f"velocityLoop: stopped after {new_steps} new steps (--max-steps); run again to resume")
-            return 0
+            return plot_status(plot_error, rec, log)
         if action.kind == "promote":
             promoted = dict(rec.probes[action.probe], step=len(rec.steps), promotedFromProbe=action.probe)
             for k in ("afterStep", "probe"):
@@ -536,10 +573,7 @@ def run(a, case, work, apps, cfg, rec, out_dir, log):
             entry.update(probe=len(rec.probes), afterStep=len(rec.steps))
             rec.probes.append(entry)
         rec.save()
-        try:
-            plot.plot_loop(out_dir)
-        except Exception as e:  # a plot problem must not lose a finished step
-            log(f"velocityLoop: warning: plot failed: {e}")
+        plot_error = draw(rec, out_dir, log)
         bounds = {os.path.join(work, rec.probes[k]["flowDir"])
                   for k in schedule.active_probes(rec.steps, rec.probes, direction) if rec.probes[k].get("flowDir")}
         prune(work, {ctx.previous, accepted_flow} | bounds)
@@ -564,10 +598,7 @@ def run(a, case, work, apps, cfg, rec, out_dir, log):
     # Also after a resume with nothing left to run (killed after the record
     # was written but before the outputs were).
     rec.write_outputs()
-    try:
-        plot.plot_loop(out_dir)
-    except Exception as e:
-        log(f"velocityLoop: warning: plot failed: {e}")
+    plot_error = draw(rec, out_dir, log)
     summary = rec.summary()
 
     def snap(key, bracket, when):
@@ -583,8 +614,9 @@ def run(a, case, work, apps, cfg, rec, out_dir, log):
     if bad:
         log(f"velocityLoop: {len(bad)} steps NOT converged: "
             + ", ".join(f"{b['U']} m/s {b['direction']} ({b['end']}, residual {fmt(b['residual'], 2)})" for b in bad))
-    log(f"velocityLoop: outputs in {out_dir}: loop.csv, solves.csv, loop.json, loop.png, shapes.pvd")
-    return 0
+    log(f"velocityLoop: outputs in {out_dir}: loop.csv, solves.csv, loop.json, "
+        f"{'' if plot_error else 'loop.png, '}shapes.pvd")
+    return plot_status(plot_error, rec, log)
 
 
 if __name__ == "__main__":

@@ -115,6 +115,8 @@ class Record:
                         "flowSolves": len(solves), "solverIterations": sum(x["iterations"] for x in solves),
                         "mappedSolves": sum(1 for x in solves if x.get("mapped")),
                         "mapFieldsFailures": sum(1 for x in solves if "mapFields failed" in x.get("mapReason", "")),
+                        # solves that failed once and were done again with the safe settings (foamrun)
+                        "safeRetries": sum(1 for x in solves if x.get("attempt", 1) > 1),
                         "maxOutsidePlanform": max(outside) if outside else "",
                         "maxFarFromSurface": max(far) if far else "",
                         # how close a snap is (velocityLoop.Context.frozen_folds): empty where none
@@ -195,6 +197,7 @@ class Record:
             "flowSolves": sum(len(s["solves"]) for s in self.steps + unpromoted),
             "mapFieldsFailures": sum(1 for s in self.steps + unpromoted for x in s["solves"]
                                      if "mapFields failed" in x.get("mapReason", "")),
+            "safeRetries": sum(1 for s in self.steps + unpromoted for x in s["solves"] if x.get("attempt", 1) > 1),
             "wall_s": round(sum(s["wall"] for s in self.steps + unpromoted), 1),
             **self.extras,
         }
