@@ -8,6 +8,7 @@ Usage: velocityLoopTest.py <check> --work DIR --apps BUILD/apps --lib BUILD/src/
 
   run           the loop finishes: exit 0, one loop.csv row per velocity of the
                 schedule, loop.json finished, drag up at 2 m/s > drag up at 1 m/s,
+                every solve's inlet k = 1.5 (I U)^2 from system/flowConditions' I,
                 every step starts from the previous step's shape (lagged scheme),
                 the shell moves measurably, shapes/*.vtp + shapes.pvd, loop.png
   resume        --max-steps 1, then again: "resuming after 1 finished steps",
@@ -24,15 +25,25 @@ Usage: velocityLoopTest.py <check> --work DIR --apps BUILD/apps --lib BUILD/src/
                 "missing entry 'Umax'", nothing run
   faults        fixedPoint loop SIGKILLed at 5 moments in a row, resumed after each:
                 the record equals an uninterrupted run's, bit for bit
+  faultsMovingMesh  the same for the default combination (movingMesh, adaptive):
+                kills also inside shellSimpleFoam (fresh and moved mesh) and while
+                mapping onto the moved mesh
   fixedPoint    scheme fixedPoint to the end: consistent steps, scheme columns
   stall         tolerance 1e-9: not converged, stalled/capped by the documented
                 rule, best pass and spread reported, the loop goes on
   decompose     decomposeParDict for np 1, 2, 3 + decomposePar; a step with --np 3
-  fingerprint   changed inputs refuse the resume naming the file; --np may change
+  fingerprint   each input (a list written here: controlDict, fvSolution, snappyHexMeshDict,
+                flowConditions, shellProperties, shellCoupling, dynamicMeshDict, ...) changed
+                refuses the resume naming that file alone; --np may change
   corrupt       half-written / altered / empty progress.json refused with --fresh advice
   lock          a second loop refuses naming the first's pid; a stale lock is taken over
-  spaces        the loop in a case path with spaces and quotes
-  coupling      the schemes on a scripted context (no tools): a snap on a later pass,
+  spaces        the loop in a case path with spaces and quotes (lagged and movingMesh)
+  safeRetry     checkMesh fails once: redone with the safe settings and counted
+                (solves.csv attempt; loop.csv and loop.json safeRetries)
+  plotFailure   a failing plot: steps kept, loop.json plotError, exit 3; fixed: drawn, 0
+  aileronDefault  cases/aileron/system/velocityLoop by the driver's reader: a
+                consistent scheme (fixedPoint or movingMesh), not lagged
+  coupling      the schemes on a scripted context (no tools): a snap on pass 2 (recorded),
                 stall, cap, divergence, lagged re-solve
   tools         every tool the coupled checks need is there (a missing one fails)
   curledStart   a shell with two stable unloaded states starts from the most curled
@@ -94,14 +105,14 @@ def check(condition, message, output=None):
 class Loop:
     """A fresh copy of the case in WORK/<name> and the driver run on it."""
 
-    def __init__(self, args, name, folder=None):
+    def __init__(self, args, name, folder=None, template=TEMPLATE):
         self.name = name
         self.case = os.path.join(os.path.abspath(args.work), folder or name)
         self.apps = os.path.abspath(args.apps)
         if os.path.isdir(self.case):
             shutil.rmtree(self.case)
         os.makedirs(os.path.dirname(self.case), exist_ok=True)
-        shutil.copytree(TEMPLATE, self.case)
+        shutil.copytree(template, self.case)
         self.env = tool_environment(args.lib)
         self.env["PWD"] = self.case
         self.out = os.path.join(self.case, "postProcessing", "loop")
@@ -177,8 +188,12 @@ def check_finished(loop, output):
     return rows, summary, steps
 
 
+INTENSITY = 0.037   # written into the case's system/flowConditions by the run check (the file says 0.1)
+
+
 def do_run(args):
     loop = Loop(args, "run")
+    loop.edit("system/flowConditions", r"^intensity\s+[^;]+;", f"intensity {INTENSITY};")
     t0 = time.time()
     status, output = loop.run()
     check(status == 0, f"the loop exited with {status}", output)
@@ -228,6 +243,22 @@ def do_run(args):
     with open(png, "rb") as f:
         check(f.read(8) == b"\x89PNG\r\n\x1a\n", f"{png} is not a PNG")
     check("warning: plot failed" not in output, "the plot failed", output)
+
+    # The inlet turbulence of each solve comes from the case's system/flowConditions:
+    # k = 3/2 (I U)^2 with the intensity set above, epsilon = (2/3 k)^1.5 / LyRef
+    for s in steps:
+        for x in s["solves"]:
+            with open(os.path.join(loop.case, "loopWork", x["tag"], "system", "flowConditions")) as f:
+                text = f.read()
+            written = {k: float(re.search(rf"^{k}\s+([^;\s]+);", text, re.M).group(1))
+                       for k in ("Uinf", "kInlet", "epsilonInlet")}
+            k = 1.5 * (INTENSITY * s["U"]) ** 2
+            want = {"Uinf": s["U"], "kInlet": k, "epsilonInlet": (2.0 / 3.0 * k) ** 1.5 / 0.05}
+            for key, v in want.items():
+                check(abs(written[key] - v) <= 1e-12 * abs(v),
+                      f"solve {x['tag']} at {s['U']} m/s: {key} {written[key]!r} written, {v!r} from intensity "
+                      f"{INTENSITY} (system/flowConditions)")
+    print(f"inlet: kInlet 1.5 (I U)^2 with I = {INTENSITY} in every solve's system/flowConditions")
 
 
 def do_resume(args):
@@ -354,6 +385,79 @@ def do_map_failure(args):
         check(s["solves"][0]["mapped"] is False, f"step {s['step']} recorded as mapped")
 
 
+def do_safe_retry(args):
+    """A stage that fails once (the second checkMesh of the loop: step 1's
+    first attempt) is done again with the safe settings; the retry is
+    counted in solves.csv (attempt), loop.csv and loop.json (safeRetries)."""
+    loop = Loop(args, "safeRetry")
+    real = shutil.which("checkMesh", path=loop.env.get("PATH"))
+    check(real is not None, "no checkMesh on PATH")
+    folder = os.path.join(os.path.dirname(loop.case), "safeRetry.fakebin")
+    os.makedirs(folder, exist_ok=True)
+    counter = os.path.join(folder, "calls")
+    with open(counter, "w") as f:
+        f.write("0\n")
+    with open(os.path.join(folder, "checkMesh"), "w") as f:
+        f.write(f"#!/bin/sh\nn=$(($(cat '{counter}') + 1))\necho $n > '{counter}'\n"
+                "if [ $n -eq 2 ]; then echo '--> FOAM FATAL ERROR: injected checkMesh failure'; exit 1; fi\n"
+                f"exec '{real}' \"$@\"\n")
+    os.chmod(os.path.join(folder, "checkMesh"), 0o755)
+    loop.env["PATH"] = folder + os.pathsep + loop.env.get("PATH", "")
+    status, output = loop.run()
+    check(status == 0, f"the loop with one failing checkMesh exited with {status}", output)
+    rows, summary, steps = check_finished(loop, output)
+    with open(os.path.join(loop.out, "solves.csv")) as f:
+        attempts = [r["attempt"] for r in csv.DictReader(f)]
+    check(attempts == ["1", "2", "1"], f"solves.csv attempts {attempts}, expected 1 2 1")
+    check([r["safeRetries"] for r in rows] == ["0", "1", "0", "0"],
+          f"loop.csv safeRetries {[r['safeRetries'] for r in rows]}")
+    check(summary["safeRetries"] == 1, f"loop.json safeRetries {summary.get('safeRetries')}")
+    check("safe-settings RETRY x1" in output, "the progress line does not report the retry", output)
+
+
+def do_plot_failure(args):
+    """A plot that fails (a matplotlib that cannot be imported) loses no
+    step: the loop finishes, loop.json records plotError, no stale loop.png
+    is left, and the run exits 3; run again with a working plot, it draws
+    loop.png, clears plotError and exits 0."""
+    loop = Loop(args, "plotFailure")
+    status, output = loop.run("--max-steps", "1")
+    check(status == 0 and os.path.isfile(os.path.join(loop.out, "loop.png")), "the first step failed", output)
+    fake = os.path.join(os.path.dirname(loop.case), "plotFailure.python", "matplotlib")
+    os.makedirs(fake, exist_ok=True)
+    with open(os.path.join(fake, "__init__.py"), "w") as f:
+        f.write("raise ImportError('injected plot failure (velocityLoopTest plotFailure)')\n")
+    loop.env["PYTHONPATH"] = os.path.dirname(fake)
+    status, output = loop.run()
+    check(status == 3, f"the loop with a failing plot exited with {status}, not 3", output)
+    check_finished(loop, output)
+    summary = loop.summary()
+    check("injected plot failure" in (summary.get("plotError") or ""), f"loop.json plotError {summary.get('plotError')!r}")
+    check(not os.path.exists(os.path.join(loop.out, "loop.png")), "a loop.png of fewer steps was left", output)
+    check("loop.png could NOT be drawn" in output, "the end of the run does not say so", output)
+    del loop.env["PYTHONPATH"]
+    status, output = loop.run()
+    check(status == 0, f"the run after the fix exited with {status}", output)
+    check("plotError" not in loop.summary(), "plotError stayed in loop.json after a good plot", output)
+    check(os.path.isfile(os.path.join(loop.out, "loop.png")), "no loop.png after the fix", output)
+
+
+def do_aileron_default(args):
+    """The shipped cases/aileron/system/velocityLoop, read by the driver's
+    own reader (every entry required and range-checked, the files its scheme
+    needs present), selects a consistent coupling scheme: the lagged one (the
+    paper's) draws a hysteresis that is an artefact of its lag (issue 7)."""
+    sys.path.insert(0, os.path.join(HERE, "..", "..", "scripts"))
+    from snapfoamloop import foamrun
+    from snapfoamloop.config import LoopConfig
+    case = os.path.join(HERE, "..", "..", "cases", "aileron")
+    cfg = LoopConfig(case)
+    check(cfg.scheme in ("fixedPoint", "movingMesh"),
+          f"cases/aileron/system/velocityLoop: scheme {cfg.scheme}, not a consistent one (fixedPoint, movingMesh)")
+    foamrun.FlowConditions(case)   # the inlet turbulence the driver reads
+    print(f"cases/aileron: scheme {cfg.scheme}, schedule {cfg.schedule_kind}, tolerance {cfg.tolerance:g}")
+
+
 def do_not_converged(args):
     loop = Loop(args, "notConverged")
     # 3 iterations: shellForces (minIterations 15, window 10) cannot converge,
@@ -382,32 +486,50 @@ def do_missing_key(args):
     check(not os.path.exists(os.path.join(loop.case, "loopWork")), "the loop started working without Umax", output)
 
 
-SOLVE_KEYS = ("tag", "pass", "q", "drag", "lift", "forces", "iterations", "attempt", "cells", "mapped",
-              "mapReason", "outsidePlanform", "farFromSurface", "snapped", "residual")
-STEP_KEYS = ("step", "U", "direction", "scheme", "q", "qFlow", "drag", "lift", "side", "forces", "branch",
-             "snapped", "snapPass", "consistent", "converged", "stalled", "fixedPointEnd", "residual",
-             "residuals", "spread", "shape", "flowDir")
+# Wall times are the only entries of a record that may differ between runs
+WALL_KEYS = ("wall",)
+
+
+def _compare_entries(what, a, b, diffs):
+    """Every entry of two step (or probe) records but the wall times, and
+    every entry of their solves."""
+    for k in sorted((set(a) | set(b)) - set(WALL_KEYS) - {"solves"}):
+        if a.get(k) != b.get(k):
+            diffs.append(f"{what} {k}: {a.get(k)!r} != {b.get(k)!r}")
+    if len(a["solves"]) != len(b["solves"]):
+        diffs.append(f"{what}: {len(b['solves'])} solves, expected {len(a['solves'])}")
+    for x, y in zip(a["solves"], b["solves"]):
+        for k in sorted((set(x) | set(y)) - set(WALL_KEYS)):
+            if x.get(k) != y.get(k):
+                diffs.append(f"{what} solve {x['tag']} {k}: {x.get(k)!r} != {y.get(k)!r}")
 
 
 def compare_records(ref, got):
-    """Differences between two progress.json records, step by step: every
-    result (q, forces, iterations, ...) compared exactly (the tools are
-    deterministic for the same inputs); only wall times may differ."""
+    """Differences between two progress.json records, step by step and probe
+    by probe (the adaptive schedule's): every entry (q, forces, iterations,
+    snap events, the coupled solver's end, ...) compared exactly (the tools
+    are deterministic for the same inputs); only wall times may differ. A
+    probe of `got` not yet promoted may be promoted later in `ref`."""
     diffs = []
     if ref["start"] != got["start"]:
         diffs.append(f"start {ref['start']} != {got['start']}")
     if len(ref["steps"]) != len(got["steps"]):
         diffs.append(f"{len(got['steps'])} steps, expected {len(ref['steps'])}")
     for a, b in zip(ref["steps"], got["steps"]):
-        for k in STEP_KEYS:
-            if a.get(k) != b.get(k):
-                diffs.append(f"step {a['step']} {k}: {a.get(k)!r} != {b.get(k)!r}")
-        if len(a["solves"]) != len(b["solves"]):
-            diffs.append(f"step {a['step']}: {len(b['solves'])} solves, expected {len(a['solves'])}")
-        for x, y in zip(a["solves"], b["solves"]):
-            for k in SOLVE_KEYS:
-                if x.get(k) != y.get(k):
-                    diffs.append(f"step {a['step']} solve {x['tag']} {k}: {x.get(k)!r} != {y.get(k)!r}")
+        _compare_entries(f"step {a['step']}", a, b, diffs)
+    ref_probes, got_probes = ref.get("probes", []), got.get("probes", [])
+    if len(got_probes) > len(ref_probes):
+        diffs.append(f"{len(got_probes)} probes, the reference has {len(ref_probes)}")
+    before = sum(1 for p in ref_probes if p["afterStep"] < len(got["steps"]))
+    if len(got_probes) < before:
+        diffs.append(f"{len(got_probes)} probes, the reference has {before} before step {len(got['steps'])}")
+    for a, b in zip(ref_probes, got_probes):
+        if b.get("promotedToStep") is None and a.get("promotedToStep") is not None:
+            if a["promotedToStep"] < len(got["steps"]):
+                diffs.append(f"probe {a['probe']} not promoted, the reference promoted it to step "
+                             f"{a['promotedToStep']}")
+            a = {k: v for k, v in a.items() if k != "promotedToStep"}
+        _compare_entries(f"probe {a['probe']}", a, b, diffs)
     return diffs
 
 
@@ -443,27 +565,61 @@ def fixed_point_case(loop):
     loop.edit("system/velocityLoop", r"^fixedPointTolerance\s+[^;]+;", "fixedPointTolerance 0.002;")
 
 
-def do_faults(args):
-    """SIGKILL of the loop (fixedPoint scheme) at five moments in a row -- the
-    unloaded state, meshing, mapping, solving, writing the record's outputs --
-    each followed by a resume; the final record equals, step by step and bit
-    for bit, that of an uninterrupted run, and the outputs are complete."""
-    # Private copies of the shell tools: a rebuild by someone else during the
-    # test must not change the results it compares.
-    apps = os.path.join(os.path.abspath(args.work), "faults.apps")
-    os.makedirs(apps, exist_ok=True)
-    for tool in ("shellStep", "shellSurface", "shellEquilibria"):
+def set_schedule(loop, kind, snap_resolution=0.5, fold_guidance=0.0):
+    """system/velocityLoop's schedule: uniform, or adaptive with its two
+    entries (cases/aileron's default: adaptive, foldGuidance 0)."""
+    path = os.path.join(loop.case, "system", "velocityLoop")
+    with open(path) as f:
+        text = f.read()
+    text = re.sub(r"^(snapResolution|foldGuidance)\s[^;]*;[^\n]*\n", "", text, flags=re.M)
+    entries = f"schedule {kind};\n" + (f"snapResolution {snap_resolution:g};\nfoldGuidance {fold_guidance:g};\n"
+                                       if kind == "adaptive" else "")
+    text, n = re.subn(r"^schedule\s+\w+;[^\n]*\n", lambda m: entries, text, count=1, flags=re.M)
+    check(n == 1, f"{path}: no schedule entry")
+    with open(path, "w") as f:
+        f.write(text)
+
+
+def moving_mesh_case(loop):
+    """The default combination of cases/aileron: scheme movingMesh, schedule adaptive."""
+    loop.edit("system/velocityLoop", r"^scheme\s+\w+;", "scheme movingMesh;")
+    set_schedule(loop, "adaptive")
+
+
+def reference_prefix(reference, n):
+    """The part of a finished record a record of n steps must equal."""
+    return {"start": reference["start"], "steps": reference["steps"][:n], "probes": reference.get("probes", [])}
+
+
+def private_tools(args, name):
+    """Private copies of the tools and of the function object's library (first
+    on LD_LIBRARY_PATH, before the tools' RUNPATH): a rebuild by someone else
+    during a comparison must not change the results it compares, nor fail it."""
+    apps = os.path.join(os.path.abspath(args.work), name + ".apps")
+    lib = os.path.join(apps, "lib")
+    os.makedirs(lib, exist_ok=True)
+    for tool in ("shellStep", "shellSurface", "shellEquilibria", "shellSimpleFoam"):
         shutil.copy2(os.path.join(args.apps, tool), os.path.join(apps, tool))
-    args = argparse.Namespace(work=args.work, apps=apps, lib=args.lib)
-    ref = Loop(args, "faults.reference")
-    fixed_point_case(ref)
+    shutil.copy2(os.path.join(args.lib, "libsnapfoamFoamCoupling.so"), os.path.join(lib, "libsnapfoamFoamCoupling.so"))
+    return argparse.Namespace(work=args.work, apps=apps, lib=lib)
+
+
+def kill_and_resume(args, name, configure, moments):
+    """The loop of `configure` SIGKILLed at each of `moments` in a row
+    (what, ready(work), delay, marker folder), resumed by the next start;
+    after every kill the record equals an uninterrupted run's first steps,
+    and at the end the record, loop.csv, solves.csv, loop.json, the shapes
+    and loop.png equal or match the uninterrupted run's."""
+    args = private_tools(args, name)
+    ref = Loop(args, name + ".reference")
+    configure(ref)
     status, output = ref.run()
     check(status == 0, f"the uninterrupted run exited with {status}", output)
     check_finished(ref, output)
     reference = ref.progress()
 
-    loop = Loop(args, "faults")
-    fixed_point_case(loop)
+    loop = Loop(args, name)
+    configure(loop)
     work = os.path.join(loop.case, "loopWork")
     progress = os.path.join(loop.out, "progress.json")
 
@@ -474,15 +630,7 @@ def do_faults(args):
         except (OSError, ValueError, KeyError):
             return 0
 
-    def exists(rel):
-        return lambda: os.path.exists(os.path.join(work, rel))
-
-    moments = [("the unloaded state", lambda: True, 0.0, None),
-               ("meshing step 1", exists("step001.fp0/log.snappyHexMesh"), 0.0, "step001.fp0"),
-               ("mapping step 1, pass 1", exists("step001.fp1/log.mapFields"), 0.0, "step001.fp1"),
-               ("solving step 2", exists("step002.fp0/log.simpleFoam"), 0.3, "step002.fp0"),
-               ("writing after step 2", lambda: steps_recorded() >= 3, 0.0, None)]
-    log_path = os.path.join(os.path.abspath(args.work), "faults.log")
+    log_path = os.path.join(os.path.abspath(args.work), name + ".log")
     kills = []
     for what, ready, delay, folder in moments:
         if folder:  # markers of an unfinished step, left by a previous kill
@@ -490,7 +638,7 @@ def do_faults(args):
         before = steps_recorded()
         with open(log_path, "w") as log:
             p = loop.start(log=log)
-            wait_for(p, ready, what, log_path)
+            wait_for(p, lambda: ready(work, steps_recorded()), what, log_path)
             time.sleep(delay)
             if p.poll() is not None:
                 raise Failure(f"the loop ended before the kill at {what}:\n{open(log_path).read()[-3000:]}")
@@ -499,20 +647,19 @@ def do_faults(args):
         kills.append(f"{what}: {before} -> {after} steps recorded")
         print(f"--- SIGKILL at {what}: {after} finished steps recorded", flush=True)
         if after:
-            got = loop.progress()
-            diffs = compare_records({"start": reference["start"], "steps": reference["steps"][:after]}, got)
+            diffs = compare_records(reference_prefix(reference, after), loop.progress())
             check(not diffs, f"after the kill at {what} the record differs:\n" + "\n".join(diffs[:20]))
     status, output = loop.run()
     check(status == 0, f"the final resume exited with {status}", output)
     check_finished(loop, output)
     diffs = compare_records(reference, loop.progress())
     check(not diffs, "the interrupted loop's record differs from the uninterrupted one:\n" + "\n".join(diffs[:20]))
-    for name in ("loop.csv", "solves.csv"):
-        with open(os.path.join(ref.out, name)) as f:
+    for name_ in ("loop.csv", "solves.csv"):
+        with open(os.path.join(ref.out, name_)) as f:
             a = [{k: v for k, v in r.items() if k != "wall_s"} for r in csv.DictReader(f)]
-        with open(os.path.join(loop.out, name)) as f:
+        with open(os.path.join(loop.out, name_)) as f:
             b = [{k: v for k, v in r.items() if k != "wall_s"} for r in csv.DictReader(f)]
-        check(a == b, f"{name} differs from the uninterrupted run's (wall times aside)")
+        check(a == b, f"{name_} differs from the uninterrupted run's (wall times aside)")
     # the other outputs are complete too
     for s in loop.progress()["steps"]:
         vtp = os.path.join(loop.out, "shapes", s["shape"])
@@ -524,6 +671,45 @@ def do_faults(args):
     with open(os.path.join(loop.out, "loop.png"), "rb") as f:
         check(f.read(8) == b"\x89PNG\r\n\x1a\n", "no loop.png after the kills")
     print("kills: " + "; ".join(kills))
+    return reference
+
+
+def exists(rel):
+    return lambda work, steps: os.path.exists(os.path.join(work, rel))
+
+
+def do_faults(args):
+    """SIGKILL of the loop (fixedPoint scheme) at five moments in a row -- the
+    unloaded state, meshing, mapping, solving, writing the record's outputs --
+    each followed by a resume; the final record equals, step by step and bit
+    for bit, that of an uninterrupted run, and the outputs are complete."""
+    kill_and_resume(args, "faults", fixed_point_case, [
+        ("the unloaded state", lambda work, steps: True, 0.0, None),
+        ("meshing step 1", exists("step001.fp0/log.snappyHexMesh"), 0.0, "step001.fp0"),
+        ("mapping step 1, pass 1", exists("step001.fp1/log.mapFields"), 0.0, "step001.fp1"),
+        ("solving step 2", exists("step002.fp0/log.simpleFoam"), 0.3, "step002.fp0"),
+        ("writing after step 2", lambda work, steps: steps >= 3, 0.0, None)])
+
+
+def do_faults_moving_mesh(args):
+    """The same for the default combination of cases/aileron (scheme
+    movingMesh, schedule adaptive): SIGKILLs at the unloaded state, meshing
+    the first velocity, inside shellSimpleFoam on the fresh mesh, mapping the
+    fields onto the previous velocity's moved mesh, inside shellSimpleFoam on
+    a moved mesh, and writing; each resume must reuse the moved mesh and
+    coupling.json of the last finished velocity as the uninterrupted run did
+    (the records are equal, remeshes and the solver's ends included)."""
+    reference = kill_and_resume(args, "faultsMovingMesh", moving_mesh_case, [
+        ("the unloaded state", lambda work, steps: True, 0.0, None),
+        ("meshing the first velocity", exists("run000/log.snappyHexMesh"), 0.0, "run000"),
+        ("shellSimpleFoam on the fresh mesh", exists("run000/log.shellSimpleFoam"), 0.3, "run000"),
+        ("mapping onto the moved mesh", exists("run001/log.mapFields"), 0.0, "run001"),
+        ("shellSimpleFoam on a moved mesh", exists("run002/log.shellSimpleFoam"), 0.3, "run002"),
+        ("writing after step 2", lambda work, steps: steps >= 3, 0.0, None)])
+    meshes = [x["mesh"] for s in reference["steps"] for x in s["solves"]]
+    # what the kills above must have hit: a fresh first mesh, then moved ones
+    check(meshes == ["fresh", "reused", "reused"], f"the reference's meshes {meshes}: not fresh, then reused")
+    check(all(s["scheme"] == "movingMesh" for s in reference["steps"]), "not the movingMesh scheme")
 
 
 def do_fixed_point(args):
@@ -644,22 +830,41 @@ def do_decompose(args):
     print(f"drag serial {a['drag']:.6g} N, np 3 {b['drag']:.6g} N ({100 * rel:.3f} % apart)")
 
 
+# Every input of loopCase that changes a result, with an edit of it: written
+# here, not taken from the driver's config.INPUT_FILES, so that a file dropped
+# from the fingerprint fails the check.
+FINGERPRINTED = (("system/controlDict", r"^endTime\s+\d+;", "endTime 401;"),
+                 ("system/fvSchemes", r"^(ddtSchemes.*)$", r"\g<1> // changed"),
+                 ("system/fvSolution", r"\Z", "\n// changed\n"),
+                 ("system/snappyHexMeshDict", r"\Z", "\n// changed\n"),
+                 ("system/flowConditions", r"^intensity\s+[^;]+;", "intensity 0.11;"),
+                 ("system/shellCoupling", r"^maxCouplings\s+\d+;", "maxCouplings 41;"),
+                 ("system/blockMeshDict", r"\Z", "\n// changed\n"),
+                 ("system/meshLevels/coarse", r"\Z", "\n// changed\n"),
+                 ("constant/shellProperties", r"\Z", "\n// changed\n"),
+                 ("constant/dynamicMeshDict", r"\Z", "\n// changed\n"),
+                 ("constant/transportProperties", r"^nu\s+1e-3;", "nu 1.1e-3;"),
+                 ("0.orig/U", r"^(dimensions.*)$", r"\g<1> // changed"),
+                 ("system/velocityLoop", r"^minimiser\s+\w+;", "minimiser lbfgs;"))
+
+
 def do_fingerprint(args):
-    """A changed input refuses the resume and names the file; np may change."""
+    """A changed input refuses the resume and names the file (that file
+    alone); np may change."""
     loop = Loop(args, "fingerprint")
     status, output = loop.run("--max-steps", "1")
     check(status == 0, f"--max-steps 1 exited with {status}", output)
-    for rel, pattern, repl in (("system/fvSchemes", r"^(ddtSchemes.*)$", r"\g<1> // changed"),
-                               ("0.orig/U", r"^(dimensions.*)$", r"\g<1> // changed"),
-                               ("system/meshLevels/coarse", r"\Z", "\n// changed\n"),
-                               ("constant/transportProperties", r"^nu\s+1e-3;", "nu 1.1e-3;"),
-                               ("system/velocityLoop", r"^minimiser\s+\w+;", "minimiser lbfgs;")):
+    for rel, pattern, repl in FINGERPRINTED:
         path = os.path.join(loop.case, rel)
         good = open(path).read()
         loop.edit(rel, pattern, repl)
         status, output = loop.run()
         check(status == 2, f"a resume after changing {rel} exited with {status}, not 2", output)
-        check(rel in output and "--fresh" in output, f"the refusal does not name {rel} and --fresh", output)
+        named = re.search(r"changed since: (.*?); restore", output)
+        named = named.group(1).split(", ") if named else []
+        want = ["system/velocityLoop (all entries but np)"] if rel == "system/velocityLoop" else [rel]
+        check(named == want and "--fresh" in output,
+              f"after changing {rel} the refusal names {named}, not {want} (and --fresh)", output)
         with open(path, "w") as f:
             f.write(good)
     status, output = loop.run("--max-steps", "1", "--np", "2")
@@ -724,10 +929,14 @@ def do_lock(args):
 def do_spaces(args):
     """A case path with spaces and quotes (OpenFOAM rejects them in a case
     path: the driver runs the tools in an alias)."""
-    loop = Loop(args, "spaces", folder="with space 'single' \"double\"/case dir")
-    status, output = loop.run()
-    check(status == 0, f"the loop in {loop.case!r} exited with {status}", output)
-    check_finished(loop, output)
+    for name, configure in (("spaces", None), ("spacesMovingMesh", moving_mesh_case)):
+        loop = Loop(args, name, folder=f"with space 'single' \"double\"/{name} dir")
+        if configure:
+            configure(loop)
+        status, output = loop.run()
+        check(status == 0, f"the loop in {loop.case!r} exited with {status}", output)
+        _, summary, _ = check_finished(loop, output)
+        check(summary["scheme"] == ("movingMesh" if configure else "lagged"), f"scheme {summary['scheme']}")
 
 
 def do_coupling(args):
@@ -807,6 +1016,11 @@ def do_coupling(args):
           f"snap-through: converged {out.converged}, snapped {out.snapped}, q {out.q}")
     check(len(out.snap_events) == 1 and out.snap_pass == out.snap_events[0]["pass"],
           f"snap-through events {out.snap_events}, snapPass {out.snap_pass}")
+    # A snap on a later pass, recorded: by hand, pass 0 (omega 0.5) and pass 1
+    # (Aitken: 0.83) meet the fold at 0.38 and 0.064 of the full load step
+    # (both > FOLD_ACCEPT 0.05) and stop short of it at x = 0.945 and 0.995;
+    # pass 2 meets it at 0.0067 of the step and crosses: snapPass 2.
+    check(out.snap_pass == 2, f"snap-through on pass {out.snap_pass}, expected the third pass (2)")
     # bistable c = 0.8: from the opened side it stays opened (x = 2.8 / 1.08), from the curled side curled
     ctx, out = run(0.8, 2.6)
     check(out.converged and not out.snapped and abs(out.q[0] - 2.8 / 1.08) < 1e-5,
@@ -957,9 +1171,11 @@ def do_tools(args):
 
 CHECKS = {"run": do_run, "resume": do_resume, "kill": do_kill, "meshFailure": do_mesh_failure,
           "mapFailure": do_map_failure, "notConverged": do_not_converged, "missingKey": do_missing_key,
-          "faults": do_faults, "fixedPoint": do_fixed_point, "stall": do_stall, "decompose": do_decompose,
+          "faults": do_faults, "faultsMovingMesh": do_faults_moving_mesh, "fixedPoint": do_fixed_point,
+          "stall": do_stall, "decompose": do_decompose,
           "fingerprint": do_fingerprint, "corrupt": do_corrupt, "lock": do_lock, "spaces": do_spaces,
-          "coupling": do_coupling, "tools": do_tools, "curledStart": do_curled_start,
+          "coupling": do_coupling, "safeRetry": do_safe_retry, "plotFailure": do_plot_failure,
+          "aileronDefault": do_aileron_default, "tools": do_tools, "curledStart": do_curled_start,
           "manyCoordinatesStart": do_many_coordinates_start}
 
 
