@@ -59,6 +59,29 @@ FLOW_NOTE = (
     "<code>paperFigures.py --resolve-flow</code> solves the few states needed again with the loop's own solver.")
 
 
+def png_description(path):
+    """The JSON of a PNG's tEXt 'Description' chunk (plotcontinuation.py's:
+    json.dumps writes ASCII, so matplotlib stores it as tEXt), or None."""
+    import json
+    import struct
+    try:
+        with open(path, "rb") as f:
+            data = f.read()
+    except OSError:
+        return None
+    i = 8
+    while i + 8 <= len(data):
+        n, kind = struct.unpack(">I4s", data[i:i + 8])
+        body = data[i + 8:i + 8 + n]
+        if kind == b"tEXt" and body.startswith(b"Description\0"):
+            try:
+                return json.loads(body[len(b"Description\0"):].decode("latin-1"))
+            except ValueError:
+                return None
+        i += 12 + n
+    return None
+
+
 def caption(kind, d):
     cs = f"Case <code>{report.esc(d.name)}</code>, scheme {report.esc(d.scheme or 'n/a')}, " \
          f"{report.esc(d.shell.model)} surface."
@@ -126,10 +149,12 @@ def main(argv=None):
             print(f"paperFigures: --resolve-flow failed: {e}", file=sys.stderr)
 
     def copy_continuation(p):
-        """The continuation's own figure (scripts/snapfoamloop/plotcontinuation.py), as it drew it."""
+        """The continuation's own figure (scripts/snapfoamloop/plotcontinuation.py), as it drew it; its
+        width and smallest font from the JSON it carries as PNG text (Description), for report.json."""
         shutil.copy2(d.continuation_png, p + ".tmp")
         os.replace(p + ".tmp", p)
-        return p, None
+        layout = (png_description(p) or {}).get("layout")
+        return p, None, None, None, layout
 
     figures, failed = [], []
     jobs = [("tipload", "Tip load: equilibria, thresholds and shapes", lambda p: tipload.draw(d, p)),
@@ -151,8 +176,8 @@ def main(argv=None):
                 entry["missing" if fid == "flow" else "notes"] = result[2]
             if len(result) > 3 and result[3]:
                 entry["info"] = result[3]
-            if made and common.layout(made):
-                entry["layout"] = common.layout(made)
+            if made and (common.layout(made) or (len(result) > 4 and result[4])):
+                entry["layout"] = common.layout(made) or result[4]
         except Exception as e:  # noqa: BLE001 - one failed figure must not lose the others
             import traceback
             traceback.print_exc()

@@ -123,8 +123,14 @@ def plot_continuation(out_dir):
     Us += [f["U"] + (error_bar(f) or 0.0) for f in folds]
     Umax = max(Us, default=0.0)
 
-    plt.rcParams.update({"font.size": 11})
-    fig, axes = plt.subplots(1, 3, figsize=(17, 5.4))
+    try:
+        from .figures.common import PAGE_WIDTH_IN, min_font
+    except ImportError:  # run as a script (usage above): not imported as part of the package
+        sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+        from snapfoamloop.figures.common import PAGE_WIDTH_IN, min_font
+    plt.rcParams.update({"font.size": 11, "xtick.labelsize": 10, "ytick.labelsize": 10, "legend.fontsize": 10})
+    # the report's page width (figures/common.py): shown at its own size there, so no font below 10 pt shrinks
+    fig, axes = plt.subplots(1, 3, figsize=(PAGE_WIDTH_IN, 5.2))
     panels = (("drag", "drag (N)", "dragSd"), ("lift", "lift (N)", "liftSd"),
               ("tipRotation_deg", "tip rotation (deg)", None))
     colours = {b: BRANCH_COLOURS[i % len(BRANCH_COLOURS)]
@@ -171,7 +177,7 @@ def plot_continuation(out_dir):
                                             "errorBar": err})
                 continue
             ax.axvline(fold["U"], ls=":", lw=1, color="0.3", zorder=1)
-            ax.text(fold["U"], 0.98, text + " ", rotation=90, ha="right", va="top", fontsize=9,
+            ax.text(fold["U"], 0.98, text + " ", rotation=90, ha="right", va="top", fontsize=10,
                     transform=ax.get_xaxis_transform(), color="0.15",
                     bbox={"facecolor": "white", "edgecolor": "none", "alpha": 0.75, "pad": 1})
             if key == "drag":
@@ -194,15 +200,18 @@ def plot_continuation(out_dir):
         handles.append(Line2D([], [], marker=FOLD_MARKERS.get(kind, "D"), ls="", mfc="white", mew=2,
                               color="0.55" if kind == "unstableFold" else "k"))
         labels.append(f"fold {what} (± error bar)" if kind == "unstableFold" else f"{what} fold (± error bar)")
-    fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 4), fontsize=10, frameon=False)
+    fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 3), fontsize=10, frameon=False)
     bist = summary.get("bistableInterval_m_s")
     extra = f", bistable {bist[0]:.2f}-{bist[1]:.2f} m/s" if isinstance(bist, list) and len(bist) == 2 else ""
     solves = summary.get("flowSolves")
     extra += f", {solves} flow solves" if isinstance(solves, int) else ""
-    fig.suptitle(f"Equilibrium branches under the flow, case {case} (continuation in lambda = 1/2 rho U^2; "
+    fig.suptitle(f"Equilibrium branches under the flow, case {case}\n(continuation in lambda = 1/2 rho U^2; "
                  f"stable solid, unstable dashed{extra})", fontsize=12)
-    rows = (len(labels) + 3) // 4
-    fig.tight_layout(rect=(0, 0.05 * rows + 0.02, 1, 1))
+    rows = (len(labels) + 2) // 3
+    fig.tight_layout(rect=(0, 0.055 * rows + 0.02, 1, 1))
+    fig.canvas.draw()
+    marked["layout"] = {"widthIn": round(float(fig.get_size_inches()[0]), 4), "dpi": 120,
+                        "minFontPt": float(min_font(fig) or 0)}
     out = os.path.join(out_dir, "continuation.png")
     fig.savefig(out + ".tmp.png", dpi=120, metadata={"Description": json.dumps(marked)})
     os.replace(out + ".tmp.png", out)

@@ -11,7 +11,7 @@ Usage: reportTest.py <check> --work DIR --apps BUILD/apps --lib BUILD/src/foamCo
                 the tip-load study by shellEquilibria, a loop 0 -> 3.5 -> 0 m/s that
                 snaps through at 3 and back at 1.5 m/s (q on the stable branches of
                 the tip-load study), one non-converged step, y = 0 plane samples, a
-                continuation branches.csv: all 5 figures drawn and loaded, the page
+                continuation branches.csv and its figure: all 6 figures drawn and loaded, the page
                 names both snap velocities, the screenshot is a real PNG
   noSnap        the real velocity loop on loopCase (3 coordinates, lagged, ~10 s) with
                 the yPlane function object of cases/aileron added to its controlDict:
@@ -320,6 +320,9 @@ def synthetic_snap_case(args, name):
             cont.append(c)
     os.makedirs(os.path.join(case, "postProcessing", "continuation"))
     write_csv(os.path.join(case, "postProcessing", "continuation", "branches.csv"), cont)
+    # and its own figure, which the report copies (its layout read from the PNG's text)
+    from snapfoamloop import plotcontinuation
+    plotcontinuation.plot_continuation(os.path.join(case, "postProcessing", "continuation"))
     return case, env
 
 
@@ -327,7 +330,7 @@ def synthetic_snap_case(args, name):
 def do_snap(args):
     case, env = synthetic_snap_case(args, "snap")
     out = paper_figures(case, env)
-    manifest, page = check_page(case, FIGURES)
+    manifest, page = check_page(case, FIGURES + ("continuation",))
     check(manifest["coordinates"] == ["q1", "q4"], f"coordinates {manifest['coordinates']}")
     check(manifest["snapThroughVelocity"] == 3.0 and manifest["snapBackVelocity"] == 1.5,
           f"snap velocities in report.json: {manifest['snapThroughVelocity']}, {manifest['snapBackVelocity']}")

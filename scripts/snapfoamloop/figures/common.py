@@ -29,7 +29,7 @@ plt.rcParams.update({"font.size": 11, "axes.titlesize": 11, "axes.labelsize": 11
 _LAYOUT = {}
 
 
-def _min_font(fig):
+def min_font(fig):
     """The smallest font (pt) of any visible, non-empty text of the figure
     (titles, labels, tick labels, legends, annotations)."""
     def shown(t):
@@ -41,7 +41,7 @@ def _min_font(fig):
 def save(fig, path):
     fig.canvas.draw()  # ticks and legends are made at draw time
     width_in = float(fig.get_size_inches()[0])
-    min_pt = _min_font(fig)
+    min_pt = min_font(fig)
     tmp = path + ".tmp.png"
     fig.savefig(tmp, dpi=DPI)
     os.replace(tmp, path)
