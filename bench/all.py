@@ -24,6 +24,10 @@ Studies (the quick variant in brackets):
   flowHardCases    1 and 50 m/s, flat shell, np 1/2 [U1,flat]
   meshStudy        consistent state on the mesh levels [coarse:25,medium:25]
   velocitySchedule snap bracket against the loop's cost, uniform and adaptive [uniform-1, adaptive-1-0.25-g0]
+  couplingTolerance reproducibility of a consistent state against the coupling tolerance (an input of
+                   the error budget) [tolerance 0.05 at 25 m/s]
+  turbulenceModel  kOmegaSST against kEpsilon on the same fixed shapes [25 m/s, 400 iterations]
+  wholeLoop        the whole loop with fixedPoint and movingMesh, side by side [0 -> 10 -> 0 m/s]
 """
 import argparse
 import json
@@ -60,6 +64,11 @@ def studies(a):
                       "--np", str(a.np or 2)],
         "velocitySchedule": [PY, os.path.join(HERE, "velocitySchedule.py"), "--out", s("velocitySchedule"),
                              "--apps", a.apps],
+        "couplingTolerance": [PY, os.path.join(HERE, "couplingTolerance.py"), CASE, "--out", s("couplingTolerance"),
+                              "--apps", a.apps] + np,
+        "turbulenceModel": [PY, os.path.join(HERE, "turbulenceModel.py"), CASE, "--out", s("turbulenceModel"),
+                            "--apps", a.apps] + np,
+        "wholeLoop": [PY, os.path.join(HERE, "wholeLoop.py"), CASE, "--out", s("wholeLoop"), "--apps", a.apps] + np,
     }
     quick = {
         "couplingSchemes": ["--pairs", "25:27.5"],
@@ -69,6 +78,9 @@ def studies(a):
         "flowHardCases": ["--cases", "U1,flat"],
         "meshStudy": ["--runs", "coarse:25,medium:25"],
         "velocitySchedule": ["--variants", "uniform-1,adaptive-1-0.25-g0"],
+        "couplingTolerance": ["--tolerances", "0.05", "--velocities", "25"],
+        "turbulenceModel": ["--velocities", "25", "--iterations", "400"],
+        "wholeLoop": ["--umax", "10"],
     }
     if a.quick:
         for k, extra in quick.items():

@@ -122,3 +122,10 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/movingMesh.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/continuation.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/jobs.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/report.cmake)
+
+# bench/turbulenceModel.py's kOmegaSST variant of the case, read back by OpenFOAM (seconds).
+add_test(NAME foamCoupling.turbulenceVariant
+  COMMAND ${SNAPFOAM_LOOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/turbulenceVariantTest.py
+          --work ${CMAKE_CURRENT_BINARY_DIR}/turbulenceVariant)
+set_tests_properties(foamCoupling.turbulenceVariant PROPERTIES
+  ENVIRONMENT "${SNAPFOAM_FOAM_TEST_ENVIRONMENT};PWD=${CMAKE_CURRENT_BINARY_DIR}" TIMEOUT 120)
