@@ -71,10 +71,28 @@ namespace sh = ::snapfoam::shell;
 namespace
 {
 
+// The velocity loop's bound (scripts/snapfoamloop/config.py, UMAX_LIMIT): far
+// above the tunnel's 30 m/s, still an incompressible flow
+const scalar maxVelocity = 150;
+
+// The value of a magnitude of system/continuation, if at most `limit` (huge
+// values overflowed the study: 1e300 ended in floating point exceptions)
+scalar atMost(const dictionary& dict, const word& key, const scalar value, const scalar limit, const char* why)
+{
+    if (!(value <= limit))
+    {
+        FatalIOErrorInFunction(dict)
+            << "Entry '" << key << "' in " << dict.name() << ": value " << value
+            << " is above " << limit << " (" << why << ")" << nl << exit(FatalIOError);
+    }
+    return value;
+}
+
 sh::AeroelasticStudyOptions readOptions(const dictionary& dict)
 {
     sh::AeroelasticStudyOptions o;
-    o.velocityMax = shellCoupling::readPositiveScalar(dict, "Umax");
+    o.velocityMax = atMost(dict, "Umax", shellCoupling::readPositiveScalar(dict, "Umax"), maxVelocity,
+                           "m/s: the velocity loop's bound, an incompressible flow");
     o.solveVelocityMin = shellCoupling::readPositiveScalar(dict, "solveVelocityMin");
     o.modelTolerance = shellCoupling::readPositiveScalar(dict, "modelTolerance");
     o.velocityTolerance = shellCoupling::readPositiveScalar(dict, "velocityTolerance");
@@ -87,15 +105,38 @@ sh::AeroelasticStudyOptions readOptions(const dictionary& dict)
     o.process.noiseFraction = shellCoupling::readFiniteScalar(dict, "noiseFraction");
     o.process.lengthScaleMin = shellCoupling::readPositiveScalar(dict, "lengthScaleMin");
     o.process.lengthScaleMax = shellCoupling::readPositiveScalar(dict, "lengthScaleMax");
+    atMost(dict, "velocityTolerance", o.velocityTolerance, o.velocityMax, "m/s: at most Umax");
+    atMost(dict, "trustRadius", o.trustRadius, 100, "a scaled distance: 1 is about a tip rotation of 15 degrees");
+    atMost(dict, "verifyTolerance", o.verifyTolerance, 1, "a relative residual");
+    atMost(dict, "maxExploreSamples", o.maxExploreSamples, 10000, "flow solves");
+    atMost(dict, "noiseFraction", o.process.noiseFraction, 1, "a fraction of the forces' RMS; < 0: fitted");
+    for (const word key : {"meshForceBias", "meshForceBiasUncertainty"})
+    {
+        atMost(dict, key, mag(dict.get<scalar>(key)), 1, "a fraction of the forces");
+    }
+    for (const word key : {"lengthScaleMin", "lengthScaleMax"})
+    {
+        atMost(dict, key, dict.get<scalar>(key), 1e3, "a length in scaled coordinates, O(1)");
+    }
     return o;
 }
 
 // The store's samples of one mesh (the flow's settings key), with the density
 // they share; a store that mixes meshes without -meshKey is refused.
-std::vector<sh::AerodynamicSample> readStore(const fileName& path, const word& meshKey, label size, double& rho)
+std::vector<sh::AerodynamicSample> readStore(const fileName& path, const bool explicitStore, const word& meshKey,
+                                            label size, double& rho)
 {
     std::vector<sh::AerodynamicSample> out;
-    if (!isFile(path)) return out;
+    if (!isFile(path))
+    {
+        // no store yet: the study starts (and asks for its first solves); a
+        // store named with -store must exist
+        if (explicitStore)
+        {
+            FatalErrorInFunction << "-store " << path << " is not a file" << exit(FatalError);
+        }
+        return out;
+    }
     sh::json::Json j;
     try
     {
@@ -112,9 +153,27 @@ std::vector<sh::AerodynamicSample> readStore(const fileName& path, const word& m
     }
     std::set<std::string> keys;
     std::set<double> densities;
+    label stored = 0;
     for (const auto& s : j["samples"])
     {
+        if (!s.is_object())
+        {
+            FatalErrorInFunction << "Sample " << stored + 1 << " of " << path << " is not an object {...}"
+                << exit(FatalError);
+        }
+        ++stored;
         const std::string id = s.value("id", std::string("?"));
+        // a value that is not a finite number within bounds is refused, naming it
+        // (1e300 ended in floating point exceptions in the model of c(q))
+        auto finite = [&](const char* key, const double v, const double limit)
+        {
+            if (!(std::abs(v) <= limit))
+            {
+                FatalErrorInFunction << "Sample " << id << " of " << path << ": " << key << " = " << v
+                    << " is not a finite number of magnitude at most " << limit << exit(FatalError);
+            }
+            return v;
+        };
         try
         {
             const std::string key = s.at("meshKey").get<std::string>();
@@ -131,13 +190,24 @@ std::vector<sh::AerodynamicSample> readStore(const fileName& path, const word& m
                     << " coordinates and " << F.size() << " forces, the kinematics has " << size
                     << " (a store of another model?)" << exit(FatalError);
             }
+            for (const double v : q) finite("q", v, shellCoupling::maxStateMagnitude);
+            for (const double v : F) finite("forces", v, 1e9);
             a.q = Eigen::Map<const Eigen::VectorXd>(q.data(), size);
             a.forces = Eigen::Map<const Eigen::VectorXd>(F.data(), size);
-            a.velocity = s.at("U").get<double>();
-            a.lambda = s.at("lambda").get<double>();
-            a.drag = s.at("drag").get<double>();
-            a.lift = s.at("lift").get<double>();
-            densities.insert(s.at("rho").get<double>());
+            a.velocity = finite("U", s.at("U").get<double>(), maxVelocity);
+            a.lambda = finite("lambda", s.at("lambda").get<double>(), 0.5*1e3*maxVelocity*maxVelocity);
+            a.drag = finite("drag", s.at("drag").get<double>(), 1e9);
+            a.lift = finite("lift", s.at("lift").get<double>(), 1e9);
+            const double rho = finite("rho", s.at("rho").get<double>(), 1e3);
+            // lambda is 1/2 rho U^2 of the solve (c = F / lambda rests on it)
+            if (!(a.velocity > 0) || !(rho > 0)
+             || !(std::abs(a.lambda - 0.5*rho*a.velocity*a.velocity) <= 1e-6*a.lambda))
+            {
+                FatalErrorInFunction << "Sample " << id << " of " << path << ": U = " << a.velocity
+                    << " m/s, rho = " << rho << " and lambda = " << a.lambda
+                    << " Pa must be positive with lambda = 1/2 rho U^2" << exit(FatalError);
+            }
+            densities.insert(rho);
             if (!s.value("converged", true)) continue;  // never a sample of a flow that did not converge
             out.push_back(a);
         }
@@ -145,6 +215,11 @@ std::vector<sh::AerodynamicSample> readStore(const fileName& path, const word& m
         {
             FatalErrorInFunction << "Sample " << id << " of " << path << ": " << e.what() << exit(FatalError);
         }
+    }
+    if (!meshKey.empty() && keys.empty())
+    {
+        FatalErrorInFunction << "-meshKey " << meshKey << ": none of the " << stored << " solves of "
+            << path << " has it" << exit(FatalError);
     }
     if (keys.size() > 1)
     {
@@ -243,19 +318,41 @@ int main(int argc, char* argv[])
         "store", runTime.path()/"postProcessing"/"aeroStore"/"solves.json"
     );
     const word meshKey = args.getOrDefault<word>("meshKey", word::null);
+    if (args.found("probeU") && !args.found("probe"))
+    {
+        FatalErrorInFunction << "Option -probeU belongs to -probe: give -probe too, or leave -probeU out"
+            << exit(FatalError);
+    }
+    // Read before the study runs: a bad list is an error, not a late one
+    scalarList thicknessFactors;
+    if (args.found("thicknessFactors"))
+    {
+        thicknessFactors = shellCoupling::readOptionList(args, "thicknessFactors", 10, 100);
+        if (thicknessFactors.empty())
+        {
+            FatalErrorInFunction << "-thicknessFactors needs at least one factor" << exit(FatalError);
+        }
+        for (const scalar f : thicknessFactors)
+        {
+            if (!(f > 0))
+            {
+                FatalErrorInFunction << "-thicknessFactors: " << f << " is not positive" << exit(FatalError);
+            }
+        }
+    }
     const fileName outDir = runTime.path()/"postProcessing"/"continuation";
     mkDir(outDir);
 
     try
     {
         const std::vector<sh::AerodynamicSample> samples =
-            readStore(store, meshKey, inputs.kinematics.size(), options.density);
+            readStore(store, args.found("store"), meshKey, inputs.kinematics.size(), options.density);
         const sh::ShellEnergyModel model(inputs.parameters, inputs.kinematics, inputs.airyOrder);
         Info<< "Continuation on " << label(samples.size()) << " stored flow solves (" << store << ")"
             << ", Umax " << options.velocityMax << " m/s" << endl;
         if (args.found("probe"))
         {
-            const scalarList qp(args.lookup("probe")());
+            const scalarList qp(shellCoupling::readOptionList(args, "probe", shellCoupling::maxStateMagnitude, 1000));
             if (qp.size() != inputs.kinematics.size() || !args.found("probeU") || samples.empty())
             {
                 FatalErrorInFunction << "-probe needs one value per coordinate, -probeU and stored solves"
@@ -263,7 +360,11 @@ int main(int argc, char* argv[])
             }
             Eigen::VectorXd q(qp.size());
             forAll(qp, j) { q[j] = qp[j]; }
-            const double U = args.get<scalar>("probeU");
+            const double U = shellCoupling::readOptionScalar(args, "probeU", maxVelocity);
+            if (!(U > 0))
+            {
+                FatalErrorInFunction << "-probeU " << U << " must be a velocity > 0 (m/s)" << exit(FatalError);
+            }
             const double lambda = 0.5 * options.density * U * U;
             const sh::AerodynamicModel aero(samples, model.coordinateScale(), options.process);
             const Eigen::VectorXd F = lambda * aero.forces(q);
@@ -293,7 +394,7 @@ int main(int argc, char* argv[])
                 WarningInFunction << "The study is not complete: the thickness sweep uses the solves stored so far"
                     << endl;
             }
-            writeThicknessSweep(outDir, model, inputs, args.lookup("thicknessFactors")(), samples, options);
+            writeThicknessSweep(outDir, model, inputs, thicknessFactors, samples, options);
         }
     }
     catch (const sh::InputError& e)

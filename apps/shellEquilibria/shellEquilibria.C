@@ -465,15 +465,42 @@ int main(int argc, char* argv[])
     #include "setRootCase.H"
     #include "createTime.H"
 
+    // One study per run: a second study's option, or an option of the dead-load
+    // study without -loadDirection, would otherwise be ignored without a word
+    {
+        wordList studies;
+        for (const word study : {"loadDirection", "unloadedStates", "allEquilibria"})
+        {
+            if (args.found(study)) studies.append("-" + study);
+        }
+        if (studies.size() > 1)
+        {
+            FatalErrorInFunction << "Options " << studies << " ask for different studies: give one"
+                << exit(FatalError);
+        }
+        for (const word option : {"lambdaMin", "lambdaMax", "nLoads", "lambda"})
+        {
+            if (args.found(option) && !args.found("loadDirection"))
+            {
+                FatalErrorInFunction << "Option -" << option << " belongs to the dead-load study:"
+                    << " give -loadDirection too, or leave -" << option << " out" << exit(FatalError);
+            }
+        }
+    }
+
     const IOdictionary properties =
         shellCoupling::readConstantDictionary(runTime, "shellProperties");
     const shellCoupling::shellModelInputs inputs =
         shellCoupling::readShellModel(properties);
 
+    // A load beyond this is no load of a shell (the energy overflows long
+    // before: 1e300 ended in floating point exceptions); the same bound as
+    // the equilibria dictionary's tip loads below
+    const scalar maxLoad = 1e9;
     const fileName outDir = runTime.path()/"postProcessing"/"shellEquilibria";
     if (args.found("loadDirection"))
     {
-        const scalarList c(args.lookup("loadDirection")());
+        const scalarList c(shellCoupling::readOptionList(args, "loadDirection", maxLoad, 1000));
         if (c.size() != inputs.kinematics.size())
         {
             FatalErrorInFunction << "-loadDirection has " << c.size() << " values, the kinematics has "
@@ -485,12 +512,21 @@ int main(int argc, char* argv[])
                 << exit(FatalError);
         }
         sh::FrozenLoadOptions frozen;
-        frozen.lambdaMin = args.getOrDefault<scalar>("lambdaMin", 0);
-        frozen.lambdaMax = args.get<scalar>("lambdaMax");
-        frozen.loadCount = int(args.getOrDefault<label>("nLoads", 401));
-        if (args.found("lambda")) frozen.lambda = args.get<scalar>("lambda");
+        if (args.found("lambdaMin")) frozen.lambdaMin = shellCoupling::readOptionScalar(args, "lambdaMin", maxLoad);
+        frozen.lambdaMax = shellCoupling::readOptionScalar(args, "lambdaMax", maxLoad);
+        // the equilibria dictionary's cap on sweep points (1e9 points did not end)
+        frozen.loadCount = args.found("nLoads") ? int(shellCoupling::readOptionLabel(args, "nLoads", 3, 1000000)) : 401;
+        if (args.found("lambda")) frozen.lambda = shellCoupling::readOptionScalar(args, "lambda", maxLoad);
         Eigen::VectorXd direction(c.size());
         forAll(c, j) { direction[j] = c[j]; }
+        // the load lambda c itself, bounded like every other load of the shell
+        const scalar largest = max(max(mag(frozen.lambdaMin), mag(frozen.lambdaMax)),
+                                   frozen.lambda ? mag(*frozen.lambda) : 0)*direction.cwiseAbs().maxCoeff();
+        if (!(largest <= maxLoad))
+        {
+            FatalErrorInFunction << "-loadDirection times -lambdaMin/-lambdaMax/-lambda reaches a load of "
+                << largest << ", above " << maxLoad << " (no load of this shell)" << exit(FatalError);
+        }
         try
         {
             const sh::ShellEnergyModel model(inputs.parameters, inputs.kinematics, inputs.airyOrder);
@@ -545,7 +581,8 @@ int main(int argc, char* argv[])
 
     if (args.found("allEquilibria"))
     {
-        const scalarList loads(args.lookup("allEquilibria")());
+        // a few loads per run: each is a homotopy of its own (2000 did not end in minutes)
+        const scalarList loads(shellCoupling::readOptionList(args, "allEquilibria", maxLoad, 200));
         if (loads.empty())
         {
             FatalErrorInFunction << "-allEquilibria needs at least one load" << exit(FatalError);
@@ -585,9 +622,6 @@ int main(int argc, char* argv[])
     options.loadCount = int(shellCoupling::readPositiveLabel(eqDict, "nLoads"));
     options.thresholdMaxLoad = shellCoupling::readPositiveScalar(eqDict, "thresholdMaxLoad");
     options.largeRotationMaxLoad = shellCoupling::readPositiveScalar(eqDict, "largeRotationMaxLoad");
-    // A tip force beyond this is no load of a shell (the energy overflows long
-    // before: 1e300 N ended in a floating point exception in the sweep).
-    const scalar maxLoad = 1e9;
     for (const word key : {"firstLoad", "lastLoad", "thresholdMaxLoad", "largeRotationMaxLoad"})
     {
         const scalar v = eqDict.get<scalar>(key);

@@ -27,8 +27,10 @@ License
 #include "StringStream.H"
 #include "Switch.H"
 
+#include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <sstream>
 #include <string>
 
 // * * * * * * * * * * * * * * * Local Functions * * * * * * * * * * * * * * //
@@ -380,6 +382,128 @@ void Foam::shellCoupling::rejectMovedEntry
             << " (one source for every tool); remove it from "
             << dict.name() << nl << exit(FatalIOError);
     }
+}
+
+
+// * * * * * * * * * * * * * * * Command-line options  * * * * * * * * * * * //
+
+namespace
+{
+
+// One number: the whole of text (surrounding blanks allowed), finite
+bool parseNumber(const std::string& text, Foam::scalar& value)
+{
+    const char* begin = text.c_str();
+    char* end = nullptr;
+    errno = 0;
+    const double v = std::strtod(begin, &end);
+    if (end == begin || errno == ERANGE) return false;
+    while (*end == ' ' || *end == '\t') ++end;
+    if (*end != '\0' || !std::isfinite(v)) return false;
+    value = v;
+    return true;
+}
+
+[[noreturn]] void optionError(const Foam::word& name, const std::string& text, const std::string& what)
+{
+    FatalErrorInFunction
+        << "Option -" << name << " '" << text.c_str() << "' " << what.c_str()
+        << Foam::exit(Foam::FatalError);
+    std::abort();
+}
+
+} // End anonymous namespace
+
+
+Foam::scalar Foam::shellCoupling::readOptionScalar
+(
+    const argList& args,
+    const word& name,
+    const scalar limit
+)
+{
+    const std::string text = args[name];
+    scalar value = 0;
+    if (!parseNumber(text, value))
+    {
+        optionError(name, text, "is not a finite number");
+    }
+    if (!(std::abs(value) <= limit))
+    {
+        optionError(name, text, "is out of range (magnitude at most " + std::to_string(limit) + ")");
+    }
+    return value;
+}
+
+
+Foam::label Foam::shellCoupling::readOptionLabel
+(
+    const argList& args,
+    const word& name,
+    const label minimum,
+    const label maximum
+)
+{
+    const std::string text = args[name];
+    std::size_t used = 0;
+    long long value = 0;
+    try
+    {
+        value = std::stoll(text, &used);
+    }
+    catch (const std::exception&)
+    {
+        used = 0;
+    }
+    if (used == 0 || used != text.size() || value < minimum || value > maximum)
+    {
+        optionError
+        (
+            name, text,
+            "is not an integer in [" + std::to_string(minimum) + ", " + std::to_string(maximum) + "]"
+        );
+    }
+    return label(value);
+}
+
+
+Foam::scalarList Foam::shellCoupling::readOptionList
+(
+    const argList& args,
+    const word& name,
+    const scalar limit,
+    const label maxSize
+)
+{
+    const std::string text = args[name];
+    const std::size_t open = text.find_first_not_of(" \t");
+    const std::size_t close = text.find_last_not_of(" \t");
+    if (open == std::string::npos || text[open] != '(' || text[close] != ')')
+    {
+        optionError(name, text, "is not a list '(a b ...)'");
+    }
+    DynamicList<scalar> values;
+    std::istringstream is(text.substr(open + 1, close - open - 1));
+    std::string item;
+    while (is >> item)
+    {
+        scalar v = 0;
+        if (!parseNumber(item, v))
+        {
+            optionError(name, text, "has '" + item + "', not a finite number");
+        }
+        if (!(std::abs(v) <= limit))
+        {
+            optionError(name, text, "has " + item + ", out of range (magnitude at most "
+                        + std::to_string(limit) + ")");
+        }
+        if (values.size() >= maxSize)
+        {
+            optionError(name, text, "has more than " + std::to_string(maxSize) + " values");
+        }
+        values.append(v);
+    }
+    return scalarList(std::move(values));
 }
 
 

@@ -45,6 +45,7 @@ SourceFiles
 #ifndef snapfoam_dictionaryReading_H
 #define snapfoam_dictionaryReading_H
 
+#include "argList.H"
 #include "dictionary.H"
 #include "scalarList.H"
 #include "wordList.H"
@@ -81,6 +82,22 @@ word readWord
 
 //- A switch: yes/no, true/false, on/off, y/n, t/f, none (not a number)
 bool readSwitch(const dictionary& dict, const word& key);
+
+// Command-line options, read as strictly: the whole argument is the value
+// (no trailing text), finite, within the bound; anything else is a
+// FatalError naming the option and the argument as given. (argList's own
+// get<scalar> takes 'nan' to a floating point exception under FOAM_SIGFPE
+// and says "General error parsing" without the option's name.)
+
+//- The scalar value of option -name, finite and |value| <= limit
+scalar readOptionScalar(const argList& args, const word& name, scalar limit);
+
+//- The integer value of option -name in [minimum, maximum]
+label readOptionLabel(const argList& args, const word& name, label minimum, label maximum);
+
+//- The list '(a b ...)' of option -name: finite values, |value| <= limit,
+//- at most maxSize of them (an empty list is returned as such)
+scalarList readOptionList(const argList& args, const word& name, scalar limit, label maxSize);
 
 //- A literal entry that must not be there any more: FatalIOError naming
 //- it, the dictionary and where it went (`movedTo`)

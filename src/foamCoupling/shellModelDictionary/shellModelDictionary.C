@@ -199,6 +199,17 @@ sh::RootRestraints readRootRestraints(const Foam::dictionary& dict)
             *support, "rotationalStiffness",
             readPositiveScalar(*support, "rotationalStiffness"), 1e15, "N m/rad"
         );
+        // as in clamp {}: a misspelt or misplaced entry is an error, not ignored
+        for (const Foam::entry& e : *support)
+        {
+            if (e.keyword() != "rotationalStiffness")
+            {
+                FatalIOErrorInFunction(*support)
+                    << "Unknown entry '" << e.keyword() << "' in " << support->name()
+                    << " (valid: rotationalStiffness <N m/rad>)"
+                    << Foam::nl << Foam::exit(Foam::FatalIOError);
+            }
+        }
     }
     else if (dict.found("support", Foam::keyType::LITERAL))
     {

@@ -1,22 +1,28 @@
 #!/usr/bin/python3
-# Fuzz of the C++ tools' inputs: mutated constant/shellProperties, mutated shellForces
-# entries of controlDict, bad command-line options of shellSurface, shellStep and
-# shellEquilibria. Every mutated input must end in an error that names the key, the option
-# or the file (OpenFOAM's FOAM FATAL (IO) ERROR, or argList's usage error for an unknown
-# option), never a crash (signal, std::terminate, uncaught exception), a hang (timeout) or
-# a result (exit 0). Deterministic: the cases are enumerated, then shuffled and sampled with
-# a fixed seed. docs/reliability.md ("C++ tools: inputs tried") has the measured run.
+# Fuzz of the C++ tools' inputs: mutated constant/shellProperties (with its support {} and
+# clamp {} switches and the kinematics' Legendre factors), mutated shellForces entries of
+# controlDict, bad command-line options of shellSurface, shellStep and shellEquilibria
+# (its -loadDirection, -allEquilibria and -unloadedStates studies too), shellContinuation's
+# system/continuation, flow-solve store and options, and shellSimpleFoam's system/shellCoupling,
+# constant/dynamicMeshDict, 0/pointDisplacement, function objects and states. Every mutated
+# input must end in an error that names the key, the option or the file (OpenFOAM's FOAM
+# FATAL (IO) ERROR, or argList's usage error for an unknown option), never a crash (signal,
+# std::terminate, uncaught exception), a hang (timeout) or a result (exit 0). Deterministic:
+# the cases are enumerated, then shuffled and sampled with a fixed seed. docs/reliability.md
+# ("C++ tools: inputs tried") has the measured run.
 # SPDX-License-Identifier: GPL-3.0-or-later
 #
 #   fuzz.py --apps build/apps --work DIR [--mesh DIR] [--subset quick|full] [--jobs 2]
 #           [--seed 1912] [--timeout 30] [--list] [--only NAME] [--report FILE.json]
 #
 # --mesh: a meshed shellForcesCase (the ctest fixture shellForcesMesh writes
-# <build>/tests/foamCoupling/shellForces/mesh); without it the shellForces cases are not
-# run and the run fails (unless no shellForces case is selected).
-# --subset quick: a stratified sample of 60 cases (QUICK_QUOTA per kind, round-robin over
-# classes and tools) for the ctest; full: all of them. Exit status 0 only when every case ended in a named error and
-# every baseline (unmutated input) gave a result.
+# <build>/tests/foamCoupling/shellForces/mesh); the shellForces and shellSimpleFoam cases
+# run on copies of it; without it they are not run and the run fails (unless none of them
+# is selected).
+# --subset quick: every baseline and ALWAYS_QUICK case, and a stratified sample (QUICK_QUOTA
+# per kind, round-robin over classes and tools), about 100 cases, for the ctest; full: all
+# of them. Exit status 0 only when every case ended in a named error and every baseline
+# (unmutated input) gave a result.
 import argparse
 import json
 import os
@@ -64,6 +70,18 @@ LAMINATE = [("model", "laminate"), ("E1", "1.3e11"), ("E2", "9e9"), ("G12", "5e9
             ("nu12", "0.3"), ("plyThickness", "1.25e-4"), ("stacking", "(45 -45 -45 45)")]
 
 BASE_STATE = "(6.78 -64.9 -75.5)"
+
+# Valid variants of the base (baselines and edges): the root's switches add the
+# coordinates phi, qc, qs (Kinematics::withRoot); a Legendre factor on a fourth term
+VARIANTS = [
+    ("support+clamp", lambda e: (e.append(("support", [("rotationalStiffness", "100")])),
+                                 e.append(("clamp", [("rootDisplacementStiffness", "1e6"),
+                                                     ("rootSlopeStiffness", "100")]))),
+     "(6.78 -64.9 -75.5 0 0 0)"),
+    ("legendre", lambda e: m_add(("kinematics",), "p5", [("xPower", "2"), ("yPower", "1"), ("coefficient", "1"),
+                                                        ("xLegendre", "2")])(e),
+     "(6.78 -64.9 -75.5 0)"),
+]
 
 CONTROL_DICT = """application     none;
 startFrom       startTime;
@@ -274,6 +292,67 @@ def properties_cases():
         ["p5", "power of x"])
     add("props.kinematics.termEmpty", m_set((K, "q3"), []), ["xPower", "q3"])
 
+    # Legendre factors: every value class of the two degrees
+    def legendre_term(key, value):
+        return m_add((K,), "p5", [("xPower", "2"), ("yPower", "1"), ("coefficient", "1"), (key, value)])
+    for key in ("xLegendre", "yLegendre"):
+        for cls, value in (("word", "two"), ("nan", "nan"), ("inf", "inf"), ("list", "(1 2)"),
+                           ("empty", ""), ("overflow", "1e30"), ("31", "31"), ("negativeZeroPoint5", "-0.5")):
+            add("props.%s.%s" % (key, cls), legendre_term(key, value), [key])
+        add("props.%s.subdict" % key,
+            m_add((K,), "p5", [("xPower", "2"), ("yPower", "1"), ("coefficient", "1"), (key, [("a", "1")])]),
+            [key])
+    # y P_1(2y/Ly) is y times a multiple of y: x^2 y P_1 is x^2 y^2 (q4) again
+    add("props.kinematics.yLegendreDependent",
+        m_add((K,), "p5", [("xPower", "2"), ("yPower", "1"), ("coefficient", "1"), ("yLegendre", "1")]),
+        ["p5", "linear combination"])
+    add("props.kinematics.legendreOnSlope",
+        m_many(m_add((), "clamp", [("rootSlopeStiffness", "100")]),
+               m_add((K,), "p5", [("xPower", "1"), ("yPower", "0"), ("coefficient", "1"), ("yLegendre", "2")])),
+        ["p5", "power of x"])
+
+    # Root restraints: support { rotationalStiffness } and clamp { rootDisplacementStiffness;
+    # rootSlopeStiffness } (absent: the perfect clamp)
+    def with_support(*fs):
+        return m_many(m_add((), "support", [("rotationalStiffness", "100")]), *fs)
+
+    def with_clamp(*fs):
+        return m_many(m_add((), "clamp", [("rootDisplacementStiffness", "1e6"), ("rootSlopeStiffness", "100")]), *fs)
+    STIFF = NUMBER_CLASSES + [("zero", "0"), ("negative", "-1"), ("above1e15", "1e16"), ("huge", "1e300")]
+    for cls, mut in value_mutations(("support", "rotationalStiffness"), STIFF):
+        add("props.support.rotationalStiffness.%s" % cls, with_support(mut), ["rotationalStiffness", "support"])
+    for key in ("rootDisplacementStiffness", "rootSlopeStiffness"):
+        for cls, mut in value_mutations(("clamp", key), STIFF[1:]):   # missing: below (one alone is valid)
+            add("props.clamp.%s.%s" % (key, cls), with_clamp(mut), [key])
+    add("props.support.scalar", m_add((), "support", "100"), ["support"])
+    add("props.support.list", m_add((), "support", "(100)"), ["support"])
+    add("props.support.unknownEntry", with_support(m_add(("support",), "stiffness", "5")), ["stiffness", "support"])
+    add("props.support.typo", m_add((), "support", [("rotationalStifness", "100")]),
+        ["rotationalStifness", "rotationalStiffness"])
+    add("props.clamp.scalar", m_add((), "clamp", "1e6"), ["clamp"])
+    add("props.clamp.empty", m_add((), "clamp", []), ["clamp", "rootDisplacementStiffness"])
+    add("props.clamp.unknownEntry", with_clamp(m_add(("clamp",), "rotationalStiffness", "5")),
+        ["rotationalStiffness", "clamp"])
+    add("props.clamp.bothMissing", with_clamp(m_delete(("clamp", "rootDisplacementStiffness")),
+                                              m_delete(("clamp", "rootSlopeStiffness"))),
+        ["clamp", "rootDisplacementStiffness"])
+    # The root coordinates the switches add (phi x, qc y^2, qs x y^2) against the user's terms
+    add("props.support.termTwice", with_support(m_add((K,), "r1", [("xPower", "1"), ("yPower", "0"),
+                                                                   ("coefficient", "1")])), ["r1", "twice"])
+    add("props.support.nameTaken", with_support(m_add((K,), "phi", [("xPower", "4"), ("yPower", "0"),
+                                                                    ("coefficient", "1")])), ["phi", "twice"])
+    add("props.clamp.termTwice", with_clamp(m_add((K,), "r1", [("xPower", "0"), ("yPower", "2"),
+                                                               ("coefficient", "1")])), ["r1", "twice"])
+    add("props.clamp.nameTaken", with_clamp(m_add((K,), "qs", [("xPower", "4"), ("yPower", "0"),
+                                                               ("coefficient", "1")])), ["qs", "twice"])
+    add("props.clamp.displacementOnly.slopeTerm",
+        m_many(m_add((), "clamp", [("rootDisplacementStiffness", "1e6")]),
+               m_add((K,), "r1", [("xPower", "1"), ("yPower", "1"), ("coefficient", "1")])),
+        ["r1", "rootSlopeStiffness"])
+    add("props.kinematics.rootTermWithoutSwitch",
+        m_add((K,), "r1", [("xPower", "0"), ("yPower", "0"), ("coefficient", "1")]),
+        ["r1", "rootDisplacementStiffness"])
+
     # Membrane
     for cls, value in (("zero", None), ("negative", "-1"), ("fraction", "8.5"), ("huge", "1000"),
                        ("overflow", "1e30"), ("word", "eight"), ("nan", "nan")):
@@ -439,6 +518,341 @@ def cli_cases():
         lambda d: write(os.path.join(d, "constant", "shellProperties"), HEADER % "shellProperties"))
     add("cli.shellEquilibria.controlDictMissing", "shellEquilibria", [], ["controlDict"],
         lambda d: os.remove(os.path.join(d, "system", "controlDict")))
+
+    # The other studies of shellEquilibria: the dead load lambda c (-loadDirection with
+    # -lambdaMin/-lambdaMax/-nLoads/-lambda), every equilibrium at tip loads (-allEquilibria),
+    # the stable unloaded states (-unloadedStates)
+    LD = ["-loadDirection", "(1 0 0)"]
+    for cls, value in (("short", "(1 0)"), ("long", "(1 0 0 0)"), ("empty", "()"), ("nan", "(nan 0 0)"),
+                       ("inf", "(inf 0 0)"), ("words", "(a b c)"), ("unclosed", "(1 0 0"), ("scalar", "1"),
+                       ("huge", "(1e300 0 0)"), ("zero", "(0 0 0)"), ("blank", "")):
+        add("cli.shellEquilibria.loadDirection.%s" % cls, "shellEquilibria",
+            ["-loadDirection", value, "-lambdaMax", "0.1", "-nLoads", "11"], ["loadDirection", "load direction"])
+    add("cli.shellEquilibria.lambdaMax.missing", "shellEquilibria", LD, ["lambdaMax"])
+    for cls, value in (("nan", "nan"), ("inf", "inf"), ("-inf", "-inf"), ("word", "big"), ("blank", ""),
+                       ("huge", "1e300"), ("negative", "-1"), ("zero", "0"), ("list", "(1 2)")):
+        add("cli.shellEquilibria.lambdaMax.%s" % cls, "shellEquilibria", LD + ["-lambdaMax", value, "-nLoads", "11"],
+            ["lambdaMax"])
+    for cls, value in (("nan", "nan"), ("word", "low"), ("aboveMax", "0.2"), ("-huge", "-1e300")):
+        add("cli.shellEquilibria.lambdaMin.%s" % cls, "shellEquilibria",
+            LD + ["-lambdaMin", value, "-lambdaMax", "0.1", "-nLoads", "11"], ["lambdaMin"])
+    for cls, value in (("zero", "0"), ("negative", "-1"), ("two", "2"), ("fraction", "2.5"), ("word", "many"),
+                       ("huge", "1000000000"), ("overflow", "1e12"), ("blank", "")):
+        add("cli.shellEquilibria.nLoads.%s" % cls, "shellEquilibria", LD + ["-lambdaMax", "0.1", "-nLoads", value],
+            ["nLoads"])
+    for cls, value in (("nan", "nan"), ("inf", "inf"), ("word", "half"), ("huge", "1e300")):
+        add("cli.shellEquilibria.lambda.%s" % cls, "shellEquilibria",
+            LD + ["-lambdaMax", "0.1", "-nLoads", "11", "-lambda", value], ["lambda"])
+    # An option of one study given to another is refused, not ignored
+    for opt, value in (("lambdaMax", "0.1"), ("lambdaMin", "0"), ("nLoads", "11"), ("lambda", "0.05")):
+        add("cli.shellEquilibria.%s.withoutLoadDirection" % opt, "shellEquilibria", ["-" + opt, value],
+            [opt, "loadDirection"])
+    add("cli.shellEquilibria.studies.allAndUnloaded", "shellEquilibria",
+        ["-allEquilibria", "(0.05)", "-unloadedStates"], ["allEquilibria", "unloadedStates"])
+    add("cli.shellEquilibria.studies.loadDirectionAndAll", "shellEquilibria",
+        LD + ["-lambdaMax", "0.1", "-allEquilibria", "(0.05)"], ["allEquilibria", "loadDirection"])
+    add("cli.shellEquilibria.studies.loadDirectionAndUnloaded", "shellEquilibria",
+        LD + ["-lambdaMax", "0.1", "-unloadedStates"], ["unloadedStates", "loadDirection"])
+    for cls, value in (("empty", "()"), ("nan", "(nan)"), ("inf", "(0.1 inf)"), ("words", "(a)"),
+                       ("unclosed", "(0.1"), ("scalar", "0.1"), ("huge", "(1e300)"), ("blank", ""),
+                       ("tooMany", "(" + " ".join(["0.01"] * 2000) + ")")):
+        add("cli.shellEquilibria.allEquilibria.%s" % cls, "shellEquilibria", ["-allEquilibria", value],
+            ["allEquilibria"])
+    add("cli.shellEquilibria.unloadedStates.value", "shellEquilibria", ["-unloadedStates", "yes"],
+        ["yes", "arguments"])
+    add("cli.shellEquilibria.unloadedStates.propertiesMissing", "shellEquilibria", ["-unloadedStates"],
+        ["shellProperties"], lambda d: os.remove(os.path.join(d, "constant", "shellProperties")))
+    add("cli.shellEquilibria.allEquilibria.propertiesMissing", "shellEquilibria", ["-allEquilibria", "(0.1)"],
+        ["shellProperties"], lambda d: os.remove(os.path.join(d, "constant", "shellProperties")))
+    return cases
+
+
+# ---------------------------------------------------------------------------------------
+# shellContinuation: system/continuation, the flow-solve store and the options, on the
+# aileron's shell and its stored solves (tests/foamCoupling/aileronStore, 0.1 s a run)
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+STORE = os.path.join(HERE, "..", "aileronStore", "solves.json")
+
+# system/continuation of cases/aileron (the entries shellContinuation reads)
+BASE_CONTINUATION = [
+    ("Umax", "60"), ("solveVelocityMin", "10"), ("modelTolerance", "0.2"), ("velocityTolerance", "0.5"),
+    ("trustRadius", "0.5"), ("lengthScaleMin", "0.25"), ("lengthScaleMax", "5"), ("verifyTolerance", "0.05"),
+    ("verifyPointsPerBranch", "3"), ("maxExploreSamples", "6"), ("meshForceBias", "0.07"),
+    ("meshForceBiasUncertainty", "0.03"), ("noiseFraction", "-1"),
+]
+
+
+def continuation_properties():
+    """The aileron's shellProperties (the model the stored solves were made with)."""
+    props = copy_entries(BASE_PROPERTIES)
+    for path, value in ((("planform", "Lx"), "0.33"), (("planform", "Ly"), "0.15"),
+                        (("naturalShape", "h1"), "15.625"), (("stiffness", "D11"), "3.82")):
+        m_set(path, value)(props)
+    return props
+
+
+def continuation_case(directory, props=None, study=None, store=True):
+    shell_case(directory, continuation_properties() if props is None else props)
+    write(os.path.join(directory, "system", "continuation"),
+          HEADER % "continuation" + render(BASE_CONTINUATION if study is None else study))
+    if store:
+        os.makedirs(os.path.join(directory, "postProcessing", "aeroStore"))
+        shutil.copy(STORE, os.path.join(directory, "postProcessing", "aeroStore", "solves.json"))
+
+
+def edit_store(fn):
+    """A setup that rewrites the case's store: fn(the parsed JSON) returns the new JSON
+    object, or a string written as it is."""
+    def setup(d):
+        path = os.path.join(d, "postProcessing", "aeroStore", "solves.json")
+        with open(path) as f:
+            data = json.load(f)
+        new = fn(data)
+        write(path, new if isinstance(new, str) else json.dumps(new))
+    return setup
+
+
+DELETE = object()   # set_sample: remove the key
+
+
+def set_sample(index, key, value):
+    def fn(data):
+        if value is DELETE:
+            del data["samples"][index][key]
+        else:
+            data["samples"][index][key] = value
+        return data
+    return fn
+
+
+def continuation_cases():
+    """(name, mutation of the study entries or None, extra args, expect, setup(d) or None)"""
+    cases = []
+
+    def add(name, mutation, args, expect, setup=None):
+        cases.append((name, mutation, args, expect, setup))
+
+    positive = ("Umax", "solveVelocityMin", "modelTolerance", "velocityTolerance", "trustRadius",
+                "lengthScaleMin", "lengthScaleMax", "verifyTolerance")
+    for key in positive:
+        for cls, mut in value_mutations((key,), NUMBER_CLASSES + POSITIVE_CLASSES):
+            add("cont.%s.%s" % (key, cls), mut, [], [key])
+    for key in ("verifyPointsPerBranch", "maxExploreSamples"):
+        for cls, mut in value_mutations((key,), NUMBER_CLASSES[:6] + LABEL_CLASSES[1:]):
+            add("cont.%s.%s" % (key, cls), mut, [], [key])
+    for key in ("meshForceBias", "meshForceBiasUncertainty", "noiseFraction"):
+        for cls, mut in value_mutations((key,), NUMBER_CLASSES + [("huge", "1e300")]):
+            add("cont.%s.%s" % (key, cls), mut, [], [key])
+    # Values of a valid type that contradict another entry or the physics
+    add("cont.solveVelocityMin.aboveUmax", m_set(("solveVelocityMin",), "70"), [], ["solveVelocityMin", "Umax"])
+    add("cont.lengthScale.minAboveMax", m_set(("lengthScaleMin",), "10"), [], ["lengthScaleMin", "lengthScaleMax"])
+    add("cont.meshForceBias.belowMinusOne", m_set(("meshForceBias",), "-2"), [], ["meshForceBias"])
+    add("cont.meshForceBiasUncertainty.negative", m_set(("meshForceBiasUncertainty",), "-0.03"), [],
+        ["meshForceBiasUncertainty"])
+    add("cont.noiseFraction.aboveOne", m_set(("noiseFraction",), "5"), [], ["noiseFraction"])
+    add("cont.Umax.above150", m_set(("Umax",), "1e4"), [], ["Umax"])
+    add("cont.verifyPointsPerBranch.million", m_set(("verifyPointsPerBranch",), "1000000"), [],
+        ["verifyPointsPerBranch"])
+    add("cont.maxExploreSamples.billion", m_set(("maxExploreSamples",), "1000000000"), [], ["maxExploreSamples"])
+    add("cont.file.missing", None, [], ["continuation"],
+        lambda d: os.remove(os.path.join(d, "system", "continuation")))
+    add("cont.file.empty", None, [], ["Umax", "continuation"],
+        lambda d: write(os.path.join(d, "system", "continuation"), HEADER % "continuation"))
+    add("cont.file.syntax", None, [], ["continuation"],
+        lambda d: write(os.path.join(d, "system", "continuation"), HEADER % "continuation" + "Umax 60\n{"))
+    add("cont.file.directory", None, [], ["continuation"],
+        lambda d: (os.remove(os.path.join(d, "system", "continuation")),
+                   os.mkdir(os.path.join(d, "system", "continuation"))))
+    add("cont.shellProperties.missing", None, [], ["shellProperties"],
+        lambda d: os.remove(os.path.join(d, "constant", "shellProperties")))
+
+    # The store
+    STORE_WORDS = ["solves.json", "store"]
+    add("cont.store.missingFile", None, ["-store", "/nonexistent/solves.json"], ["/nonexistent/solves.json", "store"])
+    add("cont.store.directory", None, ["-store", "/tmp"], ["/tmp", "store"])
+    add("cont.store.notJson", None, [], STORE_WORDS, edit_store(lambda j: "{ samples: [1, 2"))
+    add("cont.store.empty", None, [], STORE_WORDS, edit_store(lambda j: ""))
+    add("cont.store.binary", None, [], STORE_WORDS, edit_store(lambda j: "\x00\x01\x02\xff"))
+    add("cont.store.noSamples", None, [], STORE_WORDS + ["samples"], edit_store(lambda j: {"format": j["format"]}))
+    add("cont.store.samplesNotList", None, [], STORE_WORDS + ["samples"], edit_store(lambda j: {"samples": 5}))
+    add("cont.store.sampleNotObject", None, [], STORE_WORDS + ["s0001", "Sample"],
+        edit_store(lambda j: dict(j, samples=[1] + j["samples"])))
+    for key in ("q", "forces", "U", "lambda", "rho", "meshKey", "drag", "lift"):
+        add("cont.store.sample.%s.missing" % key, None, [], ["s0003", key], edit_store(set_sample(2, key, DELETE)))
+        add("cont.store.sample.%s.string" % key, None, [], ["s0003", key], edit_store(set_sample(2, key, "x")))
+    for key in ("U", "lambda", "rho", "drag", "lift"):
+        add("cont.store.sample.%s.null" % key, None, [], ["s0003", key], edit_store(set_sample(2, key, None)))
+        add("cont.store.sample.%s.list" % key, None, [], ["s0003", key], edit_store(set_sample(2, key, [])))
+        add("cont.store.sample.%s.huge" % key, None, [], ["s0003", key], edit_store(set_sample(2, key, 1e300)))
+    for key, value in (("q", [1, 2]), ("forces", [1, 2, 3, 4]), ("q", [1e300, 0, 0]), ("forces", [0, 0, 1e300]),
+                       ("q", ["a", 0, 0])):
+        add("cont.store.sample.%s=%s" % (key, json.dumps(value).replace(" ", "")), None, [], ["s0003", key],
+            edit_store(set_sample(2, key, value)))
+    add("cont.store.sample.negativeU", None, [], ["s0003", "U"], edit_store(set_sample(2, "U", -20.0)))
+    add("cont.store.sample.zeroRho", None, [], ["s0003", "rho"], edit_store(set_sample(2, "rho", 0.0)))
+    add("cont.store.sample.lambdaDisagrees", None, [], ["s0003", "lambda"], edit_store(set_sample(2, "lambda", 1.0)))
+    add("cont.store.rhoDisagrees", None, [], STORE_WORDS + ["rho"], edit_store(set_sample(2, "rho", 1.0)))
+    add("cont.store.twoMeshKeys", None, [], ["meshKey"], edit_store(set_sample(2, "meshKey", "other")))
+    add("cont.store.infForces", None, [], ["s0003", "forces"],
+        edit_store(lambda j: json.dumps(set_sample(2, "forces", [float("inf"), 0, 0])(j))))
+    add("cont.store.nanQ", None, [], ["s0003", "q"],
+        edit_store(lambda j: json.dumps(set_sample(2, "q", [float("nan"), 0, 0])(j))))
+    add("cont.meshKey.unknown", None, ["-meshKey", "noSuchKey"], ["noSuchKey", "meshKey"])
+
+    # The options
+    for cls, value in (("empty", "()"), ("zero", "(0)"), ("negative", "(1 -1)"), ("nan", "(nan)"),
+                       ("inf", "(inf)"), ("words", "(a)"), ("unclosed", "(1"), ("scalar", "1"),
+                       ("huge", "(1e300)"), ("blank", "")):
+        add("cont.cli.thicknessFactors.%s" % cls, None, ["-thicknessFactors", value], ["thicknessFactors"])
+    for cls, value in (("short", "(1 2)"), ("long", "(1 2 3 4)"), ("nan", "(nan 0 0)"), ("inf", "(inf 0 0)"),
+                       ("words", "(a b c)"), ("huge", "(1e300 0 0)"), ("blank", "")):
+        add("cont.cli.probe.%s" % cls, None, ["-probe", value, "-probeU", "20"], ["probe"])
+    add("cont.cli.probe.noProbeU", None, ["-probe", "(13 -39 -10)"], ["probeU"])
+    for cls, value in (("nan", "nan"), ("inf", "inf"), ("negative", "-20"), ("word", "fast"), ("huge", "1e300"),
+                       ("blank", "")):
+        add("cont.cli.probeU.%s" % cls, None, ["-probe", "(13 -39 -10)", "-probeU", value], ["probeU"])
+    add("cont.cli.probeU.withoutProbe", None, ["-probeU", "20"], ["probeU", "probe"])
+    add("cont.cli.unknownOption", None, ["-fast"], ["fast"])
+    add("cont.cli.extraArgument", None, ["stray"], ["stray", "arguments"])
+    return cases
+
+
+# ---------------------------------------------------------------------------------------
+# shellSimpleFoam (the coupled solver): system/shellCoupling, constant/dynamicMeshDict,
+# 0/pointDisplacement, the shellForces function object, the states; on a copy of the
+# meshed shellForcesCase (about 1.5 s for the 20 iterations of the baseline)
+
+BASE_COUPLING = [
+    ("accelerator", "aitken"), ("initialRelaxation", "0.5"), ("maxColumns", "8"), ("fixedPointTolerance", "0.05"),
+    ("loadIncrements", "5"), ("minimiser", "newton"), ("couplingInterval", "5"), ("firstCoupling", "5"),
+    ("maxCouplings", "3"), ("maxIterations", "20"),
+]
+
+BASE_DYNAMIC = [
+    ("dynamicFvMesh", "dynamicMotionSolverFvMesh"), ("motionSolverLibs", '("libfvMotionSolvers.so")'),
+    ("motionSolver", "displacementLaplacian"),
+    ("displacementLaplacianCoeffs", [("diffusivity", "quadratic inverseDistance (shell shell_slave)")]),
+]
+
+BASE_POINT_DISPLACEMENT = [
+    ("dimensions", "[0 1 0 0 0 0 0]"), ("internalField", "uniform (0 0 0)"),
+    ("boundaryField", [('"shell.*"', [("type", "fixedValue"), ("value", "uniform (0 0 0)")]),
+                       ('"(inlet|outlet|sides)"', [("type", "fixedValue"), ("value", "uniform (0 0 0)")])]),
+]
+
+
+def simple_foam_case(directory, mesh, props=None, coupling=None, dynamic=None, displacement=None, forces=None):
+    """The meshed shellForcesCase with the coupled solver's files (polyMesh linked: the
+    solver writes its moved points into the time folders, never into constant/)."""
+    forces_case_dir(directory, mesh, copy_entries(BASE_FORCES) if forces is None else forces,
+                    forces_properties(mesh) if props is None else props)
+    write(os.path.join(directory, "system", "shellCoupling"),
+          HEADER % "shellCoupling" + render(BASE_COUPLING if coupling is None else coupling))
+    write(os.path.join(directory, "constant", "dynamicMeshDict"),
+          HEADER % "dynamicMeshDict" + render(BASE_DYNAMIC if dynamic is None else dynamic))
+    write(os.path.join(directory, "0", "pointDisplacement"),
+          (HEADER % "pointDisplacement").replace("dictionary", "pointVectorField")
+          + render(BASE_POINT_DISPLACEMENT if displacement is None else displacement))
+    # the mesh motion's solver
+    path = os.path.join(directory, "system", "fvSolution")
+    with open(path) as f:
+        text = f.read()
+    text = text.replace("solvers\n{", "solvers\n{\n    cellDisplacement { solver GAMG; smoother GaussSeidel; "
+                        "tolerance 1e-8; relTol 0; }\n", 1)
+    write(path, text)
+
+
+def replace_in(rel, pattern, replacement):
+    def setup(d):
+        path = os.path.join(d, rel)
+        with open(path) as f:
+            text = f.read()
+        new, n = re.subn(pattern, replacement, text, count=1, flags=re.M)
+        if n != 1:
+            raise RuntimeError("fuzz: /%s/ not in %s" % (pattern, path))
+        write(path, new)
+    return setup
+
+
+def simple_foam_cases():
+    """(name, file mutated: 'coupling' | 'dynamic' | 'displacement' | None, mutation, expect, setup)"""
+    cases = []
+
+    def add(name, which, mutation, expect, setup=None):
+        if which == "dynamic":
+            expect = expect + ["dynamicMeshDict"]   # OpenFOAM's motion solver names the file
+        cases.append((name, which, mutation, expect, setup))
+
+    for key in ("initialRelaxation", "fixedPointTolerance"):
+        for cls, mut in value_mutations((key,), NUMBER_CLASSES + POSITIVE_CLASSES):
+            add("sf.coupling.%s.%s" % (key, cls), "coupling", mut, [key])
+    for key in ("maxColumns", "loadIncrements", "couplingInterval", "firstCoupling", "maxCouplings", "maxIterations"):
+        for cls, mut in value_mutations((key,), NUMBER_CLASSES[:6] + LABEL_CLASSES):
+            add("sf.coupling.%s.%s" % (key, cls), "coupling", mut, [key])
+    for key, words in (("accelerator", ("Aitken", "iqn", "3", "(aitken)")), ("minimiser", ("bfgs", "Newton", "1"))):
+        add("sf.coupling.%s.missing" % key, "coupling", m_delete((key,)), [key])
+        for v in words:
+            add("sf.coupling.%s=%s" % (key, v), "coupling", m_set((key,), v), [key])
+    add("sf.coupling.initialRelaxation.aboveOne", "coupling", m_set(("initialRelaxation",), "1.5"),
+        ["initialRelaxation"])
+    add("sf.coupling.firstCoupling.aboveMaxIterations", "coupling", m_set(("firstCoupling",), "50"),
+        ["firstCoupling", "maxIterations"])
+    add("sf.coupling.loadIncrements.aboveCap", "coupling", m_set(("loadIncrements",), "100000"), ["loadIncrements"])
+    add("sf.coupling.fixedPointTolerance.aboveTen", "coupling", m_set(("fixedPointTolerance",), "100"),
+        ["fixedPointTolerance"])
+    # (no unknown-entry case: shellCoupling #includes system/velocityLoop, whose entries it does not read)
+    add("sf.coupling.missingFile", None, None, ["shellCoupling"],
+        lambda d: os.remove(os.path.join(d, "system", "shellCoupling")))
+    add("sf.coupling.emptyFile", None, None, ["accelerator", "shellCoupling"],
+        lambda d: write(os.path.join(d, "system", "shellCoupling"), HEADER % "shellCoupling"))
+
+    # The mesh motion
+    add("sf.dynamic.missingFile", None, None, ["dynamicMeshDict"],
+        lambda d: os.remove(os.path.join(d, "constant", "dynamicMeshDict")))
+    add("sf.dynamic.static", "dynamic", m_set(("dynamicFvMesh",), "staticFvMesh"),
+        ["dynamicFvMesh", "staticFvMesh", "displacement motion solver"])
+    add("sf.dynamic.unknownMesh", "dynamic", m_set(("dynamicFvMesh",), "wobblyFvMesh"), ["wobblyFvMesh"])
+    add("sf.dynamic.unknownSolver", "dynamic", m_set(("motionSolver",), "teleport"), ["teleport"])
+    add("sf.dynamic.velocitySolver", "dynamic", m_set(("motionSolver",), "velocityLaplacian"),
+        ["velocityLaplacian", "displacement motion solver", "pointMotionU", "cellMotionU"])
+    add("sf.dynamic.solverMissing", "dynamic", m_delete(("motionSolver",)), ["motionSolver"])
+    add("sf.dynamic.coeffsMissing", "dynamic", m_delete(("displacementLaplacianCoeffs",)),
+        ["displacementLaplacianCoeffs"])
+    add("sf.dynamic.diffusivityUnknown", "dynamic",
+        m_set(("displacementLaplacianCoeffs", "diffusivity"), "magic"), ["magic", "diffusivity"])
+    add("sf.dynamic.diffusivityPatch", "dynamic",
+        m_set(("displacementLaplacianCoeffs", "diffusivity"), "inverseDistance (wing)"), ["wing"])
+    add("sf.pointDisplacement.missingFile", None, None, ["pointDisplacement"],
+        lambda d: os.remove(os.path.join(d, "0", "pointDisplacement")))
+    add("sf.pointDisplacement.sheetSlip", "displacement",
+        m_set(("boundaryField", '"shell.*"'), [("type", "slip")]), ["pointDisplacement", "fixedValue"])
+    add("sf.pointDisplacement.sheetMissing", "displacement", m_delete(("boundaryField", '"shell.*"')),
+        ["pointDisplacement", "shell"])
+    add("sf.pointDisplacement.typeUnknown", "displacement",
+        m_set(("boundaryField", '"shell.*"'), [("type", "glue")]), ["glue"])
+    add("sf.pointDisplacement.dimensions", "displacement", m_set(("dimensions",), "[0 0 0 0 0 0 0]"),
+        ["dimensions", "pointDisplacement"])
+
+    # The function object and the states
+    add("sf.controlDict.noShellForces", None, None, ["shellForces"],
+        replace_in("system/controlDict", r'^\s*#include "shellForcesDict"\s*$', ""))
+    add("sf.controlDict.twoShellForces", None, None, ["shellForces"],
+        replace_in("system/controlDict", r'^(\s*#include "shellForcesDict"\s*)$',
+                   '\\1\n    second { $shellForces; }'))
+    add("sf.shellState.missing", None, None, ["shellState"],
+        lambda d: os.remove(os.path.join(d, "constant", "shellState")))
+    for cls, value in (("short", "(1 2)"), ("nan", "(nan 0 0)"), ("huge", "(1e300 0 0)")):
+        add("sf.shellState.%s" % cls, None, None, ["q", "shellState"],
+            lambda d, value=value: write(os.path.join(d, "constant", "shellState"),
+                                         HEADER % "shellState" + "q %s;\n" % value))
+        add("sf.shellMeshState.%s" % cls, None, None, ["q", "shellMeshState"],
+            lambda d, value=value: write(os.path.join(d, "constant", "shellMeshState"),
+                                         HEADER % "shellMeshState" + "q %s;\n" % value))
+    add("sf.snappyHexMeshDict.missing", None, None, ["snappyHexMeshDict"],
+        lambda d: os.remove(os.path.join(d, "system", "snappyHexMeshDict")))
+    add("sf.snappyHexMeshDict.noQuality", None, None, ["meshQualityControls"],
+        replace_in("system/snappyHexMeshDict", r"^meshQualityControls\b", "meshQualityControlz"))
     return cases
 
 
@@ -467,16 +881,28 @@ def shell_case(directory, props, state=BASE_STATE, control=CONTROL_DICT):
     write(os.path.join(directory, "constant", "shellState"), HEADER % "shellState" + "q %s;\n" % state)
 
 
+def zero_forces(directory):
+    """A zero load with one value per coordinate of the case's state (3 when unreadable)."""
+    try:
+        with open(os.path.join(directory, "constant", "shellState")) as f:
+            n = len(re.search(r"\bq\s*\(([^)]*)\)", f.read()).group(1).split())
+    except (OSError, AttributeError):
+        n = 3
+    return "(%s)" % " ".join(["0"] * n)
+
+
 def tool_command(tool, apps, directory, extra):
     if tool == "shellSurface":
         return [os.path.join(apps, tool), "-case", directory] + (extra or [])
     if tool == "shellStep":
         # extra None: the default load (a cli case gives every option itself)
-        base = ["-forces", "(0 0 0)"] if extra is None else []
+        base = ["-forces", zero_forces(directory)] if extra is None else []
         return [os.path.join(apps, tool), "-case", directory, "-noUpdate",
                 "-output", os.path.join(directory, "step.json")] + base + (extra or [])
     if tool == "shellEquilibria":
         return [os.path.join(apps, tool), "-case", directory, "-noPlot"] + (extra or [])
+    if tool in ("shellContinuation", "shellSimpleFoam"):
+        return [os.path.join(apps, tool), "-case", directory] + (extra or [])
     raise ValueError(tool)
 
 
@@ -568,6 +994,26 @@ def build_cases(args):
                           lambda d: shell_case(d, copy_entries(BASE_PROPERTIES)), baseline=True))
     cases.append(Case("baseline.shellForces", "baseline", "shellForces", [],
                       ("forces", copy_entries(BASE_FORCES), None), baseline=True))
+    # ... with the root's switches and a Legendre factor (more coordinates, so longer states)
+    for variant, mutation, state in VARIANTS:
+        for tool in MODEL_TOOLS:
+            def prepare(d, mutation=mutation, state=state):
+                props = copy_entries(BASE_PROPERTIES)
+                mutation(props)
+                shell_case(d, props, state=state)
+            cases.append(Case("baseline.%s@%s" % (variant, tool), "baseline", tool, [], prepare, baseline=True))
+    # ... the other studies of shellEquilibria, shellContinuation, shellSimpleFoam
+    for study, extra in (("loadDirection", ["-loadDirection", "(1 0 0)", "-lambdaMax", "0.1", "-nLoads", "11",
+                                            "-lambda", "0.05"]),
+                         ("allEquilibria", ["-allEquilibria", "(0 0.05)"]), ("unloadedStates", ["-unloadedStates"])):
+        cases.append(Case("baseline.shellEquilibria.%s" % study, "baseline", "shellEquilibria", [],
+                          lambda d: shell_case(d, copy_entries(BASE_PROPERTIES)), extra, baseline=True))
+    for study, extra in (("study", []), ("probe", ["-probe", "(13 -39 -10)", "-probeU", "20"]),
+                         ("thicknessFactors", ["-thicknessFactors", "(0.9 1)"])):
+        cases.append(Case("baseline.shellContinuation.%s" % study, "baseline", "shellContinuation", [],
+                          lambda d: continuation_case(d), extra, baseline=True))
+    cases.append(Case("baseline.shellSimpleFoam", "baseline", "shellSimpleFoam", [],
+                      lambda d: simple_foam_case(d, args.mesh), baseline=True))
 
     for name, mutation, expect, tools in properties_cases():
         for tool in tools:
@@ -596,6 +1042,49 @@ def build_cases(args):
         mutation(entries)
         cases.append(Case(name, "forces", "shellForces", expect, ("forces", entries, None)))
 
+    # shellContinuation: its own inputs, and a sample of the model's mutations
+    for name, mutation, extra, expect, setup in continuation_cases():
+        def prepare(d, mutation=mutation, setup=setup):
+            study = copy_entries(BASE_CONTINUATION)
+            if mutation:
+                mutation(study)
+            continuation_case(d, study=study)
+            if setup:
+                setup(d)
+        cases.append(Case(name, "continuation", "shellContinuation", expect, prepare, extra))
+    for name, mutation, expect, _ in rng.sample(model, min(20, len(model))):
+        def prepare(d, mutation=mutation):
+            props = continuation_properties()
+            mutation(props)
+            continuation_case(d, props=props)
+        cases.append(Case(name + "@shellContinuation", "properties", "shellContinuation", expect, prepare))
+
+    # shellSimpleFoam: its own inputs, the surface's (it reads them as shellForces does),
+    # and samples of the model's and the function object's mutations
+    for name, which, mutation, expect, setup in simple_foam_cases():
+        def prepare(d, which=which, mutation=mutation, setup=setup):
+            files = dict(coupling=copy_entries(BASE_COUPLING), dynamic=copy_entries(BASE_DYNAMIC),
+                         displacement=copy_entries(BASE_POINT_DISPLACEMENT))
+            if which:
+                mutation(files[which])
+            simple_foam_case(d, args.mesh, **files)
+            if setup:
+                setup(d)
+        cases.append(Case(name, "simpleFoam", "shellSimpleFoam", expect, prepare))
+    surface = [c for c in properties_cases() if "shellForces" in c[3]]
+    for name, mutation, expect, _ in surface + rng.sample(model, min(20, len(model))):
+        def prepare(d, mutation=mutation):
+            props = forces_properties(args.mesh)
+            mutation(props)
+            simple_foam_case(d, args.mesh, props=props)
+        cases.append(Case(name + "@shellSimpleFoam", "properties", "shellSimpleFoam", expect, prepare))
+    for name, mutation, expect in rng.sample(forces_cases(), 12):
+        def prepare(d, mutation=mutation):
+            entries = copy_entries(BASE_FORCES)
+            mutation(entries)
+            simple_foam_case(d, args.mesh, forces=entries)
+        cases.append(Case(name + "@shellSimpleFoam", "forces", "shellSimpleFoam", expect, prepare))
+
     # Edges: every bounded magnitude at its limit (shellModelDictionary.H, "Ranges"): a
     # valid input, which may give a result or a named error, never a crash or a hang
     edges = [(("planform", "Lx"), "1e3"), (("planform", "Ly"), "1e3"), (("naturalShape", "h1"), "1e6"),
@@ -612,6 +1101,18 @@ def build_cases(args):
                 shell_case(d, props)
             cases.append(Case("edge.%s=%s@%s" % (path[-1] if path[-1] != "coefficient" else path[-2] + "c",
                                                  value, tool), "edge", tool, [path[-1]], prepare))
+    # ... and the root's stiffnesses at their limits, with the switches' longer state
+    for key, value in (("rotationalStiffness", "1e15"), ("rotationalStiffness", "1e-300"),
+                       ("rootDisplacementStiffness", "1e15"), ("rootDisplacementStiffness", "1e-300"),
+                       ("rootSlopeStiffness", "1e15"), ("rootSlopeStiffness", "1e-300")):
+        sub = "support" if key == "rotationalStiffness" else "clamp"
+        for tool in MODEL_TOOLS:
+            def prepare(d, sub=sub, key=key, value=value):
+                props = copy_entries(BASE_PROPERTIES)
+                VARIANTS[0][1](props)
+                m_set((sub, key), value)(props)
+                shell_case(d, props, state=VARIANTS[0][2])
+            cases.append(Case("edge.%s=%s@%s" % (key, value, tool), "edge", tool, [key], prepare))
     for value in ("1e8", "-1e8"):
         for tool in ("shellSurface", "shellStep"):
             cases.append(Case("edge.state=%s@%s" % (value, tool), "edge", tool, ["q", "shellState"],
@@ -650,24 +1151,55 @@ def build_cases(args):
 # apps/shellEquilibria, src/shell): reported in docs/reliability.md, run by the full fuzz
 # (printed as OPEN, not counted as failures unless --strict), left out of the quick ctest.
 KNOWN_OPEN = {
-    # none: the nine found on 2026-12-16 (shellEquilibria lastLoad 1e300, shellStep -forces 1e300,
-    # -loadIncrements ten/2.5/1e9, -snapDistance anything, -output /proc/nope) are fixed
+    # (the nine found on 2026-12-16 in shellEquilibria and shellStep are fixed.) Found on
+    # 2026-12-16 in apps/shellSimpleFoam (edited by someone else at the time):
+    "sf.coupling.fixedPointTolerance.huge": "1e300 accepted: the first shell update is 'converged' (result)",
+    "sf.coupling.fixedPointTolerance.aboveTen": "100 accepted (the driver's bound is 10): a result",
+    "sf.coupling.firstCoupling.aboveMaxIterations": "firstCoupling 50 > maxIterations 20 accepted: no shell "
+                                                    "update at all, a result",
+    "sf.coupling.loadIncrements.aboveCap": "100000 accepted (the driver's cap is 10000); the step then fails "
+                                           "'t = 1 not reached in 20000 continuation steps' without the key",
+    "sf.dynamic.diffusivityPatch": "inverseDistance (wing): an unknown patch is ignored by OpenFOAM's "
+                                   "diffusivity, the solve runs (result)",
+    "sf.pointDisplacement.dimensions": "pointDisplacement with dimensions [0 0 0 0 0 0 0] accepted (result)",
 }
 
 
 # Cases of each kind in the quick subset (plus the 4 baselines: 60 in all)
-QUICK_QUOTA = {"properties": 24, "forces": 12, "cli": 12, "edge": 4, "pair": 4}
+QUICK_QUOTA = {"properties": 20, "forces": 10, "cli": 14, "edge": 4, "pair": 4, "continuation": 10,
+               "simpleFoam": 6}
+
+
+# Cases that found a fault since fixed (each failed before its fix): always in the quick subset
+ALWAYS_QUICK = (
+    "cli.shellEquilibria.lambdaMax.nan",                  # floating point exception in argList's reader
+    "cli.shellEquilibria.lambdaMax.huge",                 # floating point exception in the sweep
+    "cli.shellEquilibria.nLoads.huge",                    # 1e9 sweep points: no end
+    "cli.shellEquilibria.allEquilibria.tooMany",          # 2000 homotopies: no end
+    "cli.shellEquilibria.lambdaMax.withoutLoadDirection",  # ignored: the tip-load study's result
+    "cli.shellEquilibria.studies.allAndUnloaded",         # one study ignored
+    "cont.store.sampleNotObject",                         # std::terminate (nlohmann type_error)
+    "cont.store.sample.drag.huge",                        # floating point exception
+    "cont.store.missingFile",                             # -store of no file: a study of no solves
+    "cont.meshKey.unknown",                               # a key of no solve: a study of no solves
+    "cont.cli.probeU.nan",                                # floating point exception
+    "cont.Umax.huge",                                     # floating point exception
+    "props.support.unknownEntry@shellEquilibria",         # an unknown entry of support {} ignored
+)
 
 
 def quick_subset(cases, seed):
-    """Every baseline, then per kind (QUICK_QUOTA) a sample round-robin over its classes
-    (props.<key>, forces.<key>, cli.<tool>, ...) and tools, in a seeded order."""
+    """Every baseline and ALWAYS_QUICK case, then per kind (QUICK_QUOTA) a sample round-robin
+    over its classes (props.<key>, forces.<key>, cli.<tool>, ...) and tools, in a seeded order."""
     rng = random.Random(seed)
-    chosen = [c for c in cases if c.baseline]
+    chosen = [c for c in cases if c.baseline or c.name in ALWAYS_QUICK]
+    missing = set(ALWAYS_QUICK) - {c.name for c in chosen}
+    if missing:
+        raise RuntimeError("fuzz: ALWAYS_QUICK names no case " + ", ".join(sorted(missing)))
     for kind, quota in QUICK_QUOTA.items():
         byClass = {}
         for c in cases:
-            if c.kind == kind and c.name not in KNOWN_OPEN:
+            if c.kind == kind and c.name not in KNOWN_OPEN and c.name not in ALWAYS_QUICK:
                 key = (c.klass, c.tool) if kind != "cli" else (c.name.split(".")[2], c.tool)
                 byClass.setdefault(key, []).append(c)
         groups = [sorted(byClass[k], key=lambda c: c.name) for k in sorted(byClass)]
@@ -694,6 +1226,8 @@ def execute(case, args, env):
         _, entries, props = case.prepare
         forces_case_dir(directory, args.mesh, entries, props)
         command = ["simpleFoam", "-case", directory]
+    elif case.tool == "shellSimpleFoam" and not args.mesh:
+        return dict(name=case.name, tool=case.tool, outcome="skipped", seconds=0, detail="no --mesh given")
     else:
         os.makedirs(os.path.dirname(directory), exist_ok=True)
         case.prepare(directory)
