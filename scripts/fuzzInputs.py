@@ -6,12 +6,17 @@ Usage: fuzzInputs.py [--case DIR] [--work DIR] [--seed N] [--random N] [--quick]
 
 Mutates a copy of a case (default tests/foamCoupling/loopCase): entries of
 system/velocityLoop (missing, duplicated, wrong type, zero, negative, NaN,
-inf, huge, out of order, unknown, removed), its structure (truncated, no
-';', binary, empty, a directory, #include, $macro), system/flowConditions
-(intensity, LyRef), and the command line (--np 0 / -1 / abc, --max-steps,
-a missing or wrong case). Each mutation runs the driver with --apps set to
-an empty folder, so that nothing is ever solved: an input the driver
-accepts ends in "no .../shellStep: run ./Allwmake first".
+inf, huge, out of order, unknown, removed; schedule adaptive's snapResolution
+and foldGuidance; scheme movingMesh's maxRemeshes and the files it needs:
+system/shellCoupling, constant/dynamicMeshDict, 0.orig/pointDisplacement),
+its structure (truncated, no ';', binary, empty, a directory, #include,
+$macro), system/flowConditions (intensity, LyRef), and the command line
+(--np 0 / -1 / abc, --max-steps, --start, --fresh, a missing or wrong case).
+Each mutation runs the driver with --apps set to an empty folder, so that
+nothing is ever solved: an input the driver accepts ends in
+"no .../shellStep: run ./Allwmake first". (The contents of shellCoupling,
+dynamicMeshDict and pointDisplacement are read by shellSimpleFoam, not by
+the driver: tests/foamCoupling/fuzz/fuzz.py fuzzes them there.)
 
 Each mutation expects one of
   refused   exit 2, the file (and the key, where there is one) named in the
@@ -59,12 +64,15 @@ BAD = {
     "minimiser": ["bfgs", "Newton", "1", "(newton)"],
     "np": ["0", "-1", "1.5", "abc", "nan", "100000", "(1)"],
     "meshLevel": ["medium", "../coarse", "1", "(coarse)", "fine"],
+    "maxRemeshes": ["-1", "2.5", "abc", "nan", "inf", "101", "1e9", "99999999999", "(4)", "", "yes"],  # 0..100
 }
 GOOD = {  # valid values (controls: must be accepted)
     "Umax": ["1.5", "3"], "step": ["2"], "fineStep": ["0.25", "1e-300"], "fineUp": ["(1 2)", "(0 0)"],
-    "scheme": ["fixedPoint"], "initialRelaxation": ["1", "0.05"], "maxFixedPointIterations": ["10"],
-    "loadIncrements": ["1", "100"], "minimiser": ["lbfgs"], "np": ["2"],
+    "scheme": ["fixedPoint", "movingMesh"], "initialRelaxation": ["1", "0.05"], "maxFixedPointIterations": ["10"],
+    "loadIncrements": ["1", "100"], "minimiser": ["lbfgs"], "np": ["2"], "maxRemeshes": ["0", "100"],
 }
+# scheme movingMesh needs the coupled solver's files (config.py): each one missing is refused
+MOVING_MESH_FILES = ("system/shellCoupling", "constant/dynamicMeshDict", "0.orig/pointDisplacement")
 FLOW_BAD = {"intensity": NOT_NUMBER + ["0", "-0.1", "2"], "LyRef": NOT_NUMBER + ["0", "-1"]}
 
 
@@ -118,7 +126,30 @@ def catalogue(keys):
     out.append(Mutation("schedule adaptive, snapResolution 0.25, foldGuidance 0 (valid)", "accepted", [],
                         [(LOOP, lambda t: set_entry(t, "schedule", "adaptive")
                           + "\nsnapResolution 0.25;\nfoldGuidance 0;\n")]))
-    for typo in ("Umaxx", "fineup", "shceme", "np2", "loadIncrement"):
+    for v in ("0.1", "1"):   # the adaptive schedule's entries given twice
+        for key in ("snapResolution", "foldGuidance"):
+            out.append(Mutation(f"schedule adaptive, {key} given twice (second {v})", "refused", [LOOP, key],
+                                [(LOOP, lambda t, k=key, v=v: set_entry(t, "schedule", "adaptive")
+                                  + f"\nsnapResolution 0.25;\nfoldGuidance 0.5;\n{k} {v};\n")]))
+    # the default main job: scheme movingMesh (with schedule adaptive), its files
+    movingMesh = lambda t: set_entry(t, "scheme", "movingMesh")
+    for rel in MOVING_MESH_FILES:
+        out.append(Mutation(f"scheme movingMesh without {rel}", "refused", [LOOP, rel, "movingMesh"],
+                            [(LOOP, movingMesh)], case_fn=lambda c, r=rel: os.remove(os.path.join(c, r))))
+        out.append(Mutation(f"scheme movingMesh, {rel} a directory", "refused", [LOOP, rel, "movingMesh"],
+                            [(LOOP, movingMesh)], case_fn=lambda c, r=rel: (os.remove(os.path.join(c, r)),
+                                                                             os.mkdir(os.path.join(c, r)))))
+        out.append(Mutation(f"scheme lagged without {rel} (valid: not needed)", "accepted", [],
+                            case_fn=lambda c, r=rel: os.remove(os.path.join(c, r))))
+    out.append(Mutation("scheme movingMesh, schedule adaptive (valid)", "accepted", [],
+                        [(LOOP, lambda t: set_entry(movingMesh(t), "schedule", "adaptive")
+                          + "\nsnapResolution 0.25;\nfoldGuidance 0.5;\n")]))
+    out.append(Mutation("scheme movingMesh, maxRemeshes 0 (valid)", "accepted", [],
+                        [(LOOP, lambda t: set_entry(movingMesh(t), "maxRemeshes", "0"))]))
+    for v in BAD["maxRemeshes"][:6]:
+        out.append(Mutation(f"scheme movingMesh, maxRemeshes = {v!r}", "refused", [LOOP, "maxRemeshes"],
+                            [(LOOP, lambda t, v=v: set_entry(movingMesh(t), "maxRemeshes", v))]))
+    for typo in ("Umaxx", "fineup", "shceme", "np2", "loadIncrement", "maxRemesh", "snapresolution"):
         out.append(Mutation(f"unknown entry {typo}", "refused", [LOOP, typo],
                             [(LOOP, lambda t, x=typo: t + f"\n{x} 1;\n")]))
     out.append(Mutation("removed entry snapDistance", "refused", [LOOP, "snapDistance", "removed"],
@@ -154,6 +185,14 @@ def catalogue(keys):
     for opt, values in (("--np", ["0", "-1", "abc", "1.5", ""]), ("--max-steps", ["-1", "abc", "1e3"])):
         for v in values:
             out.append(Mutation(f"option {opt} {v!r}", "refused", [opt], argv=[opt, v]))
+    for v in ("Curled", "flat", "", "1", "curled,flattest"):
+        out.append(Mutation(f"option --start {v!r}", "refused", ["--start"], argv=["--start", v]))
+    out.append(Mutation("option --start without a value", "refused", ["--start"], argv=["--start"]))
+    for v in ("curled", "flattest"):
+        out.append(Mutation(f"option --start {v} (valid)", "accepted", [], argv=["--start", v]))
+    out.append(Mutation("option --start flattest with scheme movingMesh (valid)", "accepted", [],
+                        [(LOOP, lambda t: set_entry(t, "scheme", "movingMesh"))], argv=["--start", "flattest"]))
+    out.append(Mutation("option --fresh with a value", "refused", ["yes"], argv=["--fresh", "yes"]))
     out.append(Mutation("option --np 2 (valid)", "accepted", [], argv=["--np", "2"]))
     out.append(Mutation("option --bogus", "refused", ["--bogus"], argv=["--bogus"]))
     out.append(Mutation("case: missing directory", "refused", ["does-not-exist"],
