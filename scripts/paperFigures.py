@@ -11,12 +11,13 @@ samples the case's controlDict writes at every flow solve), and writes into
 CASE/postProcessing/report/:
 
   tipload.png   tip deflection against a tip force, stable solid, unstable
-                dashed, F1 and F2 marked; the 3-D stable shapes at F1 and F2
+                dashed, F1 and F2 marked (a traced path as one path); in 3-D at
+                F1 and F2 the fold state and the other stable state(s) there
   shapes.png    side view of the centreline and outline at every loop step,
                 coloured by velocity, one panel per stretch between snaps
   shapes3d.png  the unloaded, the most loaded and the snapped shell in 3-D
-  flow.png      pressure and streamlines in y = 0 at the lowest and highest
-                velocity and before/after each snap
+  flow.png      pressure coefficient (one scale) and streamlines in y = 0 at
+                the lowest and highest velocity and before/after each snap
   forces.png    drag and lift against U, up and down, scheme, snaps, the wind
                 tunnel's snap bands, the continuation's branches if any
   continuation.png  the continuation's own figure, copied, when it exists
@@ -103,10 +104,12 @@ def caption(kind, d):
                   "figure 3 right, wind-tunnel snapshots). " + cs,
         "shapes3d": "The unloaded shell, the shell at the highest velocity of the loop and, where the loop snapped, "
                     "the first state after the snap-through, on equal axes. " + cs,
-        "flow": "Pressure (colour, p &minus; p<sub>outlet</sub> with &rho; from the shellForces function object) and "
-                "streamlines of the in-plane velocity in the symmetry plane y = 0, around the shape solved, at the "
-                "lowest and highest velocity of the loop and before and after each snap (the paper's figure 5 "
-                "right). " + cs,
+        "flow": "Pressure coefficient (colour, C<sub>p</sub> = (p &minus; p<sub>outlet</sub>) / "
+                "(&frac12; &rho; U<sup>2</sup>) with U the step's freestream velocity, on one scale for every panel "
+                "so that panels at different velocities, and before and after a snap, compare) and streamlines of "
+                "the in-plane velocity in the symmetry plane y = 0, around the shape solved, at the lowest and "
+                "highest velocity of the loop and before and after each snap (the paper's figure 5 right); each "
+                "panel is the last solve of its step (an adaptive schedule's probes are not). " + cs,
         "forces": "Drag and lift of the whole shell against the freestream velocity, up (solid) and down (dashed) "
                   "paths labelled with the coupling scheme, snaps starred, non-converged fixed points with the "
                   "spread of their last solves; the wind tunnel's snap velocities as labelled bands (not fitted), "
