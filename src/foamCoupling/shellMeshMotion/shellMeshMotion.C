@@ -296,8 +296,9 @@ Foam::shellCoupling::shellMeshMotion::check() const
     }
     reduce(minCosine, minOp<scalar>());
     r.maxNonOrtho = radToDeg(::acos(min(scalar(1), max(scalar(-1), minCosine))));
-    const scalar limit = quality_.get<scalar>("maxNonOrtho");
-    r.ok = r.valid && r.maxNonOrtho <= limit;
+    // The rule (shellMeshMotion.H): valid cells, and no face beyond
+    // snappyHexMesh's limits that was within them in the reference mesh
+    r.ok = r.valid && r.newWrongFaces == 0;
     return r;
 }
 

@@ -25,18 +25,22 @@ Description
     - every cell is valid for a finite-volume solve: closed, of positive
       volume, with positive face pyramids and face areas (the checks of
       checkMesh that an inverted or collapsed cell fails), and
-    - the largest non-orthogonality stays within maxNonOrtho of the limits
-      snappyHexMesh meshed it to (meshQualityControls of
-      system/snappyHexMeshDict): checkMesh only warns beyond 70 degrees,
-      and the flow solve has no non-orthogonal correctors.
-    The verdict of all of checkMesh's checks (polyMesh::checkMesh: also
-    skewness beyond 4, which this case's snappyHexMesh meshes up to) and the
-    faces beyond snappyHexMesh's other limits (motionSmoother::checkMesh,
-    against those of the reference mesh) are reported with every motion,
-    but do not decide: snappyHexMesh leaves faces at those thresholds and a
-    motion of a tenth of a cell takes one across (measured on the coarse
-    aileron mesh: 1.7 mm made one face of 140k newly fail a limit; a motion
-    within the tolerance of the coupling failed checkMesh's skewness 4).
+    - no face is beyond the limits snappyHexMesh meshed to (meshQuality-
+      Controls of system/snappyHexMeshDict, checked by motionSmoother::
+      checkMesh as snappyHexMesh checks them: non-orthogonality, skewness,
+      concavity, pyramid volumes, tet quality, twist, determinant, face
+      weight, volume ratio) unless it was beyond them in the reference mesh.
+    A fresh snappyHexMesh mesh meets those limits (its reference then has
+    no such face); a reference that is a moved mesh accepted by this rule
+    has only the faces its fresh mesh had: the moved mesh is never worse
+    than snappyHexMesh's own by the case's own criterion. (Until this rule
+    a motion was accepted on non-orthogonality alone, and in the
+    benchmarked aileron loop 32 of 69 accepted motions failed checkMesh on
+    one face's skewness of 4.06: faces that motions had pushed beyond the
+    limits, carried from velocity to velocity on the reused meshes.) The
+    verdict of all of checkMesh's checks (polyMesh::checkMesh) is reported
+    with every motion; with the skewness limits at most checkMesh's 4 the
+    rule implies it.
     A rejected motion is undone exactly (points and motion fields as they
     were before it) and reported, so that the caller can remesh.
 
@@ -77,7 +81,7 @@ public:
     //- What one motion did
     struct report
     {
-        bool ok = true;            //!< the moved mesh passes the quality limits
+        bool ok = true;            //!< valid, and no face newly beyond the quality limits
         bool valid = true;         //!< closed cells, positive volumes, pyramids, areas
         bool meshOk = true;        //!< polyMesh::checkMesh (the checkMesh utility's verdict)
         label wrongFaces = 0;      //!< faces beyond the quality limits (global)
