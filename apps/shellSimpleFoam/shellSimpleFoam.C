@@ -27,15 +27,49 @@ Description
     mesh (a steady solve: the mesh motion is a change of geometry, not a
     flux). The run ends
       converged     the coupled residual |G(q) - q| (scaled) is below the
-                    tolerance with the forces settled at that shape
-                    (shellForces' window), or
-      remesh        a motion fails the mesh-quality limits of
-                    system/snappyHexMeshDict meshQualityControls: the mesh is
-                    moved back to the last good shape, the fields written,
-                    and the state to remesh at recorded (a driver remeshes,
-                    maps the fields and runs again), or
+                    tolerance with the forces settled at that shape (below), or
+      remesh        a motion makes a mesh worse than snappyHexMesh may leave
+                    a fresh one (below): the mesh is moved back to the last
+                    good shape, the fields written, and the state to remesh
+                    at recorded (a driver remeshes, maps the fields and runs
+                    again), or
+      diverged      the coupled residual is above 1 and above 10 times the
+                    first of this run with no snap in between (the velocity
+                    loop's fixed-point rule, ShellCouplingIteration): a
+                    failure, which the driver reports and stops on, or
       capped        maxCouplings shell updates without convergence, or
       iterationCap  maxIterations flow iterations.
+
+    Forces settled: shellForces' window (drag and every generalised force
+    each within its tolerance of its own mean over its window), or, judged
+    here over the same window and tolerance (controlDict functions
+    shellForces window, tolerance), the drag so and the generalised forces
+    as one vector in the scaled load norm of the coupling (snapfoam::shell::
+    ForceSettling: their scaled diameter relative to their scaled mean). The
+    second is what the residual sees: a force small in that norm moves the
+    state little however noisy it is relative to itself, and with 36
+    coordinates the per-force test held consistent states (residual below
+    tolerance) until maxCouplings. With one coordinate both are the same.
+
+    Mesh quality: a motion is accepted when every cell stays valid for a
+    finite-volume solve and no face is beyond the limits of system/
+    snappyHexMeshDict meshQualityControls (the limits snappyHexMesh meshed
+    the fresh mesh to: one source) unless it was beyond them in the mesh
+    this run started from. Fresh snappyHexMesh meshes meet those limits
+    (measured: no face beyond them in any of the 217 fresh meshes of the
+    stored moving-mesh runs, aileron and test cases; all 1874 checkMesh
+    logs of the driver's fresh meshes say "Mesh OK"), and a run started on
+    a moved mesh inherits only the faces its own accepted motions were
+    allowed, so by induction no moved mesh has a face beyond the limits
+    that its fresh mesh had not: the moved mesh is never worse, by the
+    case's own criterion, than snappyHexMesh's. (Before, a motion was
+    accepted on valid cells and non-orthogonality alone; the reused meshes
+    of the benchmarked aileron loop then carried up to 11 such faces from
+    velocity to velocity, and 32 of its 69 accepted motions failed
+    checkMesh on one face's skewness of 4.06.) The
+    verdict of the checkMesh utility is reported with every motion; with
+    maxInternalSkewness and maxBoundarySkewness at most checkMesh's 4 (as
+    in cases/aileron and the test cases) the rule implies it.
     Whatever the end, postProcessing/shellCoupling/coupling.json holds the
     record (settings, every update: iteration, residual, relaxation, forces,
     states, mesh motion and quality) and shellForces' result.json the same
@@ -59,7 +93,7 @@ Usage
                                 // loadIncrements minimiser
     accelerator      aitken;    // constant | aitken | IQN-ILS
     couplingInterval 20;        // flow iterations between shell updates
-    firstCoupling    40;        // iterations before the first update
+    firstCoupling    20;        // iterations before the first update
     maxCouplings     30;        // shell updates, at most
     maxIterations    1500;      // flow iterations, at most
     maxColumns       8;         // IQN-ILS secant pairs
@@ -71,6 +105,7 @@ Usage
 // whose sqrt would make boost's calls ambiguous
 #include "core/Error.hpp"
 #include "core/Json.hpp"
+#include "coupling/ForceSettling.hpp"
 #include "coupling/ShellCouplingIteration.hpp"
 #include "shellForces.H"
 #include "shellMeshMotion.H"
@@ -191,6 +226,37 @@ void writeRecord(const Foam::fileName& dir, const sh::json::Json& record)
     }
 }
 
+// ForceSettling over the window and tolerance of the shellForces function
+// object (its entries in system/controlDict: one source)
+std::unique_ptr<sh::ForceSettling> makeSettling
+(
+    const Foam::Time& runTime,
+    const Foam::functionObjects::shellForces& forces,
+    const Eigen::VectorXd& scale
+)
+{
+    using namespace Foam;
+    const dictionary* functions = runTime.controlDict().findDict("functions");
+    const dictionary* dict = functions ? functions->findDict(forces.name()) : nullptr;
+    if (!dict)
+    {
+        FatalErrorInFunction
+            << "system/controlDict functions has no dictionary " << forces.name()
+            << " (the shellForces function object's window and tolerance)" << exit(FatalError);
+    }
+    const label window = shellCoupling::readPositiveLabel(*dict, "window");
+    const scalar tolerance = shellCoupling::readPositiveScalar(*dict, "tolerance");
+    try
+    {
+        return std::make_unique<sh::ForceSettling>(scale, int(window), tolerance);
+    }
+    catch (const sh::InputError& e)
+    {
+        FatalIOErrorInFunction(*dict) << e.what() << nl << exit(FatalIOError);
+    }
+    return nullptr;
+}
+
 } // End anonymous namespace
 
 
@@ -282,6 +348,7 @@ int main(int argc, char *argv[])
         {"initialRelaxation", settings.acceleratorOptions.initialRelaxation},
         {"maxColumns", settings.acceleratorOptions.maxColumns},
         {"tolerance", settings.options.tolerance},
+        {"divergenceFactor", settings.options.divergenceFactor},
         {"loadIncrements", settings.options.step.loadIncrements},
         {"minimiser", settings.minimiser},
         {"couplingInterval", settings.couplingInterval},
@@ -299,6 +366,9 @@ int main(int argc, char *argv[])
     const fileName recordDir = runTime.globalPath()/"postProcessing"/"shellCoupling";
 
     functionObjects::shellForces* forces = nullptr;
+    // The scale-aware settling test, over shellForces' own window
+    std::unique_ptr<sh::ForceSettling> settling;
+    label sampled = -1;   // the iteration of the last forces added to it
     // The state the mesh is moved to (written with the fields at the end:
     // the next solve can start from this mesh)
     Eigen::VectorXd qMeshNow = qMesh;
@@ -394,6 +464,7 @@ int main(int argc, char *argv[])
             // The function objects exist from the first loop() on
             forces = &findShellForces(runTime);
             forces->setCoupled(true);
+            settling = makeSettling(runTime, *forces, iteration->scale());
             motion.reset(new shellCoupling::shellMeshMotion
             (
                 mesh, forces->patchIDs(), *surface, qMesh, meshQuality
@@ -417,9 +488,17 @@ int main(int argc, char *argv[])
         }
         else if (forces->executed() > 0)
         {
+            const functionObjects::shellForces::evaluation& latest = forces->latest();
+            if (latest.iteration != sampled)
+            {
+                sampled = latest.iteration;
+                settling->add(latest.force.x(), toEigen(latest.generalised));
+            }
             ++sinceMove;
             const label wanted = couplings == 0 ? settings.firstCoupling : settings.couplingInterval;
-            if (sinceMove >= wanted || (waiting && forces->settled()))
+            const bool windowSettled = forces->settled();
+            const bool scaledSettled = settling->settled();
+            if (sinceMove >= wanted || (waiting && (windowSettled || scaledSettled)))
             {
                 const functionObjects::shellForces::evaluation& e = forces->latest();
                 sh::CouplingUpdate u;
@@ -435,12 +514,14 @@ int main(int argc, char *argv[])
                         << ": " << err.what() << exit(FatalError);
                 }
                 ++couplings;
-                const bool settled = forces->settled();
+                const bool settled = windowSettled || scaledSettled;
                 record["updates"].push_back
                 ({
                     {"iteration", runTime.timeIndex() - 1}, {"residual", js::number(u.residual)},
-                    {"consistent", u.converged}, {"settled", settled},
+                    {"consistent", u.converged}, {"diverged", u.diverged}, {"settled", settled},
+                    {"settledBy", windowSettled ? "window" : (scaledSettled ? "scaledForces" : "")},
                     {"windowVariation", js::number(e.variation)},
+                    {"scaledForceVariation", js::number(settling->forceVariation())},
                     {"drag", e.force.x()}, {"lift", e.force.z()},
                     {"forces", js::array(u.forces)}, {"state", js::array(u.state)},
                     {"fullStep", js::array(u.fullStep)}, {"fullStepSnaps", u.fullStepSnaps},
@@ -458,6 +539,15 @@ int main(int argc, char *argv[])
                 // reported equilibrium whatever the end
                 record["residual"] = u.residual;
                 record["qEquilibrium"] = js::array(u.fullStep);
+                if (u.diverged)
+                {
+                    Info<< "shellSimpleFoam: the coupled iteration diverges: residual " << u.residual
+                        << " after " << couplings << " updates, the first " << iteration->history().front().residual
+                        << " (divergence factor " << settings.options.divergenceFactor << ")" << endl;
+                    finish("diverged", false, "diverged");
+                    done = true;
+                    break;
+                }
                 if (u.converged && settled)
                 {
                     finish("converged", true, "converged");
@@ -488,6 +578,7 @@ int main(int argc, char *argv[])
                         break;
                     }
                     forces->moveShell(toFoam(u.next));
+                    settling->restart();
                     sinceMove = 0;
                 }
                 forces->setCouplingRecord(record.dump());

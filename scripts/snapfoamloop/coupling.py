@@ -1,8 +1,8 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Coupling schemes behind one interface: advance(U, q_n) -> Outcome.
 
-FixedPoint   (the default of cases/aileron) at every velocity, iterate
-             shape -> flow -> shape to the coupled equilibrium, with Aitken
+FixedPoint   at every velocity, iterate shape -> flow -> shape to the
+             coupled equilibrium, a fresh mesh per shape, with Aitken
              relaxation (the plain iteration alternates between two shapes
              from ~30 m/s on).
 LaggedStep   the paper's scheme: the flow at U around the previous shape q_n
@@ -49,8 +49,13 @@ A stalled or capped fixed point reports the pass with the smallest residual
 and the spread (min..max) of drag, lift and the generalised forces over its
 last stallWindow + 1 solves as the error bar; the loop goes on.
 
-MovingMesh   one coupled solve per velocity, the mesh moving with the
-             shell (apps/shellSimpleFoam); see its docstring.
+MovingMesh   (the default of cases/aileron) one coupled solve per
+             velocity, the mesh moving with the shell (apps/shellSimpleFoam);
+             see its docstring. It ends diverged by the same rule as the
+             fixed point (diverging() below, DIVERGENCE_FACTOR; the solver's
+             ShellCouplingIteration states it in C++ with the same factor,
+             which its record carries and tests/foamCoupling/movingMeshTest.py
+             compares), a CouplingError too.
 
 The continuation in lambda = 1/2 rho U^2 (scripts/continuationStudy.py)
 samples the flow at chosen shapes instead of following one branch."""
@@ -68,7 +73,17 @@ class CouplingError(RuntimeError):
 
 
 STALL_IMPROVEMENT = 0.9   # the best residual must fall below 0.9 x the earlier best within stallWindow passes
-DIVERGENCE_FACTOR = 10.0
+DIVERGENCE_FACTOR = 10.0  # the same in src/shell/coupling/ShellCouplingIteration.hpp (CouplingOptions)
+
+
+def diverging(residuals, snapped):
+    """The divergence rule: the latest scaled residual not finite, or above 1
+    and above DIVERGENCE_FACTOR times the first, with no snap among the
+    updates (a new branch: the first residual says nothing about it)."""
+    r = residuals[-1]
+    if not math.isfinite(r):
+        return True
+    return len(residuals) >= 2 and not snapped and r > 1.0 and r > DIVERGENCE_FACTOR * residuals[0]
 
 
 class Outcome:
@@ -167,8 +182,7 @@ class Scheme:
                 out.consistent, out.converged, out.end = True, True, "converged"
                 return out
             first = out.residuals[0]
-            if not math.isfinite(norm) or (i >= 1 and norm > 1.0 and norm > DIVERGENCE_FACTOR * first
-                                           and not out.snap_events):
+            if diverging(out.residuals, bool(out.snap_events)):
                 raise CouplingError(f"fixed point at U = {U} m/s diverged: scaled residual {norm:.3g} after "
                                     f"{i + 1} solves (first {first:.3g})")
             if stalled(out.residuals[out.residuals_branch_start:], self.cfg.stallWindow):
@@ -267,7 +281,10 @@ class MovingMesh(Scheme):
     below fixedPointTolerance with the forces settled at that shape;
     reported: G(q) and F(q). Otherwise (the solver's cap of updates or
     iterations, or maxRemeshes) converged false, the spread of the last
-    three updates as the error bar, and the loop goes on."""
+    three updates as the error bar, and the loop goes on. A diverging
+    coupled iteration (the solver's end "diverged", or the rule over the
+    updates of all of the velocity's runs, remeshes included) is a
+    CouplingError raised by movingmesh.py: the loop stops."""
     name = "movingMesh"
 
     def advance(self, U, q_n, tag):

@@ -13,15 +13,22 @@ snappyHexMesh), at the state the solver asked for, with the last fields
 mapped in; the solver then goes on from that state. At most maxRemeshes
 fresh meshes per velocity (system/velocityLoop).
 
+A coupled iteration that diverges is a coupling.CouplingError naming the
+velocity and the residuals (the loop stops, its finished steps kept): the
+solver's end "diverged" (its rule within one run), or the same rule
+(coupling.diverging) over the updates of all the velocity's runs, where a
+remesh between them would hide it from the solver.
+
 Results: coupling.json (postProcessing/shellCoupling, the solver's record:
 every update's residual, forces and states, every motion and its mesh
 quality) and shellForces' result.json, read into a CoupledResult."""
 import json
+import math
 import os
 import shutil
 import time
 
-from . import foamrun
+from . import coupling, foamrun
 
 COUPLING_JSON = os.path.join("postProcessing", "shellCoupling", "coupling.json")
 
@@ -107,7 +114,7 @@ class MovingMeshSolver(foamrun.FlowSolver):
         except (OSError, ValueError) as e:
             raise foamrun.StageError("shellSimpleFoam", log, f"no usable record: {e}") from None
         data = self._read_result(case, "shellSimpleFoam")
-        if record.get("end") not in ("converged", "remesh", "capped", "iterationCap"):
+        if record.get("end") not in ("converged", "remesh", "capped", "iterationCap", "diverged"):
             raise foamrun.StageError("shellSimpleFoam", log, f"ended '{record.get('end')}'")
         return record, data
 
@@ -157,6 +164,16 @@ class MovingMeshSolver(foamrun.FlowSolver):
             self.log(f"    shellSimpleFoam {os.path.basename(folder)}: {run['mesh']} mesh, {rec.get('end')} after "
                      f"{rec.get('flowIterations')} iterations, {n_updates} updates, residual "
                      f"{rec.get('residual')}, {run['wall']:.0f} s")
+            updates = [u for r in runs for u in r["record"].get("updates", [])]
+            # a residual that is not finite is written as null
+            residuals = [math.inf if u.get("residual") is None else u["residual"] for u in updates]
+            if rec.get("end") == "diverged" or (
+                    residuals and coupling.diverging(residuals, any(u.get("snapped") for u in updates))):
+                shown = ", ".join(f"{r:.3g}" for r in residuals)
+                raise coupling.CouplingError(
+                    f"the coupled solve at U = {U} m/s diverged (shellSimpleFoam {os.path.basename(folder)}: end "
+                    f"{rec.get('end')}): scaled residuals {shown} over {len(residuals)} updates (the divergence rule: the "
+                    f"last not finite, or above 1 and {coupling.DIVERGENCE_FACTOR:g} times the first, no snap)")
             if rec.get("end") != "remesh":
                 return CoupledResult(runs, run["flow"], rec)
             if len(runs) > self.max_remeshes:

@@ -27,8 +27,30 @@ Checks:
   inputs    bad settings (an unknown accelerator, a zero interval, a missing
             entry, a mesh without a displacement motion solver, a sheet whose
             pointDisplacement is not fixedValue): an error naming each
+  quality   the mesh-quality rule: a fresh snappyHexMesh mesh meets its own
+            meshQualityControls (no face beyond them) and passes checkMesh; a
+            motion that keeps every cell valid and the non-orthogonality below
+            maxNonOrtho (what was accepted before the rule) but takes a face
+            beyond another of those limits is rejected: the solver ends
+            "remesh" at that state, the mesh as it was
+  capped    the loop driver with maxCouplings 1 and a tolerance no solve
+            reaches: every velocity is recorded not converged (loop.csv and
+            loop.json: converged 0/false, the solver's end, the residual of
+            its update and the spread of drag and forces over it) and the
+            loop goes on to its end (exit status 0)
+            (the solver's record also carries its divergence factor, which
+            must be the fixed point's coupling.DIVERGENCE_FACTOR: one rule)
+  diverged  the driver's reaction to a diverging coupled solve, on stand-in
+            solver runs (no OpenFOAM; the solver's own end "diverged" is
+            tested on an expansive coupling in tests/shell/CouplingStop-
+            RulesTest.cpp): an end "diverged", and residuals that grow past
+            the rule across remeshes (each run below it on its own), are a
+            CouplingError naming the velocity and the residuals, which the
+            loop stops on; residuals below the rule, or growing after a snap,
+            are not
 """
 import argparse
+import csv
 import json
 import math
 import os
@@ -100,6 +122,17 @@ def check_mesh(folder):
                        stderr=subprocess.STDOUT, text=True, env=dict(os.environ, PWD=folder))
     check(p.returncode == 0 and "Mesh OK" in p.stdout,
           f"checkMesh -latestTime in {folder} does not say 'Mesh OK':\n" + p.stdout[-2000:])
+
+
+def snappy_limit(case, key):
+    """A meshQualityControls entry of the case's snappyHexMeshDict (with the
+    meshQualityDict it includes), from foamDictionary -expand."""
+    p = subprocess.run(["foamDictionary", "-expand", os.path.join(case, "system", "snappyHexMeshDict")],
+                       stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    block = re.search(r"\nmeshQualityControls\s*\{(.*?)\n\}", p.stdout, re.S)
+    m = block and re.search(rf"\n\s*{key}\s+([-+0-9.eE]+)\s*;", block.group(1))
+    check(p.returncode == 0 and m, f"foamDictionary: no meshQualityControls {key}:\n{p.stdout[-800:]}")
+    return float(m.group(1))
 
 
 def accepted_motions(result_runs):
@@ -232,7 +265,159 @@ def do_inputs(args):
         print(f"inputs: {what}: refused, naming it")
 
 
-CHECKS = {"agree": do_agree, "parallel": do_parallel, "remesh": do_remesh, "inputs": do_inputs}
+# A start state this fraction of the unloaded one: its motion (a tip
+# displacement of about 3 mm on 1.25 mm cells) keeps the cells valid and the
+# non-orthogonality near 55 degrees, but takes a face beyond the case's
+# maxInternalSkewness 3 (found by trying 0.99, 0.97, 0.95, 0.9: 0.99 moves
+# within every limit, 0.9 fails checkMesh too); the test checks each of these
+# premises on the record rather than trusting them.
+QUALITY_START = 0.97
+
+
+def do_quality(args):
+    s = Setup(args, "quality")
+    solver = s.ctx.moving
+    folder = os.path.join(s.work, "quality")
+    solver._prepare(folder, s.q0, U_TEST, False)
+    solver._mesh(folder)
+    movingmesh.write_mesh_state(folder, s.q0)
+    check_mesh(folder)   # the fresh mesh (time 0 only): checkMesh's verdict
+    start = [v * QUALITY_START for v in s.q0]
+    foamrun.write_state(folder, start)
+    p = subprocess.run([os.path.join(s.apps, "shellSimpleFoam")], cwd=folder, stdout=subprocess.PIPE,
+                       stderr=subprocess.STDOUT, text=True, env=dict(os.environ, PWD=folder))
+    check(p.returncode == 0, f"shellSimpleFoam exit status {p.returncode}:\n" + p.stdout[-3000:])
+    with open(os.path.join(folder, movingmesh.COUPLING_JSON)) as f:
+        rec = json.load(f)
+    check(rec.get("referenceWrongFaces") == 0,
+          f"the fresh mesh has {rec.get('referenceWrongFaces')} faces beyond its own meshQualityControls")
+    m = rec["motions"][0]
+    non_ortho = snappy_limit(s.case, "maxNonOrtho")
+    print(f"quality: the first motion (tip {m['maxDisplacement']:.3g} m): valid {m['valid']}, non-orthogonality "
+          f"{m['maxNonOrtho']:.1f} (maxNonOrtho {non_ortho:g}), checkMesh {'OK' if m['meshOk'] else 'fails'}, "
+          f"{m['newWrongFaces']} faces newly beyond the limits; end {rec['end']}")
+    check(m["valid"] and m["maxNonOrtho"] <= non_ortho,
+          "premise: the motion is one the non-orthogonality rule accepted (valid cells, below maxNonOrtho)")
+    check(m["newWrongFaces"] > 0, "premise: the motion takes no face beyond the limits")
+    check(not m["ok"] and rec["end"] == "remesh",
+          f"a motion beyond snappyHexMesh's limits was accepted (ok {m['ok']}, end {rec['end']})")
+    check(scaled(rec["remeshState"], start, s.ctx.scale) < 1e-12, f"remeshState {rec['remeshState']}")
+    check(m.get("restoredOk") is True, "the mesh moved back does not pass the rule")
+    check(rec["settings"]["divergenceFactor"] == coupling.DIVERGENCE_FACTOR,
+          f"the solver's divergence factor {rec['settings']['divergenceFactor']} is not the fixed point's "
+          f"{coupling.DIVERGENCE_FACTOR}")
+
+
+def loop_case(args, name, edits):
+    """A copy of snapCase for the loop driver, movingMesh, with edits (file, regex, replacement)."""
+    case = os.path.join(os.path.abspath(args.work), name)
+    if os.path.isdir(case):
+        shutil.rmtree(case)
+    shutil.copytree(TEMPLATE, case)
+    for rel, pattern, replacement in [("system/velocityLoop", r"^scheme\s+\w+;", "scheme movingMesh;")] + edits:
+        path = os.path.join(case, rel)
+        with open(path) as f:
+            text = f.read()
+        new, n = re.subn(pattern, replacement, text, flags=re.M)
+        check(n == 1, f"{path}: {pattern!r} matched {n} times")
+        with open(path, "w") as f:
+            f.write(new)
+    return case
+
+
+def run_loop(args, case):
+    env = dict(os.environ, **tool_environment(args.lib))
+    env["PWD"] = case
+    p = subprocess.run(["/usr/bin/python3", os.path.join(HERE, "..", "..", "scripts", "velocityLoop.py"), case,
+                        "--apps", os.path.abspath(args.apps)], cwd=case, env=env, stdout=subprocess.PIPE,
+                       stderr=subprocess.STDOUT, text=True, timeout=1200)
+    with open(os.path.join(case, "loop.log"), "w") as f:
+        f.write(p.stdout)
+    check("Traceback" not in p.stdout, "the driver printed a traceback:\n" + p.stdout[-3000:])
+    return p.returncode, p.stdout
+
+
+def do_capped(args):
+    case = loop_case(args, "capped", [
+        ("system/velocityLoop", r"^Umax\s+[^;]*;", "Umax 0.5;"),
+        ("system/velocityLoop", r"^fixedPointTolerance\s+[^;]*;", "fixedPointTolerance 1e-9;"),
+        ("system/shellCoupling", r"^maxCouplings\s+\w+;", "maxCouplings 1;")])
+    status, out = run_loop(args, case)
+    check(status == 0, f"the loop with capped solves exited {status}:\n" + out[-3000:])
+    loop_dir = os.path.join(case, "postProcessing", "loop")
+    with open(os.path.join(loop_dir, "loop.json")) as f:
+        summary = json.load(f)
+    with open(os.path.join(loop_dir, "loop.csv")) as f:
+        rows = list(csv.DictReader(f))
+    flowed = [r for r in rows if float(r["U_m_s"]) > 0]
+    check([float(r["U_m_s"]) for r in rows] == [0.5, 0.0], f"loop.csv velocities {[r['U_m_s'] for r in rows]}")
+    r = flowed[0]
+    folder = os.path.join(case, "loopWork", "step000")
+    with open(os.path.join(folder, movingmesh.COUPLING_JSON)) as f:
+        rec = json.load(f)
+    check(rec["end"] == "capped" and len(rec["updates"]) == 1, f"the solver ended {rec['end']} after "
+                                                               f"{len(rec['updates'])} updates")
+    u = rec["updates"][0]
+    check(r["converged"] == "0" and r["consistent"] == "0", f"loop.csv: converged {r['converged']}")
+    check(r["fixedPointEnd"] == "capped", f"loop.csv end {r['fixedPointEnd']}")
+    check(float(r["residual"]) == u["residual"], f"loop.csv residual {r['residual']}, the update's {u['residual']}")
+    check(float(r["drag_min_N"]) == u["drag"] == float(r["drag_max_N"]),
+          f"loop.csv drag spread {r['drag_min_N']}..{r['drag_max_N']}, the one update's drag {u['drag']}")
+    names = [k[2:-4] for k in r if k.startswith("F_") and k.endswith("_min")]
+    for j, name in enumerate(names):
+        check(float(r[f"F_{name}_min"]) == u["forces"][j] == float(r[f"F_{name}_max"]),
+              f"loop.csv F_{name} spread against the update's force {u['forces'][j]}")
+    bad = summary["notConverged"]
+    check(summary["converged"] is False and [b["U"] for b in bad] == [0.5] and bad[0]["residual"] == u["residual"]
+          and bad[0]["spread"]["drag"] == [u["drag"], u["drag"]],
+          f"loop.json converged {summary['converged']}, notConverged {bad}")
+    check("not converged" in out and "the loop goes on" in out, "the driver's output does not say so")
+    print(f"capped: U 0.5 m/s recorded not converged (residual {u['residual']:.3g}, drag {u['drag']:.6g} N); "
+          f"the loop went on to {rows[-1]['U_m_s']} m/s")
+
+
+def do_diverged(args):
+    solver = movingmesh.MovingMeshSolver(TEMPLATE, os.path.abspath(args.apps), 1, "coarse", 8, log=print)
+
+    def runs(*records):
+        """solve_coupled over stand-in runs: (end, [(residual, snapped), ...]) each."""
+        queue = list(records)
+
+        def one(folder, q, U, previous, previous_record, fresh):
+            end, updates = queue.pop(0)
+            rec = {"end": end, "updates": [{"residual": r, "snapped": sn} for r, sn in updates],
+                   "residual": updates[-1][0], "q": q, "remeshState": q, "flowIterations": 10}
+            return {"folder": folder, "mesh": "fresh", "record": rec, "flow": None, "wall": 0.0, "attempt": 1}
+        solver._one = one
+        return solver.solve_coupled(os.path.join(os.path.abspath(args.work), "diverged"), [1.0, 2.0], 2.5)
+
+    def refused(what, *records):
+        try:
+            runs(*records)
+        except coupling.CouplingError as e:
+            msg = str(e)
+            check("U = 2.5 m/s" in msg and "diverged" in msg, f"{what}: the error does not name it: {msg}")
+            residuals = [r for _, ups in records for r, _ in ups]
+            check(f"{residuals[-1]:.3g}" in msg and f"{residuals[0]:.3g}" in msg,
+                  f"{what}: the error does not give the residuals: {msg}")
+            print(f"diverged: {what}: refused: {msg}")
+            return
+        raise Failure(f"{what}: not refused")
+
+    refused("the solver's end", ("diverged", [(0.3, False), (1.2, False), (4.0, False)]))
+    # each run alone is below the rule (its first residual is large); together they grow 20-fold
+    refused("across remeshes", ("remesh", [(0.2, False), (0.9, False)]), ("remesh", [(1.5, False)]),
+            ("capped", [(4.0, False)]))
+    ok = runs(("remesh", [(0.2, False)]), ("capped", [(1.5, False)]))
+    check(not ok.converged and ok.end == "capped", f"below the rule (1.5 < 10 x 0.2): end {ok.end}")
+    ok = runs(("remesh", [(0.2, True)]), ("capped", [(4.0, False)]))
+    check(ok.end == "capped", f"growth after a snap: end {ok.end}")
+    check(ok.remeshes == 1, f"remeshes {ok.remeshes}")
+    print("diverged: below the rule, and after a snap: recorded, not refused")
+
+
+CHECKS = {"agree": do_agree, "parallel": do_parallel, "remesh": do_remesh, "inputs": do_inputs,
+          "quality": do_quality, "capped": do_capped, "diverged": do_diverged}
 
 
 def main():
