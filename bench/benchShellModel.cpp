@@ -35,6 +35,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <fstream>
 #include <functional>
@@ -324,6 +325,63 @@ int main(int argc, char** argv)
     }
     std::printf("(F2 follow: the stable branch of the unloaded state followed to its fold and the fold located;\n"
                 " fold Newton: the extended system grad E = F g, H v = 0, l.v = 1 alone, from q and F 1%% off)\n");
+
+    // Growth with N for the converged ansatz of docs/model.md 7.1: the complete
+    // Legendre family x^2 P_n(2x/Lx - 1) P_m(2y/Ly), n + m <= d - 2, m even.
+    // The unloaded state by Newton from q = 0 (the natural shape), its branch
+    // followed to F2 as above. SNAPFOAM_BENCH_MAX_DEGREE limits the degrees
+    // (default 12: N = 36; degree 14, N = 49, builds in about a minute).
+    int maxDegree = 12;
+    if (const char* e = std::getenv("SNAPFOAM_BENCH_MAX_DEGREE")) maxDegree = std::atoi(e);
+    std::printf("\nGrowth with N, Legendre family of complete degree d (paper shell, Airy order 8):\n");
+    std::printf("%3s %4s %10s %11s %11s %10s %6s %10s %6s %12s\n", "d", "N", "build ms", "eval ns", "eval ns",
+                "F2 ms", "steps", "fold us", "iter.", "F2 N");
+    std::printf("%3s %4s %10s %11s %11s %10s %6s %10s %6s %12s\n", "", "", "", "before", "after", "follow", "",
+                "Newton", "", "");
+    for (int d : {3, 5, 8, 10, 12, 14}) {
+        if (d > maxDegree) break;
+        std::vector<PolynomialTerm> terms;
+        if (d < 4) terms.push_back({"p0_2", 2, 0, 0.5, 0, 2});
+        for (int deg = 2; deg <= d; ++deg)
+            for (int m = 0; m <= deg - 2; m += 2)
+                terms.push_back({"p" + std::to_string(deg - 2 - m) + "_" + std::to_string(m), 2, 0, 0.5, deg - 2 - m, m});
+        const Kinematics k(terms, {}, Planform{});
+        const int n = k.size();
+        const double build = medianSeconds([&] { ShellEnergyModel m(paper, k, 8); }, d <= 8 ? 3 : 1);
+        const ShellEnergyModel m(paper, k, 8);
+        const Eigen::VectorXd tip = shallowTipLoadDirection(m), scale = m.coordinateScale();
+        const MinimiserResult u = minimiseLoadedEnergy(m.total().scaled(scale), Eigen::VectorXd::Zero(n),
+                                                       Eigen::VectorXd::Zero(n), MinimiserOptions{});
+        const Eigen::VectorXd q0 = u.x.cwiseProduct(scale);
+        const EvalTiming ev = timeEvaluation(m.total(), q0, n <= 8 ? 100000 : (n <= 20 ? 5000 : 500));
+        std::optional<FoldPoint> F2;
+        int steps = 0;
+        std::string failure;
+        double followSeconds = 0, newtonSeconds = 0;
+        try {
+            if (!u.converged) throw ConvergenceError("no unloaded minimum: " + u.message);
+            followSeconds = medianSeconds([&] { F2 = followStableBranchToFold(m, tip, q0, 0.0, 60.0, &steps); },
+                                          n <= 12 ? 5 : 1);
+            if (!F2) throw ConvergenceError("no fold below 60 N");
+            const FoldLocator locator(m, tip);
+            FoldPoint f;
+            newtonSeconds = medianSeconds([&] { f = locator.locate(1.01 * F2->q, 0.99 * F2->load); }, n <= 12 ? 5 : 1);
+            if (std::abs(f.load - F2->load) > 1e-8 * F2->load)
+                throw ConvergenceError("the perturbed Newton found another fold, F = " + std::to_string(f.load));
+            F2->iterations = f.iterations;
+        } catch (const std::exception& e) {
+            failure = e.what();
+        }
+        if (failure.empty())
+            std::printf("%3d %4d %10.1f %11.1f %11.1f %10.3f %6d %10.1f %6d %12.6f\n", d, n, 1e3 * build,
+                        1e9 * ev.dense, 1e9 * ev.packed, 1e3 * followSeconds, steps, 1e6 * newtonSeconds,
+                        F2->iterations, F2->load);
+        else
+            std::printf("%3d %4d %10.1f %11.1f %11.1f   failed: %.90s\n", d, n, 1e3 * build, 1e9 * ev.dense,
+                        1e9 * ev.packed, failure.c_str());
+        std::fflush(stdout);
+    }
+    std::printf("(F2 at each degree against docs/model/ansatz-legendre.csv, Airy order 8: the same model)\n");
 
     if (argc > 1) {
         const std::string dir = argv[1];
