@@ -22,6 +22,7 @@ export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 "$build/tests/shellTests"
 out="$(mktemp -d)"
 trap 'rm -rf "$out"' EXIT
-"$build/bench/benchShellModel" "$out" > "$out/benchShellModel.log"
+# The growth table up to Legendre degree 8 (N = 16): degree 12 takes minutes under ASan.
+SNAPFOAM_BENCH_MAX_DEGREE=8 "$build/bench/benchShellModel" "$out" > "$out/benchShellModel.log"
 "$build/bench/benchGeneralisedForces" > "$out/benchGeneralisedForces.log"
 echo "sanitizerCheck: shell tests and benchmarks clean under ASan + UBSan ($build)"
