@@ -24,7 +24,9 @@ Usage: reportTest.py <check> --work DIR --apps BUILD/apps --lib BUILD/src/foamCo
                 imperfect clamp): two states in each 3-D panel (the fold state and the
                 other stable state at its load), the path drawn as one
   geometry      the report's surface S(x, y) from q (scripts/snapfoamloop/figures/
-                geometry.py) against shellSurface's VTK for loopCase and snapCase: < 1e-6 m
+                geometry.py) against shellSurface's VTK for loopCase, snapCase, a Legendre
+                ansatz with support and clamp, and a twist term odd in y: < 1e-6 m; the
+                side-view outline passes through both free edges
   tools         chromium is installed (./Allwmake installs Debian's chromium)
 
 Exit 0 on success, 1 with the reason on failure.
@@ -464,15 +466,22 @@ def do_geometry(args):
 support { rotationalStiffness 100; }
 clamp { rootDisplacementStiffness 3e7; rootSlopeStiffness 2e3; }
 """
+    # the fourth: a twist term odd in y (p5, x^2 y) on the whole span (mirrorY no: a half case refuses it)
+    twist = legendre.replace("    p4 {", "    p5 { xPower 2; yPower 1; coefficient 0.5; }\n    p4 {")
     for name, source, q in (("loopCase", "loopCase", (8.0, -60.0, -70.0)), ("snapCase", "snapCase", (20.0, -40.0)),
-                            ("legendre", "loopCase", (8.0, -3.0, -30.0, 2.0, -1.0, 0.05, 2.0, -30.0))):
+                            ("legendre", "loopCase", (8.0, -3.0, -30.0, 2.0, -1.0, 0.05, 2.0, -30.0)),
+                            ("twist", "loopCase", (8.0, -3.0, -30.0, 2.0, 20.0, -1.0, 0.05, 2.0, -30.0))):
         case = fresh(args.work, f"geometry.{name}")
         copy_case(os.path.join(HERE, source), case)
-        if name == "legendre":
+        if name in ("legendre", "twist"):
             props = os.path.join(case, "constant", "shellProperties")
             text = open(props).read()
-            text, n = re.subn(r"^kinematics[^\n]*\n\{.*?^\}\n", legendre, text, count=1, flags=re.M | re.S)
+            text, n = re.subn(r"^kinematics[^\n]*\n\{.*?^\}\n", legendre if name == "legendre" else twist, text,
+                              count=1, flags=re.M | re.S)
             check(n == 1, "no kinematics block in loopCase's shellProperties")
+            if name == "twist":
+                text, n = re.subn(r"^(\s*mirrorY\s+)yes;", r"\1no;", text, count=1, flags=re.M)
+                check(n == 1, "no mirrorY yes in loopCase's shellProperties")
             open(props, "w").write(text)
         status, out = run([os.path.join(args.apps, "shellSurface"), "-case", case, "-q",
                            "(" + " ".join(map(str, q)) + ")"], env=dict(env, PWD=case), cwd=case, timeout=60)
@@ -483,6 +492,16 @@ clamp { rootDisplacementStiffness 3e7; rootSlopeStiffness 2e3; }
         err = float(np.abs(np.c_[X, Y, Z] - pts).max())
         check(err < 1e-6, f"{name}: the report's surface differs from shellSurface's by {err:.3g} m")
         print(f"  {name} ({len(q)} coordinates, {shell.model}): largest difference {err:.2g} m over {len(pts)} points")
+        # the side view's outline must pass through both free edges of shellSurface's surface (a shell
+        # symmetric in y projects one onto the other; the twist's do not coincide)
+        ox, oz = shell.outline(np.array(q))
+        line = np.c_[ox, oz][np.isfinite(ox)]
+        edges = [e for e in (shell.Ly / 2, -shell.Ly / 2) if np.any(np.abs(mat[:, 1] - e) < 1e-9)]
+        check(len(edges) == (1 if name != "twist" else 2), f"{name}: free edges in the VTK {edges}")
+        for edge in edges:  # a half case (mirrorY) has the +Ly/2 edge only
+            on = np.abs(mat[:, 1] - edge) < 1e-9
+            gap = max(float(np.hypot(*(line - p).T).min()) for p in pts[on][:, [0, 2]])
+            check(gap < 2e-3, f"{name}: the outline misses shellSurface's free edge y = {edge:.4g} m by {gap:.3g} m")
 
 
 def do_tools(args):

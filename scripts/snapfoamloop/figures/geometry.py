@@ -83,15 +83,27 @@ class Shell:
         X, _, Z = self.position(q, np.linspace(0.0, self.Lx, n), 0.0)
         return X, Z
 
+    def symmetric_in_y(self):
+        """True when every term is even in y: y^b P_m(2y/Ly) has the parity of b + m."""
+        return all((t.b + t.m) % 2 == 0 for t in self.terms)
+
     def outline(self, q, n=121):
         """Side view (x, z) of the planform's boundary: free edge y = Ly/2 from
         the clamp to the tip, then the tip edge x = Lx across the span to its
-        centre (the shell is symmetric in y: the other half projects onto it)."""
-        xs = np.linspace(0.0, self.Lx, n)
-        ex, _, ez = self.position(q, xs, self.Ly / 2)
-        ys = np.linspace(self.Ly / 2, 0.0, n // 2)
-        tx, _, tz = self.position(q, self.Lx + 0 * ys, ys)
-        return np.concatenate([ex, tx]), np.concatenate([ez, tz])
+        centre. A shell symmetric in y projects its other half onto that; with
+        a term odd in y (a twist variant) the y = -Ly/2 edge and its half of
+        the tip are drawn too, after a NaN that breaks the line."""
+        def half(sign):
+            xs = np.linspace(0.0, self.Lx, n)
+            ex, _, ez = self.position(q, xs, sign * self.Ly / 2)
+            ys = np.linspace(sign * self.Ly / 2, 0.0, n // 2)
+            tx, _, tz = self.position(q, self.Lx + 0 * ys, ys)
+            return np.concatenate([ex, tx]), np.concatenate([ez, tz])
+        ox, oz = half(1.0)
+        if not self.symmetric_in_y():
+            mx, mz = half(-1.0)
+            ox, oz = np.concatenate([ox, [np.nan], mx]), np.concatenate([oz, [np.nan], mz])
+        return ox, oz
 
 
 def read_vtp_points(path):

@@ -77,7 +77,8 @@ def draw_side(d, path):
         ax.set_aspect("equal", adjustable="datalim")
         ax.grid(True, alpha=0.3)
         ax.plot([], [], color="k", lw=2, label="centreline y = 0")
-        ax.plot([], [], color="k", lw=0.7, label="outline (free edge, tip)")
+        ax.plot([], [], color="k", lw=0.7, label="outline (free edge, tip)" if sh.symmetric_in_y()
+                else "outline (both free edges, tip: twisted)")
         ax.legend(loc="best")
     for k in range(n, nrow * ncol):
         axes[k // ncol][k % ncol].set_visible(False)
