@@ -4,11 +4,15 @@
 
 Usage: velocityLoop.py [CASE] [--np N] [--fresh] [--max-steps N] [--apps DIR]
 
-For each velocity of the schedule in CASE/system/velocityLoop (0 -> Umax -> 0):
-write the shell surface for the current state, mesh, map the previous
-solution, solve the steady flow (simpleFoam with the shellForces function
-object), and move the shell to its new equilibrium with the coupling scheme
-of the dictionary (fixedPoint or lagged, scripts/snapfoamloop/coupling.py).
+For each velocity of the schedule in CASE/system/velocityLoop (0 -> Umax -> 0,
+uniform or adaptive: scripts/snapfoamloop/schedule.py): the coupled state of
+the shell and the steady flow by the coupling scheme of the dictionary
+(scripts/snapfoamloop/coupling.py): movingMesh (cases/aileron's default: one
+shellSimpleFoam solve with the mesh moving with the shell, from the previous
+velocity's moved mesh and fields, remeshed when it cannot follow), or
+fixedPoint / lagged (write the shell surface for the current state, mesh, map
+the previous solution, simpleFoam with the shellForces function object, and
+move the shell to its new equilibrium).
 Every finished step is recorded atomically, with a checksum, in
 CASE/postProcessing/loop/progress.json: a killed loop started again resumes
 at the first unfinished step, provided no input of the case changed (the
@@ -414,7 +418,9 @@ def main(argv=None):
     if a.np is not None:
         cfg.np = a.np
     tools = {}
-    for tool in ("shellStep", "shellSurface"):
+    # every tool the scheme runs, before anything runs (hashed: a rebuild during a record is reported)
+    for tool in ("shellStep", "shellSurface", "shellEquilibria") + (("shellSimpleFoam",) if cfg.scheme == "movingMesh"
+                                                                     else ()):
         path = os.path.join(apps, tool)
         if not os.access(path, os.X_OK):
             raise InputError(f"no {path}: run ./Allwmake first")
