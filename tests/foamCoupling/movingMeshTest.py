@@ -47,7 +47,11 @@ Checks:
             the rule across remeshes (each run below it on its own), are a
             CouplingError naming the velocity and the residuals, which the
             loop stops on; residuals below the rule, or growing after a snap,
-            are not
+            are not. Then the loop driver over 0.5 and 1 m/s with a stand-in
+            solver that runs the real one and, at 1 m/s only, rewrites its
+            record to a diverged end (growing residuals): the loop stops
+            (exit status 1) naming 1 m/s and the residuals, and keeps the
+            0.5 m/s step in progress.json and loop.csv
 """
 import argparse
 import csv
@@ -414,6 +418,50 @@ def do_diverged(args):
     check(ok.end == "capped", f"growth after a snap: end {ok.end}")
     check(ok.remeshes == 1, f"remeshes {ok.remeshes}")
     print("diverged: below the rule, and after a snap: recorded, not refused")
+
+    # The whole loop: a stand-in shellSimpleFoam beside the real tools
+    case = loop_case(args, "divergedLoop", [("system/velocityLoop", r"^Umax\s+[^;]*;", "Umax 1;")])
+    apps = os.path.join(case, "apps")
+    os.makedirs(apps)
+    real = os.path.abspath(args.apps)
+    for name in os.listdir(real):
+        if name != "shellSimpleFoam" and os.path.isfile(os.path.join(real, name)):
+            os.symlink(os.path.join(real, name), os.path.join(apps, name))
+    stand_in = os.path.join(apps, "shellSimpleFoam")
+    with open(stand_in, "w") as f:
+        f.write(f"""#!/usr/bin/python3
+import json, os, subprocess, sys
+status = subprocess.call([{os.path.join(real, "shellSimpleFoam")!r}] + sys.argv[1:])
+if os.path.basename(os.getcwd()).startswith("step001"):
+    path = os.path.join("postProcessing", "shellCoupling", "coupling.json")
+    with open(path) as f:
+        rec = json.load(f)
+    rec["end"] = "diverged"
+    rec["updates"] = [dict(rec["updates"][0], residual=r, snapped=False) for r in (0.25, 0.8, 2.6)]
+    with open(path, "w") as f:
+        json.dump(rec, f)
+sys.exit(status)
+""")
+    os.chmod(stand_in, 0o755)
+    env = dict(os.environ, **tool_environment(args.lib))
+    env["PWD"] = case
+    p = subprocess.run(["/usr/bin/python3", os.path.join(HERE, "..", "..", "scripts", "velocityLoop.py"), case,
+                        "--apps", apps], cwd=case, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                       text=True, timeout=1200)
+    with open(os.path.join(case, "loop.log"), "w") as f:
+        f.write(p.stdout)
+    tail = p.stdout[-2500:]
+    check("Traceback" not in p.stdout, "the driver printed a traceback:\n" + tail)
+    check(p.returncode == 1, f"the loop on a diverging solve exited {p.returncode}:\n{tail}")
+    check(re.search(r"U = 1\.0 m/s diverged.*0\.25, 0\.8, 2\.6", p.stdout), f"the error does not name it:\n{tail}")
+    loop_dir = os.path.join(case, "postProcessing", "loop")
+    with open(os.path.join(loop_dir, "progress.json")) as f:
+        steps = json.load(f)["steps"]
+    with open(os.path.join(loop_dir, "loop.csv")) as f:
+        rows = list(csv.DictReader(f))
+    check([s["U"] for s in steps] == [0.5] and steps[0]["converged"], f"kept steps {[s['U'] for s in steps]}")
+    check([float(r["U_m_s"]) for r in rows] == [0.5], f"loop.csv rows {[r['U_m_s'] for r in rows]}")
+    print("diverged: the loop stopped at 1 m/s naming the residuals; the 0.5 m/s step kept")
 
 
 CHECKS = {"agree": do_agree, "parallel": do_parallel, "remesh": do_remesh, "inputs": do_inputs,
