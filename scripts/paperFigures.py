@@ -15,7 +15,8 @@ CASE/postProcessing/report/:
                 F1 and F2 the fold state and the other stable state(s) there
   shapes.png    side view of the centreline and outline at every loop step,
                 coloured by velocity, one panel per stretch between snaps
-  shapes3d.png  the unloaded, the most loaded and the snapped shell in 3-D
+  shapes3d.png  the unloaded, the most loaded, the last curled and the
+                snapped shell in 3-D
   flow.png      pressure coefficient (one scale) and streamlines in y = 0 at
                 the lowest and highest velocity and before/after each snap
   forces.png    drag and lift against U, up and down, scheme, snaps, the wind
@@ -102,8 +103,9 @@ def caption(kind, d):
                   "outline (free edge and tip, thin), coloured by velocity; one panel per stretch of the loop "
                   "between snaps, the state before a snap dashed black, after it red (compare the paper's "
                   "figure 3 right, wind-tunnel snapshots). " + cs,
-        "shapes3d": "The unloaded shell, the shell at the highest velocity of the loop and, where the loop snapped, "
-                    "the first state after the snap-through, on equal axes. " + cs,
+        "shapes3d": "The unloaded shell, the shell at the highest velocity of the loop and, where the loop snapped "
+                    "through, the last state before the snap-through (the most deformed curled state) and the first "
+                    "after it, on equal axes. " + cs,
         "flow": "Pressure coefficient (colour, C<sub>p</sub> = (p &minus; p<sub>outlet</sub>) / "
                 "(&frac12; &rho; U<sup>2</sup>) with U the step's freestream velocity, on one scale for every panel "
                 "so that panels at different velocities, and before and after a snap, compare) and streamlines of "

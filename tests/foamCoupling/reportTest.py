@@ -346,6 +346,9 @@ def do_snap(args):
     tip = [x for x in manifest["figures"] if x["id"] == "tipload"][0]
     states = [(p["fold"], p["states"]) for p in (tip.get("info") or {}).get("panels", [])]
     check(states == [("F1", 2), ("F2", 2)], f"states in the tip-load 3-D panels {states}, expected two at F1 and F2")
+    s3d = ([x for x in manifest["figures"] if x["id"] == "shapes3d"][0].get("info") or {}).get("states", [])
+    check([x.split(":")[0] for x in s3d] == ["unloaded", "most loaded", "before the snap-through", "snapped"],
+          f"3-D states {s3d}")
     flow_panels = {p["step"]: p for p in ([x for x in manifest["figures"] if x["id"] == "flow"][0].get("info") or {})
                    .get("panels", [])}
     check(4 in flow_panels and flow_panels[4]["solve"] == "step004.fp0",

@@ -6,7 +6,8 @@ coloured by velocity, one panel per stretch of the loop between snaps (up
 before / after each snap-through, down before / after each snap-back); the
 state before a snap is drawn dashed black, the one after it solid red.
 And a 3-D view of the unloaded, the most loaded (highest velocity) and,
-where there is one, the snapped shell."""
+where there is one, the last state before the snap-through and the snapped
+shell."""
 import matplotlib
 import numpy as np
 
@@ -104,6 +105,11 @@ def key_states(d):
                     d.q(top)))
         through = [s for s in d.snaps() if s["direction"] == "up"]
         if through:
+            # the most deformed curled state: under a snapping loop the highest velocity is on the opened
+            # branch and looks like the snapped one
+            prev = d.row_of_step(int(through[0]["step"]) - 1)
+            if prev is not None and prev is not top:
+                out.append((f"before the snap-through: U = {float(prev['U_m_s']):g} m/s", d.q(prev)))
             r = d.row_of_step(through[0]["step"])
             out.append((f"snapped: U = {float(r['U_m_s']):g} m/s, after the snap-through", d.q(r)))
     return out
@@ -114,16 +120,19 @@ def draw_3d(d, path):
     if not states:
         return None, "no loop record and no unloaded state"
     sh = d.shell
-    fig = plt.figure(figsize=(PAGE_WIDTH_IN, 4.8 if len(states) > 2 else 5.6))
+    ncol = 2 if len(states) in (2, 4) else min(len(states), 3)
+    nrow = (len(states) + ncol - 1) // ncol
+    fig = plt.figure(figsize=(PAGE_WIDTH_IN, (4.8 if ncol == 3 else 5.6) * nrow))
     grids = [sh.grid(q) for _, q in states]
     allX = np.concatenate([g[0].ravel() for g in grids])
     allY = np.concatenate([g[1].ravel() for g in grids])
     allZ = np.concatenate([g[2].ravel() for g in grids])
-    colours = ["C0", "C1", "C3"]
+    colours = ["C0", "C1", "C2", "C3"]
     for k, ((label, q), (X, Y, Z)) in enumerate(zip(states, grids)):
-        ax = fig.add_subplot(1, len(states), k + 1, projection="3d")
-        ax.plot_surface(X, Y, Z, color=colours[k % 3], alpha=0.7, linewidth=0.2, edgecolor="k")
-        ax.plot([], [], color=colours[k % 3], lw=6, label=f"tip rotation {sh.tip_rotation_deg(q):.0f} deg")
+        ax = fig.add_subplot(nrow, ncol, k + 1, projection="3d")
+        c = "C3" if label.startswith("snapped") else colours[k % 3]
+        ax.plot_surface(X, Y, Z, color=c, alpha=0.7, linewidth=0.2, edgecolor="k")
+        ax.plot([], [], color=c, lw=6, label=f"tip rotation {sh.tip_rotation_deg(q):.0f} deg")
         set_equal_3d(ax, allX, allY, allZ)
         ax.set_xlabel("x (m)")
         ax.set_ylabel("y (m)")
@@ -133,4 +142,4 @@ def draw_3d(d, path):
         ax.legend(loc="upper left")
     fig.suptitle(f"Shell in 3-D, case {d.name}, scheme {d.scheme}, {sh.model} surface (flow along +x)")
     fig.tight_layout()
-    return save(fig, path), None
+    return save(fig, path), None, None, {"states": [label for label, _ in states]}
