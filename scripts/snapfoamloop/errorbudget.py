@@ -534,7 +534,7 @@ def turbulence_model_error():
     direction = ("always less load" if all(c < 0 for q in QUANTITIES for c in change[q]) else
                  "always more load" if all(c > 0 for q in QUANTITIES for c in change[q]) else "of either sign")
     return {"errors": errors, "velocities": [float(U) for U in common],
-            "text": "kOmegaSST against this case's kEpsilon with wall functions on the same fixed shapes (coarse "
+            "text": "kOmegaSST against kEpsilon with wall functions on the same fixed shapes (coarse "
                     f"mesh, {', '.join(common)} m/s; docs/benchmarks/turbulenceModel-kOmegaSST.json): drag "
                     f"{100 * errors['drag']:.2g}%, lift {100 * errors['lift']:.2g}%, generalised forces "
                     f"{100 * errors['generalisedForces']:.2g}%, {direction}; prism layers not tried"}
@@ -543,7 +543,13 @@ def turbulence_model_error():
 def model_errors(case):
     """What the numerical bars do not cover, measured where it was: the shape
     model's truncation and the turbulence model; the rest named."""
-    return {"shapeModel": shape_model_error(case), "turbulenceModel": turbulence_model_error(),
+    turbulence = turbulence_model_error()
+    applies, differ = tables_apply(case)
+    if not applies:  # measured on cases/aileron: a hint for this case, not its error
+        turbulence = {"errors": None, "aileron": turbulence.get("errors"),
+                      "text": f"not measured for this case (its set-up differs from cases/aileron's in {differ}); "
+                              f"on cases/aileron: {turbulence['text']}"}
+    return {"shapeModel": shape_model_error(case), "turbulenceModel": turbulence,
             "notMeasured": ["the membrane boundary conditions at the free edges (docs/model.md)",
                             "unsteadiness of the wake (a steady RANS; the kOmegaSST solve at 25 m/s oscillates)",
                             "velocities outside 15-35 m/s (the tables' range)"]}

@@ -268,6 +268,13 @@ def key_numbers(d, mesh, versions, extra):
         K.append(("mesh size", f"{size}, level {esc(level)} ({esc(how)})", "loop/solves.csv cells, tag"))
     if mesh:
         K.append(("error bars (error model)", esc(mesh["text"]), esc(mesh["source"])))
+        me = mesh.get("modelErrors")
+        if me:
+            K.append(("not in the bars: shape model (kinematics)", esc(me["shapeModel"]["text"]),
+                      "docs/model/ansatz-legendre.csv"))
+            K.append(("not in the bars: turbulence model", esc(me["turbulenceModel"]["text"]),
+                      "docs/benchmarks/turbulenceModel-kOmegaSST.json"))
+            K.append(("not in the bars, not measured", esc("; ".join(me["notMeasured"])), "docs/benchmarks.md"))
     for k, v in versions.items():
         K.append((f"software: {k}", esc(v), ""))
     for k, v in extra:

@@ -212,6 +212,13 @@ def mesh_error_statement(root, case_name, case_dir=None):
     from .. import errorbudget
     if not case_dir:
         return None
+    out = _numerical_error_statement(errorbudget, case_dir)
+    # the errors of the model itself, beside (never inside) the numerical bars
+    out["modelErrors"] = errorbudget.model_errors(case_dir)
+    return out
+
+
+def _numerical_error_statement(errorbudget, case_dir):
     applies, differ = errorbudget.tables_apply(case_dir)
     if not applies:
         # said on the page, not left out: a missing bar must not read as a small one
