@@ -40,6 +40,13 @@ Checks:
             loop goes on to its end (exit status 0)
             (the solver's record also carries its divergence factor, which
             must be the fixed point's coupling.DIVERGENCE_FACTOR: one rule)
+  manyCoordinates  six Legendre coordinates (x^2 P_n(2x/Lx-1) P_m(2y/Ly),
+            n + m <= 3, m even): the coupled solve at 0.5 m/s converges, and
+            the forces are judged settled by the scaled test (ForceSettling)
+            where shellForces' per-force window is still far from its
+            tolerance (a small force varying by much of itself); without the
+            scaled test it waited for that window (measured: 7 updates
+            instead of 5), and the check that says which test settled fails
   diverged  the driver's reaction to a diverging coupled solve, on stand-in
             solver runs (no OpenFOAM; the solver's own end "diverged" is
             tested on an expansive coupling in tests/shell/CouplingStop-
@@ -93,11 +100,19 @@ def scaled(a, b, scale):
 
 
 class Setup:
-    def __init__(self, args, name, np_=1, scheme="movingMesh"):
+    def __init__(self, args, name, np_=1, scheme="movingMesh", kinematics=None):
         self.case = os.path.join(os.path.abspath(args.work), name)
         if os.path.isdir(self.case):
             shutil.rmtree(self.case)
         shutil.copytree(TEMPLATE, self.case)
+        if kinematics:
+            path = os.path.join(self.case, "constant", "shellProperties")
+            with open(path) as f:
+                text = f.read()
+            new, n = re.subn(r"^kinematics\s*\{.*?^\}", kinematics, text, flags=re.M | re.S)
+            check(n == 1, f"{path}: no kinematics block")
+            with open(path, "w") as f:
+                f.write(new)
         path = os.path.join(self.case, "system", "velocityLoop")
         with open(path) as f:
             text = f.read()
@@ -312,6 +327,31 @@ def do_quality(args):
           f"{coupling.DIVERGENCE_FACTOR}")
 
 
+LEGENDRE6 = "kinematics\n{\n" + "".join(
+    f"    p{n}{m} {{ xPower 2; yPower 0; coefficient 0.5; xLegendre {n}; yLegendre {m}; }}\n"
+    for n, m in ((0, 0), (1, 0), (2, 0), (0, 2), (3, 0), (1, 2))) + "}"
+
+
+def do_many_coordinates(args):
+    s = Setup(args, "manyCoordinates", kinematics=LEGENDRE6)
+    check(len(s.q0) == 6, f"{len(s.q0)} coordinates, not 6")
+    result = s.ctx.coupled_flow(s.q0, U_TEST, "step")
+    with open(os.path.join(s.case, "system", "controlDict")) as f:
+        m = re.search(r"shellForces\s*\{[^}]*?\n\s*tolerance\s+([0-9.eE+-]+)\s*;", f.read(), re.S)
+    check(m is not None, "system/controlDict: no shellForces tolerance")
+    tolerance = float(m.group(1))
+    last = result.updates[-1]
+    iterations = sum(r["record"].get("flowIterations", 0) for r in result.runs)
+    print(f"manyCoordinates: {result.end} after {len(result.updates)} updates, {iterations} iterations over "
+          f"{len(result.runs)} runs; last "
+          f"update: residual {last['residual']:.3g}, settled by {last.get('settledBy')!r}, per-force window "
+          f"variation {last['windowVariation']:.3g}, scaled {last['scaledForceVariation']:.3g} (tolerance {tolerance:g})")
+    check(result.converged, f"not converged with 6 coordinates: {result.end}, residual {result.residual}")
+    check(last.get("settledBy") == "scaledForces" and last["scaledForceVariation"] < tolerance,
+          f"settled by {last.get('settledBy')!r}: the case no longer tests the scaled settling")
+    check(last["windowVariation"] > tolerance, "premise: the per-force window would have settled too")
+
+
 def loop_case(args, name, edits):
     """A copy of snapCase for the loop driver, movingMesh, with edits (file, regex, replacement)."""
     case = os.path.join(os.path.abspath(args.work), name)
@@ -465,7 +505,8 @@ sys.exit(status)
 
 
 CHECKS = {"agree": do_agree, "parallel": do_parallel, "remesh": do_remesh, "inputs": do_inputs,
-          "quality": do_quality, "capped": do_capped, "diverged": do_diverged}
+          "quality": do_quality, "capped": do_capped, "diverged": do_diverged,
+          "manyCoordinates": do_many_coordinates}
 
 
 def main():
