@@ -36,8 +36,10 @@ chosen, every file of 0.orig/, the files of constant/ the flow solve copies
 (foamrun.TEMPLATE_FILES: transportProperties, turbulence settings, and of
 shellProperties only its geometry entries, SHELL_GEOMETRY_ENTRIES: a change of
 stiffness or natural shape keeps the stored solves; never shellState, the
-shape, which is the key's q), and the mesh level's name. The file hashes are those
-of config.sha256_file, the velocity loop's fingerprint."""
+shape, which is the key's q), and the mesh level's name. Each file counts by what
+OpenFOAM reads from it (dictionary_hash: its foamDictionary expansion, so comments
+and macro spellings do not count), and the inputs only the moving-mesh solver reads
+are left out (MOVING_MESH_ONLY: a stored solve is at a fixed shape)."""
 import datetime
 import glob
 import hashlib
@@ -45,6 +47,7 @@ import json
 import math
 import os
 import re
+import subprocess
 
 from . import foamdict, foamrun, record
 from .config import sha256_file
@@ -60,6 +63,13 @@ SHAPE_FLOOR = 1e-12        # absolute floor of the shape tolerance (q = 0)
 # mesh level, which the key holds by name and content).
 SYSTEM_EXCLUDED = ("velocityLoop", "continuation", "decomposeParDict", "meshLevel", "accuracy")
 CONSTANT_EXCLUDED = ("shellState",)   # (foamrun.TEMPLATE_FILES does not copy it either)
+
+# Inputs only the moving-mesh solver (apps/shellSimpleFoam) reads: a solve at a
+# fixed shape (simpleFoam with shellForces, what the store holds) does not move
+# the mesh, so they do not change its result.
+MOVING_MESH_ONLY = ("system/shellCoupling", "0.orig/pointDisplacement", "constant/dynamicMeshDict")
+MOVING_MESH_ONLY_ENTRIES = {"system/fvSolution": ("solvers/cellDisplacement",),
+                            "system/fvSolution.safe": ("solvers/cellDisplacement",)}
 
 SAMPLE_KEYS = ("id", "q", "U", "rho", "lambda", "forces", "drag", "lift", "meshKey", "kind", "reason", "cells",
                "iterations", "wall", "converged", "mapped", "unmapped", "solvedAt")
@@ -108,6 +118,40 @@ def read_rho(case):
     return foamdict.Entries(d, f"{path} functions/{name}").number("rhoInf", positive=True)
 
 
+def dictionary_hash(case, rel):
+    """SHA-256 of what OpenFOAM reads from CASE/rel: its expansion by
+    foamDictionary -expand (comments and layout dropped; #include, #eval and
+    $macros resolved; numbers at 17 digits), without the entries that only the
+    moving-mesh solver reads; of the raw bytes ("raw:") when it is not a
+    dictionary OpenFOAM can read. A comment or a macro spelling no longer
+    changes the key; a changed value does."""
+    full = os.path.join(case, rel)
+    cmd = ["foamDictionary", "-case", case, "-precision", "17", "-expand"]
+    env = dict(os.environ)
+    env.setdefault("WM_PROJECT_DIR", "/usr/share/openfoam")
+    env.setdefault("OMPI_ALLOW_RUN_AS_ROOT", "1")
+    env.setdefault("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+    try:
+        p = subprocess.run(cmd + [full], capture_output=True, text=True, env=env, timeout=60)
+    except OSError as e:
+        raise StoreError(f"cannot run foamDictionary for the mesh key of {full}: {e.strerror}") from None
+    if p.returncode != 0:
+        return "raw:" + sha256_file(full)
+    # its first lines name the file read: not content
+    text = "\n".join(line for line in p.stdout.splitlines() if not line.startswith("//")) + "\n"
+    for entry in MOVING_MESH_ONLY_ENTRIES.get(rel, ()):
+        # the expansion's layout is OpenFOAM's own: a sub-dictionary of a top-level
+        # one is "    name\n    {\n ... \n    }" at four spaces
+        parent, name = entry.split("/")
+        block = re.compile(rf"(^{re.escape(parent)}\n\{{\n(?:.*\n)*?)    {re.escape(name)}\n    \{{\n(?:.*\n)*?    \}}\n",
+                           re.M)
+        text = block.sub(r"\1", text, count=1)
+        if re.search(rf"^\s+{re.escape(name)}\b", text, re.M):
+            raise StoreError(f"{full}: cannot leave {entry} out of the mesh key (its layout is not "
+                             "foamDictionary's)")
+    return "expanded:" + hashlib.sha256(text.encode()).hexdigest()
+
+
 def mesh_key_inputs(case, mesh_level):
     """{input: sha256} of everything the mesh key covers (see the module's docstring)."""
     case = os.path.abspath(case)
@@ -125,10 +169,12 @@ def mesh_key_inputs(case, mesh_level):
             yield os.path.relpath(full, case), full
 
     for rel, full in files("system", SYSTEM_EXCLUDED + ("meshLevels",)):
-        out[rel] = sha256_file(full)
-    out[os.path.relpath(level, case)] = sha256_file(level)
+        if rel not in MOVING_MESH_ONLY:
+            out[rel] = dictionary_hash(case, rel)
+    out[os.path.relpath(level, case)] = dictionary_hash(case, os.path.relpath(level, case))
     for rel, full in files("0.orig"):
-        out[rel] = sha256_file(full)
+        if rel not in MOVING_MESH_ONLY:
+            out[rel] = dictionary_hash(case, rel)
     # constant/: what the flow solve copies from the case (foamrun.TEMPLATE_FILES;
     # a polyMesh or triSurface left in the case by hand is not used by it)
     for rel in foamrun.TEMPLATE_FILES:
@@ -137,7 +183,7 @@ def mesh_key_inputs(case, mesh_level):
             if os.path.basename(rel) == "shellProperties" and os.path.isfile(full):
                 out[rel] = shell_geometry_key(full)
             else:
-                out[rel] = sha256_file(full) if os.path.isfile(full) else "absent"
+                out[rel] = dictionary_hash(case, rel) if os.path.isfile(full) else "absent"
     return out
 
 

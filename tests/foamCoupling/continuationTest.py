@@ -215,10 +215,13 @@ def do_store(args):
                 edit(path, pattern, replacement)
         return aerostore.mesh_key(c, level)
     check(key_after(None, None, None) == key, "the mesh key of an unchanged copy differs")
-    for rel, pattern, replacement in (("system/fvSchemes", None, "\n// changed\n"),
-                                      ("0.orig/U", None, "\n// changed\n"),
-                                      ("constant/transportProperties", None, "\n// changed\n"),
-                                      ("system/meshLevels/coarse", None, "\n// changed\n"),
+    for rel, pattern, replacement in (("system/fvSchemes", r"grad\(U\) cellLimited Gauss linear 1;",
+                                       "grad(U) cellLimited Gauss linear 0.5;"),
+                                      ("0.orig/U", r"outlet\s+\{ type zeroGradient; \}", "outlet { type slip; }"),
+                                      ("constant/transportProperties", r"^nu\s+1e-3;", "nu 2e-3;"),
+                                      ("system/meshLevels/coarse", r"^backgroundCells \(26 6 16\);",
+                                       "backgroundCells (26 6 17);"),
+                                      ("system/fvSolution", r"relTol          0\.01;", "relTol 0.02;"),
                                       ("system/controlDict", r"rhoInf\s+1\.225;", "rhoInf 1.2;"),
                                       # the shell's geometry: the surface the flow sees for a q
                                       ("constant/shellProperties", r"\bnx\s+(\d+);", "nx 17;"),
@@ -229,6 +232,15 @@ def do_store(args):
     for pattern, replacement in ((r"\bA11\s+", "A11 1234; A11old "), (r"\bh2\s+0;", "h2 3.5;")):
         check(key_after("constant/shellProperties", pattern, replacement) == key,
               f"the mesh key changes with the shell's {replacement.split()[0]}")
+    # ... nor with what OpenFOAM does not read (comments) or only the moving-mesh solver
+    # reads (a stored solve is at a fixed shape): aerostore.dictionary_hash, MOVING_MESH_ONLY
+    for rel in ("system/fvSchemes", "0.orig/U", "system/meshLevels/coarse", "constant/transportProperties"):
+        check(key_after(rel, None, "\n// changed\n") == key, f"a comment in {rel} changes the mesh key")
+    for rel, pattern, replacement in (("system/shellCoupling", r"^couplingInterval\s+10;", "couplingInterval 20;"),
+                                      ("0.orig/pointDisplacement", None, "\n// changed\n"),
+                                      ("system/fvSolution", r"minIter         10;", "minIter 20;")):
+        check(key_after(rel, pattern, replacement) == key,
+              f"a moving-mesh-only input ({rel}: {replacement.strip()}) changes the mesh key")
     for rel, pattern, replacement in (("system/velocityLoop", r"^Umax\s+2;", "Umax 3;"),
                                       ("system/decomposeParDict", None, "\n// changed\n"),
                                       ("system/continuation", None, "maxSolves 3;\n"),

@@ -60,8 +60,20 @@ def main():
     env = dict(os.environ, PWD=case, LD_LIBRARY_PATH=a.lib + ":" + os.environ.get("LD_LIBRARY_PATH", ""))
     tool = os.path.join(a.apps, "shellContinuation")
 
+    # The stored solves are of cases/aileron's flow set-up as it is now: the mesh key of
+    # the case (computed by the driver's code from the case's files) is the samples'. A
+    # change of the case that changes a flow result fails here, and the store must be
+    # made again (./Allrun.continuation with SNAPFOAM_STUDY_ARGS=--fresh).
+    sys.path.insert(0, os.path.join(HERE, "..", "..", "..", "scripts"))
+    from snapfoamloop import aerostore
+    key = aerostore.mesh_key(CASE, "coarse")
+    with open(os.path.join(HERE, "solves.json")) as f:
+        keys = {smp["meshKey"] for smp in json.load(f)["samples"]}
+    check(keys == {key}, f"the stored solves' mesh keys {sorted(keys)} are not cases/aileron's {key}: the case "
+                         "changed what a flow solve gives since they were made")
+
     t0 = time.time()
-    run([tool, "-case", case], case, env)
+    run([tool, "-case", case, "-meshKey", key], case, env)
     out = os.path.join(case, "postProcessing", "continuation")
     with open(os.path.join(out, "folds.json")) as f:
         folds = json.load(f)
