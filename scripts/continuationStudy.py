@@ -142,6 +142,22 @@ def drop_fields(folder):
             shutil.rmtree(full, ignore_errors=True)
 
 
+def record_cost(path, store, key, new, wall):
+    """The diagram's cost in folds.json (shellContinuation writes the rest):
+    its flow solves on this mesh and their summed wall time (each solve's own,
+    from the store: what the diagram cost however many runs it took), this
+    run's new solves and its wall time."""
+    with open(path) as f:
+        folds = json.load(f)
+    mine = [s for s in store.samples if s["meshKey"] == key]
+    folds["cost"] = {"flowSolves": len(mine), "flowSolveWall_s": round(sum(float(s.get("wall") or 0.0) for s in mine), 1),
+                     "newFlowSolvesThisRun": new, "thisRunWall_s": round(wall, 1)}
+    tmp = path + ".tmp"
+    with open(tmp, "w") as f:
+        json.dump(folds, f, indent=2)
+    os.replace(tmp, path)
+
+
 class Study:
     def __init__(self, a, case, work, apps, cfg, names, rho, key, store, log):
         self.a, self.case, self.work, self.apps, self.cfg = a, case, work, apps, cfg
@@ -365,6 +381,7 @@ def main(argv=None):
             log(f"continuationStudy: FAILED: {e}")
             return 1
         out_dir = study.out_dir
+        record_cost(os.path.join(out_dir, "folds.json"), store, key, new, time.time() - t0)
         try:
             png = plotcontinuation.plot_continuation(out_dir)
         except Exception as e:  # a plot problem must not fail a finished study

@@ -514,6 +514,12 @@ def do_driver(args):
     # A second run of the finished study: no flow solve
     status, out = run_driver(case, env, apps=apps)
     check(status == 0 and "0 new flow solves" in out and len(samples()) == 4, "the second run solved again", out)
+    # ... and folds.json states the diagram's cost: every solve on this mesh, their summed wall time
+    with open(os.path.join(case, "postProcessing", "continuation", "folds.json")) as f:
+        cost = json.load(f).get("cost", {})
+    check(cost.get("flowSolves") == 4 and cost.get("newFlowSolvesThisRun") == 0
+          and abs(cost.get("flowSolveWall_s", -1) - round(sum(x["wall"] for x in samples()), 1)) <= 0.05,
+          f"folds.json cost {cost}", out)
 
     # A failing shellContinuation stops the study with its message
     open(os.path.join(apps, "fail"), "w").close()

@@ -14,6 +14,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <fstream>
 #include <map>
 #include <random>
 
@@ -207,3 +208,42 @@ TEST_F(OracleStudy, BadSampleIsAnInputError)
 }
 
 }  // namespace
+
+// branches.csv's marginToFold_m_s: on the stable stretch that ends at a fold,
+// the velocity still to go to it; empty on the unstable side and on a branch
+// without a fold. Built by hand, so the expected margins are subtractions.
+TEST(AeroBranchesCsv, MarginToTheFoldOnTheStableStretch)
+{
+    const ShellEnergyModel model(ShellParameters::paper(), Kinematics::paperAnsatz());
+    AeroelasticStudyResult r;
+    for (int id : {0, 1}) {
+        AeroBranch b;
+        b.id = id;
+        for (int i = 0; i < 5; ++i) {
+            AeroBranchPoint p;
+            p.q = Eigen::Vector3d(i, 0, 0);
+            p.velocity = 10.0 + i;
+            p.stable = id == 1 || i <= 2;
+            b.points.push_back(p);
+        }
+        r.branches.push_back(b);
+    }
+    AeroFold f;
+    f.branch = 0;
+    f.kind = "snapThrough";
+    f.segment = 2;
+    f.point.velocity = 12.75;
+    r.folds.push_back(f);
+    const std::string path = ::testing::TempDir() + "branches-margin.csv";
+    writeAeroBranchesCsv(path, model, r);
+    std::ifstream is(path);
+    std::string line;
+    std::getline(is, line);
+    ASSERT_EQ(line.substr(line.rfind(',') + 1), "marginToFold_m_s");
+    std::vector<std::string> margins;
+    while (std::getline(is, line)) margins.push_back(line.substr(line.rfind(',') + 1));
+    ASSERT_EQ(margins.size(), 10u);
+    const std::vector<double> expected{2.75, 1.75, 0.75};
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(std::stod(margins[i]), expected[i], 1e-12) << i;
+    for (int i = 3; i < 10; ++i) EXPECT_EQ(margins[i], "") << i;
+}

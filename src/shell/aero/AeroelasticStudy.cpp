@@ -622,9 +622,23 @@ void writeAeroBranchesCsv(const std::string& path, const ShellEnergyModel& model
     os << "branch,point,lambda,U";
     for (const auto& t : model.kinematics().terms()) os << ',' << t.name;
     os << ",drag,lift,dragSd,liftSd,tipRotation_deg,stable,smallestRealPart,complexPair,modelError,"
-          "frozenLoadBarrier_J,frozenLoadStableStates\n";
+          "frozenLoadBarrier_J,frozenLoadStableStates,marginToFold_m_s\n";
     os << std::setprecision(10);
-    for (const auto& b : r.branches)
+    for (const auto& b : r.branches) {
+        // How close a snap is along the branch: for each point of a stable stretch
+        // that ends at a fold, the velocity still to go to it (snap-through: the
+        // fold's U minus the point's; snap-back: the point's minus the fold's);
+        // empty where the stretch ends without a fold.
+        std::vector<double> margin(b.points.size(), std::numeric_limits<double>::quiet_NaN());
+        const auto n = static_cast<int>(b.points.size());
+        for (const auto& f : r.folds) {
+            if (f.branch != b.id || f.kind == "unstableFold") continue;
+            const double sign = f.kind == "snapThrough" ? 1.0 : -1.0;
+            for (int i = f.segment; i >= 0 && i < n && b.points[i].stable; --i)
+                margin[i] = sign * (f.point.velocity - b.points[i].velocity);
+            for (int i = f.segment + 1; i >= 0 && i < n && b.points[i].stable; ++i)
+                margin[i] = sign * (f.point.velocity - b.points[i].velocity);
+        }
         for (std::size_t i = 0; i < b.points.size(); ++i) {
             const auto& p = b.points[i];
             os << b.id << ',' << i << ',' << p.lambda << ',' << p.velocity;
@@ -633,8 +647,11 @@ void writeAeroBranchesCsv(const std::string& path, const ShellEnergyModel& model
                << (p.stable ? 1 : 0) << ',' << p.smallestRealPart << ',' << (p.complexPair ? 1 : 0) << ','
                << p.modelError << ',';
             if (std::isfinite(p.frozenLoadBarrier)) os << p.frozenLoadBarrier;
-            os << ',' << p.frozenLoadStableStates << '\n';
+            os << ',' << p.frozenLoadStableStates << ',';
+            if (std::isfinite(margin[i])) os << margin[i];
+            os << '\n';
         }
+    }
     if (!os) throw InputError("error while writing " + path);
 }
 
@@ -720,9 +737,17 @@ void writeAeroFoldsJson(const std::string& path, const ShellEnergyModel& model, 
     for (const auto& b : r.branches) {
         double lo = 1e300, hi = -1e300;
         for (const auto& p : b.points) { lo = std::min(lo, p.velocity); hi = std::max(hi, p.velocity); }
+        // this branch's own events: null where it has none
+        auto onBranch = [&](const std::string& kind) -> json::Json {
+            json::Json out = json::Json::array();
+            for (const auto& f : r.folds)
+                if (f.branch == b.id && f.kind == kind) out.push_back(json::number(f.point.velocity));
+            return out.empty() ? json::Json(nullptr) : out;
+        };
         j["branches"].push_back({{"id", b.id}, {"origin", b.origin}, {"points", b.points.size()},
                                  {"U_range", {json::number(lo), json::number(hi)}}, {"stopReason", b.stopReason},
-                                 {"needsSamples", b.needsSamples}});
+                                 {"needsSamples", b.needsSamples}, {"snapThrough_m_s", onBranch("snapThrough")},
+                                 {"snapBack_m_s", onBranch("snapBack")}});
     }
     j["verifications"] = json::Json::array();
     for (const auto& v : r.verifications)
