@@ -64,3 +64,14 @@ add_test(NAME foamCoupling.continuation.aileronStore
 set_tests_properties(foamCoupling.continuation.aileronStore PROPERTIES
     ENVIRONMENT "${SNAPFOAM_FOAM_TEST_ENVIRONMENT};PWD=${CMAKE_CURRENT_BINARY_DIR}"
     TIMEOUT 300 FIXTURES_REQUIRED continuationTool)
+
+# The diagram's stable states checked by the coupled solver (scripts/coupledVerification.py,
+# apps/shellSimpleFoam) on the snap test case's stored diagram: 4 coupled solves of 14k cells.
+add_test(NAME foamCoupling.continuation.coupledVerification
+  COMMAND ${SNAPFOAM_LOOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/coupledVerificationTest.py
+          --work ${CMAKE_CURRENT_BINARY_DIR}/continuation/coupledVerification
+          --apps $<TARGET_FILE_DIR:shellSimpleFoam>
+          --lib $<TARGET_FILE_DIR:snapfoamFoamCoupling>)
+set_tests_properties(foamCoupling.continuation.coupledVerification PROPERTIES
+  ENVIRONMENT "${SNAPFOAM_FOAM_TEST_ENVIRONMENT};PWD=${CMAKE_CURRENT_BINARY_DIR}"
+  TIMEOUT 1200 FIXTURES_REQUIRED velocityLoopTools)
