@@ -158,8 +158,11 @@ def main():
     solves = [x for s in reference["steps"] + reference.get("probes", []) for x in s["solves"]]
     print(f"faultInjection: {os.path.basename(case)}, scheme {a.scheme}, schedule {a.schedule}: reference run "
           f"{ref_wall:.1f} s, {len(reference['steps'])} steps, {len(reference.get('probes', []))} probes, "
-          f"{len(solves)} flow solves ({sum(1 for x in solves if x.get('mesh') == 'fresh')} on fresh meshes, "
-          f"{sum(1 for s in reference['steps'] if s.get('remeshes'))} steps with remeshes), snaps at "
+          f"{len(solves)} flow solves"
+          + (f" ({sum(1 for x in solves if x.get('mesh') == 'fresh')} on fresh meshes, "
+             f"{sum(1 for s in reference['steps'] if s.get('remeshes'))} steps with remeshes)"
+             if a.scheme == "movingMesh" else "")
+          + ", snaps at "
           f"{[s['U'] for s in reference['steps'] if s['snapped']]} m/s", flush=True)
 
     loop = vlt.Loop(args, "killed", template=case)
