@@ -141,6 +141,25 @@ struct couplingSettings
     Foam::label maxIterations = 1500;
 };
 
+// The bounds of scripts/snapfoamloop/config.py (the driver reads the same
+// entries from system/velocityLoop, which shellCoupling #includes): stated
+// here too, so that a case run without the driver is held to them
+constexpr Foam::scalar maxFixedPointTolerance = 10;   // config.py: fixedPointTolerance maximum=10.0
+constexpr Foam::label maxLoadIncrements = 10000;      // config.py: MAX_LOAD_INCREMENTS (shellStep's
+                                                      // continuation step cap fails beyond)
+
+// FatalIOError naming the entry when value > maximum
+template<class Type>
+void requireAtMost(const Foam::dictionary& dict, const Foam::word& key, const Type value, const Type maximum)
+{
+    if (value > maximum)
+    {
+        FatalIOErrorInFunction(dict)
+            << "Entry '" << key << "' in dictionary " << dict.name() << ": value " << value
+            << " is above its maximum " << maximum << Foam::nl << Foam::exit(Foam::FatalIOError);
+    }
+}
+
 couplingSettings readCouplingSettings(const Foam::dictionary& dict)
 {
     using namespace Foam;
@@ -150,13 +169,26 @@ couplingSettings readCouplingSettings(const Foam::dictionary& dict)
     s.acceleratorOptions.initialRelaxation = readPositiveScalar(dict, "initialRelaxation");
     s.acceleratorOptions.maxColumns = int(readPositiveLabel(dict, "maxColumns"));
     s.options.tolerance = readPositiveScalar(dict, "fixedPointTolerance");
-    s.options.step.loadIncrements = int(readPositiveLabel(dict, "loadIncrements"));
+    requireAtMost(dict, "fixedPointTolerance", s.options.tolerance, maxFixedPointTolerance);
+    const label loadIncrements = readPositiveLabel(dict, "loadIncrements");
+    requireAtMost(dict, "loadIncrements", loadIncrements, maxLoadIncrements);
+    s.options.step.loadIncrements = int(loadIncrements);
     s.minimiser = readWord(dict, "minimiser", wordList({"newton", "lbfgs"}));
     if (s.minimiser == "lbfgs") s.options.step.minimiser = sh::Minimiser::NloptLbfgs;
     s.couplingInterval = readPositiveLabel(dict, "couplingInterval");
     s.firstCoupling = readPositiveLabel(dict, "firstCoupling");
     s.maxCouplings = readPositiveLabel(dict, "maxCouplings");
     s.maxIterations = readPositiveLabel(dict, "maxIterations");
+    // The first update comes at iteration firstCoupling + 1 (the first sets
+    // the coupling up): at or beyond maxIterations the solve would end
+    // without a single shell update
+    if (s.firstCoupling >= s.maxIterations)
+    {
+        FatalIOErrorInFunction(dict)
+            << "Entry 'firstCoupling' " << s.firstCoupling << " in dictionary " << dict.name()
+            << " is not below 'maxIterations' " << s.maxIterations
+            << ": the solve would end without a shell update" << nl << exit(FatalIOError);
+    }
     try
     {
         s.acceleratorOptions.validate();

@@ -50,6 +50,76 @@ const Foam::displacementMotionSolver& displacementSolver(const Foam::dynamicFvMe
     return *solver;
 }
 
+
+// What OpenFOAM reads without complaint but which would move the mesh wrongly
+void checkMotionInputs(const Foam::displacementMotionSolver& solver)
+{
+    using namespace Foam;
+
+    // A displacement of another dimension is taken as metres all the same
+    const pointVectorField& pointDisplacement = solver.pointDisplacement();
+    if (pointDisplacement.dimensions() != dimLength)
+    {
+        FatalErrorInFunction
+            << pointDisplacement.objectPath() << ": dimensions "
+            << pointDisplacement.dimensions() << " are not those of a length "
+            << dimLength << " (the sheet's displacement is set in metres)"
+            << exit(FatalError);
+    }
+
+    // The inverse*Distance diffusivities take a list of patch names (a word
+    // is literal, a quoted string a regular expression, as wordRes) and
+    // silently skip the names no patch has: the mesh then stiffens near other
+    // patches, or nowhere
+    const dictionary& coeffs = solver.coeffDict();
+    const entry* diffusivity = coeffs.findEntry("diffusivity", keyType::LITERAL);
+    if (!diffusivity || diffusivity->isDict())
+    {
+        return;   // the motion solver has reported it already
+    }
+    const wordList patchNames(solver.mesh().boundaryMesh().names());
+    const wordList withPatches({"inverseDistance", "inverseFaceDistance", "inversePointDistance"});
+    const tokenList& tokens = diffusivity->stream();
+    forAll(tokens, i)
+    {
+        if (!tokens[i].isWord() || !withPatches.found(tokens[i].wordToken()))
+        {
+            continue;
+        }
+        label j = i + 1;
+        if (j < tokens.size() && tokens[j].isLabel()) ++j;   // N(...)
+        if (!(j < tokens.size() && tokens[j].isPunctuation() && tokens[j].pToken() == token::BEGIN_LIST))
+        {
+            continue;   // the diffusivity's own reader reports it
+        }
+        for (++j; j < tokens.size() && !(tokens[j].isPunctuation() && tokens[j].pToken() == token::END_LIST); ++j)
+        {
+            if (!tokens[j].isStringType())
+            {
+                continue;
+            }
+            const wordRe name
+            (
+                tokens[j].stringToken(),
+                tokens[j].isWord() ? wordRe::LITERAL : wordRe::REGEX
+            );
+            bool matched = false;
+            for (const word& patch : patchNames)
+            {
+                matched = matched || name.match(patch);
+            }
+            if (!matched)
+            {
+                FatalIOErrorInFunction(coeffs)
+                    << "entry 'diffusivity' in dictionary " << coeffs.name() << ": "
+                    << tokens[i].wordToken() << " names the patch " << name
+                    << ", which the mesh does not have (its patches: "
+                    << flatOutput(patchNames) << ")" << nl << exit(FatalIOError);
+            }
+        }
+    }
+}
+
 } // End anonymous namespace
 
 
@@ -71,6 +141,7 @@ Foam::shellCoupling::shellMeshMotion::shellMeshMotion
     referenceWrongFaces_(),
     referenceWrongFacesTotal_(0)
 {
+    checkMotionInputs(displacementSolver(mesh_));
     const pointField& points0 = displacementSolver(mesh_).points0();
 
     // The sheet's points, once each (the two sides of a baffle share them)
@@ -218,7 +289,8 @@ Foam::shellCoupling::shellMeshMotion::moveTo(const Eigen::VectorXd& q)
     mesh_.update();
 
     {
-        const pointField& points0 = displacementSolver(mesh_).points0();
+        checkMotionInputs(displacementSolver(mesh_));
+    const pointField& points0 = displacementSolver(mesh_).points0();
         const pointField& points = mesh_.points();
         forAll(points, pointi)
         {

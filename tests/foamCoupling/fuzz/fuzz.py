@@ -1015,6 +1015,17 @@ def build_cases(args):
     cases.append(Case("baseline.shellSimpleFoam", "baseline", "shellSimpleFoam", [],
                       lambda d: simple_foam_case(d, args.mesh), baseline=True))
 
+    # shellSimpleFoam at the limits its reader now enforces (each inclusive), with the
+    # diffusivity's patches as a regular expression: still a result
+    def limits_case(d):
+        coupling, dynamic = copy_entries(BASE_COUPLING), copy_entries(BASE_DYNAMIC)
+        m_set(("fixedPointTolerance",), "10")(coupling)
+        m_set(("firstCoupling",), "19")(coupling)   # maxIterations 20: one update, at iteration 20
+        m_set(("displacementLaplacianCoeffs", "diffusivity"), 'quadratic inverseDistance ("shell.*")')(dynamic)
+        simple_foam_case(d, args.mesh, coupling=coupling, dynamic=dynamic)
+    cases.append(Case("baseline.shellSimpleFoam.limits", "baseline", "shellSimpleFoam", [], limits_case,
+                      baseline=True))
+
     for name, mutation, expect, tools in properties_cases():
         for tool in tools:
             if tool == "shellForces":
@@ -1151,17 +1162,8 @@ def build_cases(args):
 # apps/shellEquilibria, src/shell): reported in docs/reliability.md, run by the full fuzz
 # (printed as OPEN, not counted as failures unless --strict), left out of the quick ctest.
 KNOWN_OPEN = {
-    # (the nine found on 2026-12-16 in shellEquilibria and shellStep are fixed.) Found on
-    # 2026-12-16 in apps/shellSimpleFoam (edited by someone else at the time):
-    "sf.coupling.fixedPointTolerance.huge": "1e300 accepted: the first shell update is 'converged' (result)",
-    "sf.coupling.fixedPointTolerance.aboveTen": "100 accepted (the driver's bound is 10): a result",
-    "sf.coupling.firstCoupling.aboveMaxIterations": "firstCoupling 50 > maxIterations 20 accepted: no shell "
-                                                    "update at all, a result",
-    "sf.coupling.loadIncrements.aboveCap": "100000 accepted (the driver's cap is 10000); the step then fails "
-                                           "'t = 1 not reached in 20000 continuation steps' without the key",
-    "sf.dynamic.diffusivityPatch": "inverseDistance (wing): an unknown patch is ignored by OpenFOAM's "
-                                   "diffusivity, the solve runs (result)",
-    "sf.pointDisplacement.dimensions": "pointDisplacement with dimensions [0 0 0 0 0 0 0] accepted (result)",
+    # (the nine found on 2026-12-16 in shellEquilibria and shellStep are fixed, and so are the
+    # six found the same day in apps/shellSimpleFoam: see ALWAYS_QUICK)
 }
 
 
@@ -1185,6 +1187,12 @@ ALWAYS_QUICK = (
     "cont.cli.probeU.nan",                                # floating point exception
     "cont.Umax.huge",                                     # floating point exception
     "props.support.unknownEntry@shellEquilibria",         # an unknown entry of support {} ignored
+    "sf.coupling.fixedPointTolerance.huge",               # 1e300: the first update 'converged'
+    "sf.coupling.fixedPointTolerance.aboveTen",           # 100 (the driver's bound 10): a result
+    "sf.coupling.firstCoupling.aboveMaxIterations",       # no shell update at all, exit 0
+    "sf.coupling.loadIncrements.aboveCap",                # the step failed later, no key named
+    "sf.dynamic.diffusivityPatch",                        # inverseDistance (wing) ignored: a result
+    "sf.pointDisplacement.dimensions",                    # [0 0 0 0 0 0 0] accepted: a result
 )
 
 
