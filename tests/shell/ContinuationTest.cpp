@@ -158,3 +158,59 @@ TEST_F(PaperShellContinuation, StartFarFromEquilibriumIsAnError)
     EXPECT_THROW(continueEquilibria(model, load, Eigen::Vector3d(1e4, -1e4, 1e6), 0.0), ConvergenceError);
     EXPECT_THROW(continueEquilibria(model, load, Eigen::Vector2d::Zero(), 0.0), InputError);
 }
+
+// A fold that cannot be located is an error, never a fold at the last iterate.
+// The tip load is poisoned (NaN forces) in a thin slab of q1 around its first
+// fold, narrower than the distance to the two trace points that bracket it:
+// the trace reaches the same bracket, every corrector inside the slab fails,
+// and the locator must throw (or, with stopOnFailure, end the trace with the
+// reason and no fold).
+namespace {
+class PoisonedTipLoad final : public LoadModel {
+public:
+    PoisonedTipLoad(const ShellEnergyModel& m, double centre, double halfWidth)
+        : tip_(m.kinematics(), m.parameters().planform), centre_(centre), halfWidth_(halfWidth) {}
+    Eigen::VectorXd forces(const Eigen::Ref<const Eigen::VectorXd>& q) const override
+    {
+        Eigen::VectorXd c = tip_.forces(q);
+        if (std::abs(q[0] - centre_) < halfWidth_) c.setConstant(std::nan(""));
+        return c;
+    }
+    Eigen::MatrixXd forceJacobian(const Eigen::Ref<const Eigen::VectorXd>& q) const override
+    {
+        return tip_.forceJacobian(q);
+    }
+    std::string name() const override { return "poisonedTipLoad"; }
+
+private:
+    ShallowTipLoad tip_;
+    double centre_, halfWidth_;
+};
+}  // namespace
+
+TEST_F(PaperShellContinuation, AFoldThatCannotBeLocatedIsAnError)
+{
+    const ContinuationResult clean = trace(ShallowTipLoad(model.kinematics(), model.parameters().planform), 60.0);
+    ASSERT_GE(clean.folds.size(), 1u) << clean.stopReason;
+    const int i = clean.foldAfterPoint[0];
+    const double f1 = clean.folds[0].q[0];
+    const double gap = std::min(std::abs(clean.points[i].q[0] - f1), std::abs(clean.points[i + 1].q[0] - f1));
+    ASSERT_GT(gap, 0.0);
+    const PoisonedTipLoad poisoned(model, f1, 0.5 * gap);
+    try {
+        const ContinuationResult r = trace(poisoned, 60.0);
+        ADD_FAILURE() << "a fold was reported although it could not be located: " << r.folds.size() << " folds, "
+                      << r.stopReason;
+    } catch (const ConvergenceError& e) {
+        EXPECT_NE(std::string(e.what()).find("was not located"), std::string::npos) << e.what();
+    }
+    ContinuationOptions o;
+    o.lambdaMin = -1e-9;
+    o.lambdaMax = 60.0;
+    o.lambdaScale = 10.0;
+    o.stopOnFailure = true;
+    const ContinuationResult r = continueEquilibria(model, poisoned, unloaded, 0.0, o);
+    EXPECT_TRUE(r.folds.empty());
+    EXPECT_EQ(r.stopReason.rfind("failed:", 0), 0u) << r.stopReason;
+    EXPECT_NE(r.stopReason.find("was not located"), std::string::npos) << r.stopReason;
+}
