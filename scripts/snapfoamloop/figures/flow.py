@@ -197,7 +197,8 @@ def draw(d, path):
         axes[k // ncol][k % ncol].set_visible(False)
     cb = fig.colorbar(cs, ax=[a for a in axes.ravel() if a.get_visible()], shrink=min(0.9, 0.45 + 0.2 * nrow),
                       ticks=np.linspace(-lim, lim, 5), format="%.3g")
-    cb.set_label("pressure coefficient Cp = (p - p_outlet) / (rho U^2 / 2), every panel")
+    # two lines: one would run past the figure edge at the page width
+    cb.set_label("pressure coefficient, one scale for every panel\nCp = (p - p_outlet) / (rho U^2 / 2)")
     fig.suptitle(f"Flow in the symmetry plane y = 0 (OpenFOAM surfaces sample of p and U), case {d.name}")
     info = {"panels": [{"label": label, "step": int(row["step"]), "U_m_s": float(row["U_m_s"]), "solve": tag}
                        for label, row, tag, q, sample in have], "cpScale": [-lim, lim]}
