@@ -446,16 +446,16 @@ void GaussianProcess::factorise()
         hyperparameters_.noiseVariance = noiseVariance_.maxCoeff();
     factorOf_ = shareFactors(noiseVariance_);
     const Eigen::MatrixXd K = priorCovariance(sampleGeometry(inputs_, centre_), hyperparameters_);
-    factors_.assign(outputs(), Eigen::LLT<Eigen::MatrixXd>());
+    factors_.assign(outputs(), std::nullopt);
     weights_.resize(samples(), outputs());
     logLikelihood_ = 0.0;
     for (int j = 0; j < outputs(); ++j) {
-        if (factorOf_[j] == j && !factoriseWithJitter(K, noiseVariance_[j], factors_[j]))
+        if (factorOf_[j] == j && !factoriseWithJitter(K, noiseVariance_[j], factors_[j].emplace()))
             throw ConvergenceError("GaussianProcess: the kernel matrix of output " + std::to_string(j) + " ("
                                    + std::to_string(samples()) + " samples, length scale "
                                    + str(hyperparameters_.lengthScale) + ", noise variance " + str(noiseVariance_[j])
                                    + ") is not positive definite even with a jitter");
-        const Eigen::LLT<Eigen::MatrixXd>& llt = factors_[factorOf_[j]];
+        const Eigen::LLT<Eigen::MatrixXd>& llt = *factors_[factorOf_[j]];
         weights_.col(j) = llt.solve(standardised_.col(j));
         logLikelihood_ += logMarginal(llt, standardised_.col(j));
     }
@@ -510,7 +510,7 @@ Eigen::VectorXd GaussianProcess::standardDeviation(const Eigen::Ref<const Eigen:
     std::vector<double> variance(outputs(), 0.0);
     for (int j = 0; j < outputs(); ++j) {
         if (factorOf_[j] == j)
-            variance[j] = std::max(prior - factors_[j].matrixL().solve(k).squaredNorm(), 0.0);
+            variance[j] = std::max(prior - factors_[j]->matrixL().solve(k).squaredNorm(), 0.0);
         sd[j] = outputSpread_[j] * std::sqrt(variance[factorOf_[j]]);
     }
     return sd;

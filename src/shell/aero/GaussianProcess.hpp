@@ -25,6 +25,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Cholesky>
+#include <optional>
 #include <vector>
 
 namespace snapfoam::shell {
@@ -98,7 +99,10 @@ private:
     Eigen::MatrixXd standardised_;    // samples x outputs
     GaussianProcessHyperparameters hyperparameters_;
     Eigen::VectorXd noiseVariance_;   // per output, standardised
-    std::vector<Eigen::LLT<Eigen::MatrixXd>> factors_;  // one per distinct noise variance
+    // One per distinct noise variance, empty for an output that shares another's:
+    // a default-constructed Eigen::LLT leaves its info() uninitialised, and copying
+    // the process would read it (UBSan: an invalid ComputationInfo).
+    std::vector<std::optional<Eigen::LLT<Eigen::MatrixXd>>> factors_;
     std::vector<int> factorOf_;       // output -> factors_ index
     Eigen::MatrixXd weights_;         // samples x outputs: K_j^-1 y_j
     double logLikelihood_ = 0.0;
