@@ -143,28 +143,11 @@ sh::json::Json stepRecord
     return r;
 }
 
-// A strictly positive integer option, at most `maximum`; anything else
-// (a word, a fraction, a huge value) is an error that names the option.
+// A strictly positive integer option, at most `maximum`, or `fallback` when
+// absent; anything else is an error naming the option (readOptionLabel).
 label positiveCount(const argList& args, const word& name, const label fallback, const label maximum)
 {
-    if (!args.found(name)) return fallback;
-    const std::string text = args[name];
-    std::size_t used = 0;
-    long long value = 0;
-    try
-    {
-        value = std::stoll(text, &used);
-    }
-    catch (const std::exception&)
-    {
-        used = 0;
-    }
-    if (used != text.size() || value < 1 || value > maximum)
-    {
-        FatalErrorInFunction << "-" << name << " '" << text.c_str() << "' must be an integer in [1, "
-            << maximum << "]" << exit(FatalError);
-    }
-    return label(value);
+    return args.found(name) ? shellCoupling::readOptionLabel(args, name, 1, maximum) : fallback;
 }
 
 } // End anonymous namespace

@@ -67,8 +67,8 @@ snapfoam_foam_test(shellStep.pastTheFoldLbfgs success "snap at load fraction 0\\
 snapfoam_foam_test(shellStep.snapDistanceRemoved failure "-snapDistance was removed"
   ${step} -forces "(0 0 0)" -snapDistance 0.5)
 snapfoam_foam_test(shellStep.unknownOption failure "Invalid option: -noSuchOption" ${step} -forces "(0 0 0)" -noSuchOption 1)
-snapfoam_foam_test(shellStep.zeroIncrements failure "-loadIncrements '0' must be an integer in \\[1, 10000\\]" ${step} -forces "(0 0 0)" -loadIncrements 0)
-snapfoam_foam_test(shellStep.fractionIncrements failure "-loadIncrements '2.5' must be an integer" ${step} -forces "(0 0 0)" -loadIncrements 2.5)
+snapfoam_foam_test(shellStep.zeroIncrements failure "-loadIncrements '0' is not an integer in \\[1, 10000\\]" ${step} -forces "(0 0 0)" -loadIncrements 0)
+snapfoam_foam_test(shellStep.fractionIncrements failure "-loadIncrements '2.5' is not an integer" ${step} -forces "(0 0 0)" -loadIncrements 2.5)
 snapfoam_foam_test(shellStep.hugeForce failure "-forces: value 1 = 1e\\+300 is not a finite generalised force" ${step} -forces "(1e300 0 0)")
 snapfoam_foam_test(shellStep.noForces failure "Missing option -forces" ${step})
 snapfoam_foam_test(shellStep.wrongSize failure "-forces has 2 values, the kinematics has 3" ${step} -forces "(1 2)")
