@@ -194,6 +194,38 @@ void writeEnergyJson(const std::string& path, const ShellEnergyModel& m, const E
     json::writeFile(path, out, -1);
 }
 
+// F2 of a model from its unloaded minimum u (q0 = u in model coordinates):
+// the stable branch followed to its fold, and one fold Newton solve alone from
+// q and F 1% off; thread CPU medians of `repeats`. `failure` says why not.
+struct FoldTiming {
+    std::optional<FoldPoint> F2;
+    int steps = 0;
+    double followSeconds = 0, newtonSeconds = 0;
+    std::string failure;
+};
+
+FoldTiming timeFold(const ShellEnergyModel& m, const Eigen::VectorXd& tip, const MinimiserResult& u,
+                    const Eigen::VectorXd& q0, int repeats)
+{
+    FoldTiming t;
+    try {
+        if (!u.converged) throw ConvergenceError("no unloaded minimum: " + u.message);
+        t.followSeconds =
+            medianSeconds([&] { t.F2 = followStableBranchToFold(m, tip, q0, 0.0, 60.0, &t.steps); }, repeats);
+        if (!t.F2) throw ConvergenceError("no fold below 60 N");
+        const FoldLocator locator(m, tip);
+        const Eigen::VectorXd qp = 1.01 * t.F2->q;
+        FoldPoint f;
+        t.newtonSeconds = medianSeconds([&] { f = locator.locate(qp, 0.99 * t.F2->load); }, repeats);
+        if (std::abs(f.load - t.F2->load) > 1e-8 * t.F2->load)
+            throw ConvergenceError("the perturbed Newton found another fold, F = " + std::to_string(f.load));
+        t.F2->iterations = f.iterations;
+    } catch (const std::exception& e) {
+        t.failure = e.what();
+    }
+    return t;
+}
+
 struct CaseTiming {
     std::string name;
     double build = 0, sweep = 0, denseThresholds = 0, fastThresholds = 0;
@@ -297,24 +329,8 @@ int main(int argc, char** argv)
                                                        start.cwiseQuotient(scale), MinimiserOptions{});
         const Eigen::VectorXd q0 = u.x.cwiseProduct(scale);
         const EvalTiming ev = timeEvaluation(m.total(), q0, n <= 5 ? 500000 : (n <= 8 ? 100000 : 20000));
-        std::optional<FoldPoint> F2;
-        int steps = 0;
-        std::string failure;
-        double followSeconds = 0, newtonSeconds = 0;
-        try {
-            if (!u.converged) throw ConvergenceError("no unloaded minimum: " + u.message);
-            followSeconds = medianSeconds([&] { F2 = followStableBranchToFold(m, tip, q0, 0.0, 60.0, &steps); }, 9);
-            if (!F2) throw ConvergenceError("no fold below 60 N");
-            const FoldLocator locator(m, tip);
-            const Eigen::VectorXd qp = 1.01 * F2->q;
-            FoldPoint f;
-            newtonSeconds = medianSeconds([&] { f = locator.locate(qp, 0.99 * F2->load); }, 9);
-            if (std::abs(f.load - F2->load) > 1e-8 * F2->load)
-                throw ConvergenceError("the perturbed Newton found another fold, F = " + std::to_string(f.load));
-            F2->iterations = f.iterations;
-        } catch (const std::exception& e) {
-            failure = e.what();
-        }
+        const FoldTiming ft = timeFold(m, tip, u, q0, 9);
+        const auto& [F2, steps, followSeconds, newtonSeconds, failure] = ft;
         if (failure.empty())
             std::printf("%4d %9.2f %11.1f %11.1f %6.1fx %10.3f %6d %10.1f %6d %12.6f\n", n, 1e3 * build,
                         1e9 * ev.dense, 1e9 * ev.packed, ev.dense / ev.packed, 1e3 * followSeconds, steps,
@@ -354,24 +370,8 @@ int main(int argc, char** argv)
                                                        Eigen::VectorXd::Zero(n), MinimiserOptions{});
         const Eigen::VectorXd q0 = u.x.cwiseProduct(scale);
         const EvalTiming ev = timeEvaluation(m.total(), q0, n <= 8 ? 100000 : (n <= 20 ? 5000 : 500));
-        std::optional<FoldPoint> F2;
-        int steps = 0;
-        std::string failure;
-        double followSeconds = 0, newtonSeconds = 0;
-        try {
-            if (!u.converged) throw ConvergenceError("no unloaded minimum: " + u.message);
-            followSeconds = medianSeconds([&] { F2 = followStableBranchToFold(m, tip, q0, 0.0, 60.0, &steps); },
-                                          n <= 12 ? 5 : 1);
-            if (!F2) throw ConvergenceError("no fold below 60 N");
-            const FoldLocator locator(m, tip);
-            FoldPoint f;
-            newtonSeconds = medianSeconds([&] { f = locator.locate(1.01 * F2->q, 0.99 * F2->load); }, n <= 12 ? 5 : 1);
-            if (std::abs(f.load - F2->load) > 1e-8 * F2->load)
-                throw ConvergenceError("the perturbed Newton found another fold, F = " + std::to_string(f.load));
-            F2->iterations = f.iterations;
-        } catch (const std::exception& e) {
-            failure = e.what();
-        }
+        const FoldTiming ft = timeFold(m, tip, u, q0, n <= 12 ? 5 : 1);
+        const auto& [F2, steps, followSeconds, newtonSeconds, failure] = ft;
         if (failure.empty())
             std::printf("%3d %4d %10.1f %11.1f %11.1f %10.3f %6d %10.1f %6d %12.6f\n", d, n, 1e3 * build,
                         1e9 * ev.dense, 1e9 * ev.packed, 1e3 * followSeconds, steps, 1e6 * newtonSeconds,
