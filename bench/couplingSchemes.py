@@ -6,10 +6,11 @@ the moving-mesh coupled solver (apps/shellSimpleFoam), side by side, in one run.
 Usage: bench/couplingSchemes.py CASE --out DIR [--apps DIR] [--np N]
                                 [--pairs 5:10,15:20,25:27.5,32.5:35]
                                 [--schemes fixedPoint,movingMesh]
+                                [--loop LOOP_CSV] [--unscaledStart]
 
 For each pair U_prev:U and each scheme, both from the same start state
-q_n (the consistent state at U_prev of CASE/postProcessing/loop/loop.csv, the
-upward branch; the unloaded state for U_prev = 0): a warm-up step at U_prev
+q_n (the consistent state at U_prev of CASE/postProcessing/loop/loop.csv, or
+of --loop, the upward branch; the unloaded state for U_prev = 0): a warm-up step at U_prev
 (untimed: it gives the scheme the previous velocity's solution its loop step
 would start from: fields to map for the fixed point, a mesh to move for the
 moving mesh), then the timed step at U from the warm-up's state. Measured per
@@ -18,7 +19,11 @@ final coupled residual, converged or not, drag, lift, generalised forces.
 Writes DIR/couplingSchemes.json (every step, resumable: a finished pair is
 not run again) and DIR/couplingSchemes.csv, and prints the table with the
 wall-time ratio and the drag difference. CASE is not modified (the steps run
-in DIR/work, where their logs and coupling records stay)."""
+in DIR/work, where their logs and coupling records stay).
+
+The start of each timed step is the warm-up's solution rescaled from U_prev
+to U (apps/shellScaleFields, both schemes, as the loop does); --unscaledStart
+maps it as solved (the loop before the rescaling), to measure what it saves."""
 import argparse
 import csv
 import json
@@ -35,12 +40,17 @@ from snapfoamloop import coupling  # noqa: E402
 from snapfoamloop.config import LoopConfig  # noqa: E402
 
 
-def loop_states(case):
-    """{U: q} of the upward branch of the case's loop record."""
-    path = os.path.join(case, "postProcessing", "loop", "loop.csv")
+def loop_states(path):
+    """{U: q} of the upward branch of a loop record (loop.csv: the
+    coordinates are the columns between scheme and drag_N, any number)."""
     with open(path) as f:
         rows = list(csv.DictReader(f))
-    names = [k for k in rows[0] if k.startswith("q") and not k.startswith("q_")]
+    header = list(rows[0]) if rows else []
+    if "scheme" not in header or "drag_N" not in header:
+        raise SystemExit(f"{path}: not a loop record (no scheme and drag_N columns)")
+    names = header[header.index("scheme") + 1:header.index("drag_N")]
+    if not names:
+        raise SystemExit(f"{path}: no coordinate columns between scheme and drag_N")
     out = {}
     for r in rows:
         if r["direction"] == "up":
@@ -66,13 +76,17 @@ def main(argv=None):
     ap.add_argument("--np", type=int)
     ap.add_argument("--pairs", default="5:10,15:20,25:27.5,32.5:35")
     ap.add_argument("--schemes", default="fixedPoint,movingMesh")
+    ap.add_argument("--loop", help="the loop record with the start states (default CASE/postProcessing/loop/loop.csv)")
+    ap.add_argument("--unscaledStart", action="store_true",
+                    help="map the previous velocity's fields as solved, not rescaled to the new velocity")
     a = ap.parse_args(argv)
     case, out_dir, apps = (os.path.abspath(p) for p in (a.case, a.out, a.apps))
     os.makedirs(out_dir, exist_ok=True)
     result_path = os.path.join(out_dir, "couplingSchemes.json")
     results = json.load(open(result_path)) if os.path.isfile(result_path) else {"steps": []}
     done = {(s["pair"], s["scheme"]) for s in results["steps"]}
-    states = loop_states(case)
+    states = loop_states(os.path.abspath(a.loop) if a.loop else
+                         os.path.join(case, "postProcessing", "loop", "loop.csv"))
     pairs = [tuple(float(v) for v in p.split(":")) for p in a.pairs.split(",")]
 
     def log(msg):
@@ -91,8 +105,12 @@ def main(argv=None):
             shutil.rmtree(work, ignore_errors=True)
             os.makedirs(work)
             ctx = velocityLoop.Context(case, work, apps, cfg, log)
+            for solver in (ctx.solver, ctx.moving):
+                if solver is not None:
+                    solver.scale_start = not a.unscaledStart
             scheme = coupling.SCHEMES[name](ctx, cfg)
-            q_n = states.get(U_prev) if U_prev > 0 else ctx.shell([0.0] * 3, [0.0] * 3)["q"]
+            n = len(next(iter(states.values())))
+            q_n = states.get(U_prev) if U_prev > 0 else ctx.shell([0.0] * n, [0.0] * n)["q"]
             if q_n is None:
                 raise SystemExit(f"no consistent state at {U_prev} m/s in {case}/postProcessing/loop/loop.csv")
             log(f"== {name} {key}: warm-up at {U_prev:g} m/s")
@@ -103,7 +121,7 @@ def main(argv=None):
             t0 = time.time()
             out = scheme.advance(U, warm.q, "step")
             s = summary(out, time.time() - t0)
-            s.update(pair=key, scheme=name, U=U, warmUp=warm_s, np=cfg.np)
+            s.update(pair=key, scheme=name, U=U, warmUp=warm_s, np=cfg.np, scaledStart=not a.unscaledStart)
             log(f"== {name} {key}: {s['wall_s']} s, {s['flowSolves']} solves, {s['flowIterations']} iterations, "
                 f"residual {s['residual']}, {s['end']}, drag {s['drag']:.4g} N")
             results["steps"].append(s)

@@ -419,8 +419,8 @@ def main(argv=None):
         cfg.np = a.np
     tools = {}
     # every tool the scheme runs, before anything runs (hashed: a rebuild during a record is reported)
-    for tool in ("shellStep", "shellSurface", "shellEquilibria") + (("shellSimpleFoam",) if cfg.scheme == "movingMesh"
-                                                                     else ()):
+    for tool in ("shellStep", "shellSurface", "shellEquilibria", "shellScaleFields") + (
+            ("shellSimpleFoam",) if cfg.scheme == "movingMesh" else ()):
         path = os.path.join(apps, tool)
         if not os.access(path, os.X_OK):
             raise InputError(f"no {path}: run ./Allwmake first")

@@ -96,6 +96,14 @@ class FlowConditions:
         with open(self.path) as f:
             self.text = f.read()
 
+    def velocity(self):
+        """The freestream velocity Uinf this file sets (None when it sets none)."""
+        m = re.search(r"^[ \t]*Uinf\s+([^;\s]+)\s*;", self.text, flags=re.M)
+        try:
+            return float(m.group(1)) if m else None
+        except ValueError:
+            return None
+
     def values(self, U):
         k = 1.5 * (self.intensity * U) ** 2
         eps = (2.0 / 3.0 * k) ** 1.5 / self.LyRef
@@ -198,9 +206,12 @@ def mpirun_args(np_, environ=None):
 class FlowSolver:
     template_files = TEMPLATE_FILES   # copied from the case into every solve folder
 
-    def __init__(self, template, apps, np_, mesh_level, log=print):
+    def __init__(self, template, apps, np_, mesh_level, log=print, scale_start=True):
         self.template, self.apps, self.np, self.mesh_level, self.log = template, apps, np_, mesh_level, log
         self.conditions = FlowConditions(template)
+        # A start mapped from another velocity is rescaled to this one
+        # (apps/shellScaleFields); False keeps it as solved (bench/couplingSchemes.py)
+        self.scale_start = scale_start
 
     # -- helpers -------------------------------------------------------------
     def _run(self, case, stage, args, check=None):
@@ -271,7 +282,9 @@ class FlowSolver:
         try:
             # A mapped start needs about half the iterations of a uniform one
             self._run(case, "mapFields", ["mapFields", source, "-consistent", "-sourceTime", "latestTime"])
-            return True, f"mapped from {os.path.basename(previous)}"
+            reason = f"mapped from {os.path.basename(previous)}"
+            scaled = self._scale_start(case, previous)
+            return True, reason + (f", {scaled}" if scaled else "")
         except StageError as e:
             # mapFields may have written part of 0/: back to the uniform start
             shutil.rmtree(os.path.join(case, "0"), ignore_errors=True)
@@ -279,6 +292,21 @@ class FlowSolver:
             reason = f"mapFields failed (log: {e.log}): uniform start"
             self.log(f"  ! {reason}")
             return False, reason
+
+    def _scale_start(self, case, previous):
+        """The mapped start rescaled from the previous solve's freestream to
+        this one's (the flow at a fixed shape scales with U: apps/
+        shellScaleFields); a note for the map reason, or None when the
+        velocities are the same or scaling is off. A failure is a StageError,
+        which _map turns into a uniform start."""
+        if not self.scale_start:
+            return None
+        U_from, U_to = (FlowConditions(d).velocity() for d in (previous, case))
+        if U_from is None or U_to is None or U_from <= 0 or U_from == U_to:
+            return None
+        self._run(case, "shellScaleFields", [os.path.join(self.apps, "shellScaleFields"),
+                                             "-from", full(U_from), "-to", full(U_to)])
+        return f"scaled from {U_from:g} to {U_to:g} m/s"
 
     def _run_solver(self, case, stage, solver):
         """The flow solver (a name on PATH or a path) serial, or decomposed,

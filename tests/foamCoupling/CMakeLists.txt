@@ -119,9 +119,11 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/snappyShell.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/velocityLoop.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/snapLoop.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/movingMesh.cmake)
+include(${CMAKE_CURRENT_SOURCE_DIR}/scaleFields.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/continuation.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/jobs.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/report.cmake)
+include(${CMAKE_CURRENT_SOURCE_DIR}/flowHardCases.cmake)
 
 # bench/turbulenceModel.py's kOmegaSST variant of the case, read back by OpenFOAM (seconds).
 add_test(NAME foamCoupling.turbulenceVariant

@@ -598,7 +598,7 @@ def private_tools(args, name):
     apps = os.path.join(os.path.abspath(args.work), name + ".apps")
     lib = os.path.join(apps, "lib")
     os.makedirs(lib, exist_ok=True)
-    for tool in ("shellStep", "shellSurface", "shellEquilibria", "shellSimpleFoam"):
+    for tool in ("shellStep", "shellSurface", "shellEquilibria", "shellSimpleFoam", "shellScaleFields"):
         shutil.copy2(os.path.join(args.apps, tool), os.path.join(apps, tool))
     shutil.copy2(os.path.join(args.lib, "libsnapfoamFoamCoupling.so"), os.path.join(lib, "libsnapfoamFoamCoupling.so"))
     return argparse.Namespace(work=args.work, apps=apps, lib=lib)
@@ -1158,7 +1158,7 @@ def do_tools(args):
     """Every tool the coupled checks need is there (a missing one FAILS)."""
     missing = [t for t in ("blockMesh", "snappyHexMesh", "checkMesh", "mapFields", "simpleFoam", "decomposePar",
                            "reconstructPar", "mpirun") if not shutil.which(t)]
-    missing += [t for t in ("shellStep", "shellSurface", "shellEquilibria", "shellSimpleFoam")
+    missing += [t for t in ("shellStep", "shellSurface", "shellEquilibria", "shellSimpleFoam", "shellScaleFields")
                 if not os.access(os.path.join(args.apps, t), os.X_OK)]
     if not os.path.isfile(os.path.join(args.lib, "libsnapfoamFoamCoupling.so")):
         missing.append(os.path.join(args.lib, "libsnapfoamFoamCoupling.so"))
