@@ -17,6 +17,14 @@
 #                          compared (the U^2 scaling the continuation rests on, measured: 8.2%
 #                          on this laminar Re 50-100 case, bounded at 10%; continuationTest.py SCALING)
 #   continuation.scalingSnap  the same on snapCase at 1.5 and 3 m/s (0.37%, bounded at 2%)
+#   continuation.loopVsContinuation.synthetic  (no tools, ~5 s) scripts/compareLoopContinuation.py on
+#                          a made-up diagram and two loops whose answers are known by construction
+#                          (branches, oscillation between and within steps and about a branch, folds
+#                          against brackets, refusals naming the file)
+#   continuation.loopVsContinuation.recorded   (no tools, ~5 s) the same on snapCase's committed lagged
+#                          loop and continuation (tests/foamCoupling/loopVsContinuation/)
+#   continuation.foldAccuracy  (no tools, < 1 s) the committed snapCase folds against the fine velocity
+#                          loop's brackets (0.5 m/s; whether the error bar covers it is reported)
 #   continuation.study     snapCase with build/apps/shellContinuation, to the end: the snap-through
 #                          and snap-back folds against the velocity loop's brackets, a second run
 #                          without CFD, continuation.png (only once the shellContinuation target
@@ -43,6 +51,14 @@ continuation_test(inputs 60)
 continuation_test(driver 600 velocityLoopTools)
 continuation_test(scaling 300 velocityLoopTools)
 continuation_test(scalingSnap 300 velocityLoopTools)
+continuation_test(foldAccuracy 30)
+
+foreach(check synthetic recorded)
+  add_test(NAME foamCoupling.continuation.loopVsContinuation.${check}
+    COMMAND ${SNAPFOAM_LOOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/loopVsContinuation/loopVsContinuationTest.py ${check}
+            --work ${CMAKE_CURRENT_BINARY_DIR}/continuation/loopVsContinuation)
+  set_tests_properties(foamCoupling.continuation.loopVsContinuation.${check} PROPERTIES TIMEOUT 120)
+endforeach()
 
 # The end-to-end study needs the C++ tool: a fixture that checks the built
 # shellContinuation (a missing one fails the study instead of dropping it; the

@@ -35,10 +35,15 @@ Usage: continuationTest.py <check> --work DIR [--apps BUILD/apps --lib BUILD/src
             the differences of every c, drag and lift included, are printed
   scalingSnap  the same on snapCase at 1.5 and 3 m/s (the case of `study`)
   study     snapCase end to end with build/apps/shellContinuation: the study
-            completes; folds.json has a snap-through within the velocity loop's
-            bracket 2.5-3.0 m/s widened by 0.5 m/s and a snap-back within
-            1.5-2.0 m/s widened by 0.5 m/s; a second run does no new CFD (the
-            store's solves counted before and after); continuation.png exists
+            completes; folds.json has a snap-through and a snap-back each
+            within 0.5 m/s of the fine velocity loop's bracket (FINE_LOOP, with
+            where it comes from), and whether each fold's error bar reaches
+            that bracket is printed, with the frozen-load limit beside a fold
+            it does not (fold_accuracy says why); a second run does no new CFD
+            (the store's solves counted before and after); continuation.png exists
+  foldAccuracy  (no tools) the same fold check on the committed snapCase
+            continuation (tests/foamCoupling/loopVsContinuation/continuation),
+            and FINE_LOOP against its row of docs/benchmarks/velocitySchedule.csv
 
 Each check works in fresh copies in WORK/<check>; exit 0 on success, 1 with
 the reason on failure.
@@ -78,9 +83,18 @@ STUDY_TIMEOUT = 3000       # s, the whole study on snapCase (at most 25 solves o
 # catches a change of it, it does not confirm the scaling there.
 SCALING = {"scaling": ("loopCase", (1.0, 2.0), 0.10),
            "scalingSnap": ("snapCase", (1.5, 3.0), 0.02)}
-# snapCase, the velocity loop (snapLoopTest.py): snap-through between 2.5 and 3.0 m/s, back between 1.5 and 2.0
-SNAP_THROUGH = (2.5 - 0.5, 3.0 + 0.5)
-SNAP_BACK = (1.5 - 0.5, 2.0 + 0.5)
+# snapCase, the fine velocity loop's snap brackets (m/s): the reference row
+# "adaptive-1-0.03125-g0" of docs/benchmarks/velocitySchedule.csv (docs/benchmarks.md,
+# "Velocity schedule"): scheme fixedPoint, adaptive schedule, nominal step 1 m/s, each
+# snap bisected to 1/32 m/s, coarse mesh, binaries of 60b7017, made by
+#     /usr/bin/python3 bench/velocitySchedule.py --out bench/results/velocitySchedule --apps "$SNAP/apps"
+# Each continuation fold must lie within ACCEPT_M_S of its bracket (the issue's acceptance);
+# whether its own error bar reaches the bracket is reported, not required (see fold_accuracy).
+FINE_LOOP = {"snapThrough": (2.625, 2.65625), "snapBack": (1.6875, 1.71875)}
+FINE_LOOP_ROW = ("adaptive-1-0.03125-g0", os.path.join(HERE, "..", "..", "docs", "benchmarks", "velocitySchedule.csv"))
+ACCEPT_M_S = 0.5
+# the snapCase continuation committed with the loop comparison (tests/foamCoupling/loopVsContinuation)
+RECORDED_FOLDS = os.path.join(HERE, "loopVsContinuation", "continuation", "folds.json")
 
 
 class Failure(Exception):
@@ -575,6 +589,73 @@ def do_scaling(args):
 
 
 # -- study (snapCase with shellContinuation) -------------------------------------------
+def bracket_distance(U, bracket):
+    lo, hi = sorted(bracket)
+    return 0.0 if lo <= U <= hi else min(abs(U - lo), abs(U - hi))
+
+
+def fold_accuracy(folds, path):
+    """Every snap-through and snap-back fold of folds.json against the fine loop's
+    bracket: within ACCEPT_M_S (a Failure otherwise), and whether the fold's own
+    total error bar reaches the bracket (printed). Where it does not, the frozen-load
+    limit of the stretch ending at the fold is printed beside it: the velocity at
+    which that stretch's states stop being minima of the shell under their own load
+    frozen (branches.csv frozenLoadBarrier_J falls to 0), beyond which only the
+    aerodynamic stiffness -lambda dc/dq holds them. A loop solves the shell under a
+    frozen load at every update, so it cannot follow a stretch past that limit;
+    a gap between fold and loop there is the model's dc/dq, which the error bar
+    (the model's value error, the remeshing noise, the mesh bias) does not contain."""
+    from compareLoopContinuation import Continuation, InputError   # scripts/ (on sys.path)
+    try:
+        cont = Continuation(os.path.join(os.path.dirname(path), "branches.csv"))
+    except InputError as e:
+        cont, why = None, str(e)
+    report = []
+    for kind, bracket in FINE_LOOP.items():
+        found = [f for f in folds.get("folds") or [] if f.get("kind") == kind]
+        check(found, f"{path}: no {kind} fold (the fine loop has one in {bracket} m/s)")
+        best = min(found, key=lambda f: bracket_distance(f["U"], bracket))
+        d = bracket_distance(best["U"], bracket)
+        bar = (best.get("errorBar_m_s") or {}).get("total")
+        check(d <= ACCEPT_M_S, f"{path}: {kind} fold at {best['U']:.3f} m/s is {d:.3f} m/s from the fine loop's "
+                               f"bracket {bracket[0]}-{bracket[1]} m/s (more than {ACCEPT_M_S})")
+        covered = bar is not None and d <= bar
+        line = (f"{kind}: fold {best['U']:.3f} +- {bar if bar is None else round(bar, 3)} m/s, fine loop "
+                f"{bracket[0]}-{bracket[1]} m/s: {d:.3f} m/s off (<= {ACCEPT_M_S}: ok); "
+                f"{'within' if covered else 'NOT within'} its error bar")
+        if not covered:
+            if cont is None:
+                line += f" (no frozen-load limit: {why})"
+            else:
+                limit, note = cont.frozen_load_limit(best)
+                line += (f"; frozen-load limit of its stretch {limit[0]:.3f}-{limit[1]:.3f} m/s, "
+                         f"{bracket_distance(0.5 * (limit[0] + limit[1]), bracket):.3f} m/s from the fine loop"
+                         if limit else f"; {note}")
+        report.append(line)
+    for line in report:
+        print(f"fold accuracy: {line}")
+    return report
+
+
+def check_fine_loop_row():
+    """FINE_LOOP as written is the reference row of the committed table (so a
+    regenerated table that moved is noticed here)."""
+    variant, path = FINE_LOOP_ROW
+    with open(path, newline="") as f:
+        row = next((r for r in csv.DictReader(f) if r["variant"] == variant), None)
+    check(row is not None, f"{path}: no row {variant}")
+    got = {"snapThrough": tuple(sorted((float(row["snapThroughLow"]), float(row["snapThroughHigh"])))),
+           "snapBack": tuple(sorted((float(row["snapBackLow"]), float(row["snapBackHigh"]))))}
+    check(got == {k: tuple(sorted(v)) for k, v in FINE_LOOP.items()},
+          f"{path} row {variant} has brackets {got}, FINE_LOOP says {FINE_LOOP}")
+
+
+def do_fold_accuracy(args):
+    check_fine_loop_row()
+    with open(RECORDED_FOLDS) as f:
+        fold_accuracy(json.load(f), RECORDED_FOLDS)
+
+
 def do_study(args):
     env = tool_environment(args.lib)
     case = fresh_copy(args, SNAP_CASE, "study/snapCase")
@@ -599,10 +680,7 @@ def do_study(args):
                                                           "expected a snapThrough and a snapBack")
     through = [f["U"] for f in kinds["snapThrough"]]
     back = [f["U"] for f in kinds["snapBack"]]
-    check(any(SNAP_THROUGH[0] <= U <= SNAP_THROUGH[1] for U in through),
-          f"snap-through at {through} m/s, not within the loop's 2.5-3.0 m/s widened by 0.5 ({SNAP_THROUGH})")
-    check(any(SNAP_BACK[0] <= U <= SNAP_BACK[1] for U in back),
-          f"snap-back at {back} m/s, not within the loop's 1.5-2.0 m/s widened by 0.5 ({SNAP_BACK})")
+    fold_accuracy(folds, os.path.join(out_dir, "folds.json"))
     check(os.path.isfile(os.path.join(out_dir, "continuation.png")), "no continuation.png")
     # A second run: the same diagram from the store, no new CFD
     status, out2 = run_driver(case, env, apps=apps, timeout=STUDY_TIMEOUT)
@@ -616,7 +694,7 @@ def do_study(args):
 
 
 CHECKS = {"store": do_store, "plot": do_plot, "inputs": do_inputs, "driver": do_driver, "scaling": do_scaling,
-          "scalingSnap": do_scaling, "study": do_study}
+          "scalingSnap": do_scaling, "study": do_study, "foldAccuracy": do_fold_accuracy}
 
 
 def main():
