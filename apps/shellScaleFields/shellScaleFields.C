@@ -45,6 +45,7 @@ Usage
 #include "volFields.H"
 #include "surfaceFields.H"
 #include "IOobjectList.H"
+#include "dlLibraryTable.H"
 
 #include "dictionaryReading.H"
 
@@ -123,6 +124,14 @@ int main(int argc, char *argv[])
             << exit(FatalError);
     }
     const scalar r = to/from;
+
+    // Patch types of other libraries (wall functions, ...) are read and
+    // written back as they are, as generic patch fields (as mapFields and
+    // foamFormatConvert do): only the internal values change
+    if (!runTime.libs().open(fileName("libgenericPatchFields.so")))
+    {
+        FatalErrorInFunction << "cannot load libgenericPatchFields.so" << exit(FatalError);
+    }
 
     runTime.setTime(instant(0, "0"), 0);
     fvMesh mesh
