@@ -7,7 +7,8 @@
                                        errors and wall time; and the case's present
                                        settings with their own error bars
     chooseSettings.py [CASE] --write   the same, and the chosen settings written into
-                                       system/velocityLoop, system/controlDict
+                                       system/velocityLoop (with the velocity step:
+                                       step, fineStep), system/controlDict
                                        (shellForces window, tolerance) and
                                        constant/shellProperties (airyOrder)
 
@@ -44,6 +45,7 @@ def fmt_error(k, v):
 
 def describe(s):
     sched = s["schedule"] + (f" (snapResolution {s['snapResolution']:g} m/s)" if s["schedule"] == "adaptive" else "")
+    sched += f", step {s['step']:g} m/s (fineStep {s['fineStep']:g})"
     return (f"meshLevel {s['meshLevel']}, scheme {s['scheme']} at fixedPointTolerance {s['fixedPointTolerance']:g}, "
             f"stopping rule window {s['window']} tolerance {s['tolerance']:g}, airyOrder {s['airyOrder']}, "
             f"schedule {sched}")

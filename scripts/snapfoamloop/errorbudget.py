@@ -29,20 +29,32 @@ machine, 2 cores; docs/benchmarks.md names the runs):
   value, and the iterations against the case's rule (from a uniform start).
 - Airy order: the tip-load thresholds against order 20 (docs/benchmarks.md,
   "Accuracy against cost"; the build cost is milliseconds at every order).
-- velocity schedule: the snap velocity's bracket. uniform: half the largest
-  step (the bracket's midpoint); adaptive: half snapResolution; plus half the
-  relative error of the generalised forces times Umax (a fold velocity
-  scales as sqrt(F/c)). Cost: the uniform schedule's velocities plus, for
-  adaptive, the bisection of two snaps (log2(step / snapResolution) solves
-  each), an upper estimate (a loop without a snap bisects nothing).
+- velocity schedule and velocity step: the snap velocity's bracket. uniform:
+  half the largest step (the bracket's midpoint); adaptive: half
+  snapResolution; plus half the relative error of the generalised forces
+  times Umax (a fold velocity scales as sqrt(F/c)). The step (step and
+  fineStep together, the case's scaled by STEP_SCALES: never larger than the
+  measured loop's, whose robustness at larger steps is not measured) sets the
+  number of velocities of either schedule. velocitySchedule.json (bench/
+  velocitySchedule.py, the snapping test case) checks the bracket model: a
+  snap independent of the path of steps to it is inside every bracket, so
+  half a bracket bounds the midpoint's error; where a measured bracket
+  misses the reference's, the distance is added to the bar (0 today). Cost:
+  the schedule's velocities (plus, for adaptive, the bisection of two snaps,
+  log2(step / snapResolution) solves each, an upper estimate: a loop without
+  a snap bisects nothing), each at the measured loop's cost per velocity
+  times (step / the measured loop's step)^a, a fitted over the uniform rows of
+  the same table (a smaller step starts each velocity closer to its state).
 
 Errors of independent sources are added (a bound, not a root sum of squares).
 None is an unknown: a budget that needs it is not met."""
+import functools
 import itertools
 import json
 import math
 import os
 import re
+import types
 
 from . import foamdict
 
@@ -61,6 +73,8 @@ MOVING_MESH_FLOOR_COST = 321.0 / 186.0  # same run: iterations at tolerance 1e-4
 AIRY = {2: (25.9026, 14.1526), 4: (25.8668, 14.3037), 6: (25.8691, 14.3076), 8: (25.8716, 14.3058),
         12: (25.8719, 14.3057), 20: (25.8720, 14.3057)}
 ACCURACY_KEYS = ("drag", "lift", "generalisedForces", "snapVelocity", "thresholds")
+STEP_SCALES = (1.0, 0.5, 0.2, 0.1)     # candidate steps: the case's step and fineStep times these
+MEASURED_LOOP_STEP = 5.0               # m/s: step of the loop record loops/loop-movingMesh.json (fineStep 2.5)
 
 
 class BudgetError(RuntimeError):
@@ -95,6 +109,36 @@ class Tables:
         # the moving-mesh loop (coarse, np 2, quiet machine): its wall time over its velocities
         velocities = _load(os.path.join("loops", "loop-movingMesh.json"))["steps"]
         self.loop_wall_per_velocity = loops["totals"]["movingMesh"]["wall_s"] / velocities
+        self.bracket_miss, self.step_cost_exponent, self.schedule_notes = \
+            self._schedule(_load("velocitySchedule.json"))
+
+    @staticmethod
+    def _schedule(vs):
+        """(how far the reference's snap brackets lie outside another
+        schedule's, at most, in m/s; the exponent a of the cost per velocity
+        against the step; notes) from the velocity-schedule study."""
+        rows = [r for r in vs["rows"] if r.get("finished")]
+        ref = next((r for r in rows if r["variant"] == vs["reference"]), None)
+        if ref is None:
+            raise BudgetError(f"velocitySchedule.json: no finished reference schedule {vs['reference']}")
+        miss = 0.0
+        for r in rows:
+            for key in ("snapThroughBracket", "snapBackBracket"):
+                lo, hi = sorted(r[key])
+                rlo, rhi = sorted(ref[key])
+                miss = max(miss, lo - rlo, rhi - hi)
+        # cost per velocity of the uniform schedules: wall / steps against the step h, a log-log fit
+        pts = [(math.log(float(r["variant"].split("-")[1])), math.log(r["wall_s"] / r["steps"]))
+               for r in rows if r["variant"].startswith("uniform-") and r.get("steps")]
+        a = 0.0
+        if len(pts) >= 2:
+            mx = sum(x for x, _ in pts) / len(pts)
+            my = sum(y for _, y in pts) / len(pts)
+            a = sum((x - mx) * (y - my) for x, y in pts) / sum((x - mx) ** 2 for x, _ in pts)
+        a = max(a, 0.0)   # never a smaller step dearer per velocity than the measured one (not measured)
+        notes = (f"velocitySchedule.json: every bracket within {miss:g} m/s of the reference's; cost per velocity "
+                 f"~ step^{a:.2f} over {len(pts)} uniform schedules")
+        return max(miss, 0.0), a, notes
 
     @staticmethod
     def _mesh_errors(mesh):
@@ -255,14 +299,15 @@ def predict(tables, settings):
     F = errors["generalisedForces"]
     half_bracket = 0.5 * (settings["snapResolution"] if settings["schedule"] == "adaptive"
                           else max(settings["fineStep"], settings["step"]))
-    errors["snapVelocity"] = None if F is None else 0.5 * F * settings["Umax"] + half_bracket
+    errors["snapVelocity"] = None if F is None else 0.5 * F * settings["Umax"] + half_bracket + tables.bracket_miss
     order = settings["airyOrder"]
     ref = AIRY[20]
     near = max((o for o in AIRY if o <= order), default=None)
     errors["thresholds"] = None if near is None else max(abs(AIRY[near][0] / ref[0] - 1),
                                                           abs(AIRY[near][1] / ref[1] - 1))
-    cost = [tables.mesh_cost.get(level), coupling["cost"], stop["cost"] if stop else None]
-    velocities = settings["velocities"]
+    cost = [tables.mesh_cost.get(level), coupling["cost"], stop["cost"] if stop else None,
+            (settings["step"] / MEASURED_LOOP_STEP) ** tables.step_cost_exponent]
+    velocities = velocity_count(settings)
     if settings["schedule"] == "adaptive":
         velocities += 2 * math.ceil(math.log2(max(settings["step"], settings["fineStep"])
                                               / settings["snapResolution"]))
@@ -272,18 +317,43 @@ def predict(tables, settings):
     return {"errors": errors, "wall_s": wall}
 
 
+def velocity_count(settings):
+    """Velocities of the loop's schedule with these step, fineStep, Umax,
+    fineUp and fineDown (LoopConfig.schedule itself); settings without the
+    ranges: their 'velocities'."""
+    if "fineUp" not in settings:
+        return settings["velocities"]
+    return _velocity_count(settings["step"], settings["fineStep"], settings["Umax"], tuple(settings["fineUp"]),
+                           tuple(settings["fineDown"]))
+
+
+@functools.lru_cache(maxsize=None)
+def _velocity_count(step, fineStep, Umax, fineUp, fineDown):
+    # a choice predicts thousands of candidates with a few schedules
+    from .config import LoopConfig
+    ns = types.SimpleNamespace(step=step, fineStep=fineStep, Umax=Umax, fineUp=list(fineUp), fineDown=list(fineDown))
+    return len(LoopConfig.schedule(ns))
+
+
+def _round_step(v):
+    return float(f"{v:.3g}")
+
+
 def candidates(tables, base):
     """Every combination of the measured settings, on top of the case's `base`."""
     levels = [lv for lv in LEVELS if lv in tables.mesh_cost]
     rules = sorted(tables.stopping)
     orders = [o for o in AIRY if 4 <= o <= 12]
     schedules = [("uniform", None), ("adaptive", 0.5), ("adaptive", 0.25), ("adaptive", 0.125)]
-    for lv, coupling, rule, order, (kind, res) in itertools.product(levels, sorted(tables.coupling), rules,
-                                                                   orders, schedules):
+    steps = [(_round_step(base["step"] * f), _round_step(base["fineStep"] * f)) for f in STEP_SCALES]
+    for lv, coupling, rule, order, (kind, res), (step, fine) in itertools.product(
+            levels, sorted(tables.coupling), rules, orders, schedules, steps):
         s = dict(base, meshLevel=lv, scheme=coupling[0], fixedPointTolerance=coupling[1], window=rule[0],
-                 tolerance=rule[1], airyOrder=order, schedule=kind)
+                 tolerance=rule[1], airyOrder=order, schedule=kind, step=step, fineStep=fine)
         if kind == "adaptive":
-            s["snapResolution"] = min(res, s["fineStep"])
+            if res > fine:
+                continue   # a bracket no finer than the step: the uniform schedule's
+            s["snapResolution"] = res
         yield s
 
 
@@ -319,7 +389,7 @@ def choose(tables, budget, base):
 
 
 KNOBS = ("meshLevel", "scheme", "fixedPointTolerance", "window", "tolerance", "airyOrder", "schedule",
-         "snapResolution")
+         "snapResolution", "step", "fineStep")
 
 
 def changes(a, b):
@@ -354,7 +424,8 @@ def case_settings(case):
             "window": int(window), "tolerance": float(tolerance), "airyOrder": int(a.group(2)),
             "schedule": cfg.schedule_kind, "snapResolution": cfg.snapResolution,
             "foldGuidance": cfg.foldGuidance, "step": cfg.step, "fineStep": cfg.fineStep,
-            "Umax": cfg.Umax, "velocities": len(cfg.schedule())}
+            "Umax": cfg.Umax, "fineUp": list(cfg.fineUp), "fineDown": list(cfg.fineDown),
+            "velocities": len(cfg.schedule())}
 
 
 def _set(text, key, value, path):
@@ -375,16 +446,17 @@ def _drop(text, key):
 def apply(case, s):
     """Write the settings of s that differ from the case's into system/velocityLoop
     (meshLevel, scheme, fixedPointTolerance, schedule, snapResolution,
-    foldGuidance), the shellForces block of system/controlDict (window,
+    foldGuidance, step, fineStep), the shellForces block of system/controlDict (window,
     tolerance) and constant/shellProperties (airyOrder). An unchanged file is
     not touched (system/controlDict is part of the stored flow solves' key)."""
     now = case_settings(case)
     diff = {k for k in KNOBS + ("foldGuidance",) if s.get(k) != now.get(k)}
-    if diff & {"meshLevel", "scheme", "fixedPointTolerance", "schedule", "snapResolution", "foldGuidance"}:
+    if diff & {"meshLevel", "scheme", "fixedPointTolerance", "schedule", "snapResolution", "foldGuidance", "step",
+               "fineStep"}:
         path = os.path.join(case, "system", "velocityLoop")
         with open(path) as f:
             text = f.read()
-        for key in ("meshLevel", "scheme", "fixedPointTolerance", "schedule"):
+        for key in ("meshLevel", "scheme", "fixedPointTolerance", "schedule", "step", "fineStep"):
             if key in diff:
                 text = _set(text, key, f"{s[key]:g}" if isinstance(s[key], float) else s[key], path)
         if s["schedule"] == "adaptive":

@@ -124,6 +124,7 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/continuation.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/jobs.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/report.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/flowHardCases.cmake)
+include(${CMAKE_CURRENT_SOURCE_DIR}/velocityStep.cmake)
 
 # bench/turbulenceModel.py's kOmegaSST variant of the case, read back by OpenFOAM (seconds).
 add_test(NAME foamCoupling.turbulenceVariant
