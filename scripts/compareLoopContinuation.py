@@ -68,7 +68,11 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 PYTHON = "/usr/bin/python3"
 KINDS = {"up": "snapThrough", "down": "snapBack"}
 ACCEPT_M_S = 0.5          # the acceptance: a fold within 0.5 m/s of the loop
-REVERSAL = 0.005          # scaled arclength: a step back along a stretch larger than this is a reversal
+# scaled arclength: a step back along a stretch larger than this is a reversal. A consistent
+# loop's states scatter about the continuation's by up to 0.011 in these units on snapCase
+# (movingMesh, docs/results/movingMeshVsContinuation-snapCase.csv: remeshing noise and the
+# model's error), so two of its states can seem to step back by twice that and no more.
+REVERSAL = 0.02
 BARRIER_ZERO = 0.0        # frozenLoadBarrier_J at or below this: not a strict frozen-load minimum
 
 
@@ -146,7 +150,7 @@ class Continuation:
         folds_json = os.path.join(folder, "folds.json")
         self.folds_json = folds_json if os.path.isfile(folds_json) else None
         self.folds = []
-        self.cost = None
+        self.cost = self.flow_solves = self.bistable = None
         if self.folds_json:
             with open(folds_json) as f:
                 data = json.load(f)
@@ -396,8 +400,8 @@ def compare(loop, cont, references):
         "loop": {"record": loop.loop_csv, "scheme": loop.steps[0]["scheme"] if loop.steps else None,
                  "steps": len(loop.steps), "flowSolves": rec.get("flowSolves")},
         "continuation": {"branches": cont.branches_csv, "folds": cont.folds_json,
-                         "flowSolves": getattr(cont, "flow_solves", None),
-                         "bistableInterval_m_s": getattr(cont, "bistable", None),
+                         "flowSolves": cont.flow_solves,
+                         "bistableInterval_m_s": cont.bistable,
                          "stretches": [{"id": s["id"], "branch": s["branch"], "stable": s["stable"],
                                         "U_range_m_s": s["U_range"], "name": s["name"]} for s in cont.stretches]},
         "coordinates": cont.names,

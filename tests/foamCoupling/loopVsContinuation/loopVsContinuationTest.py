@@ -30,7 +30,10 @@ recorded   the committed records of snapCase (this folder: lagged/ is the
            landing is on the stretch of the continuation's fold's landing
            state (checked here by the sign of the largest coordinate, q4 > 0
            opened, < 0 curled, from the csv); the snap-through fold is the
-           folds.json one. Prints the comparison.
+           folds.json one; the steps reported as moving back along their branch
+           are those where loop.csv's q1 turns against its trend (q1 falls
+           along both stable stretches); no alternation between branches (the
+           loop's branch column changes twice). Prints the comparison.
 Usage: loopVsContinuationTest.py <synthetic|recorded> --work DIR"""
 import argparse
 import csv
@@ -230,6 +233,25 @@ def do_recorded(work):
         same = (float(rows[step]["q4"]) > 0) == (landing[-1] > 0)
         check(s["sameLanding"] == same, f"{kind}: sameLanding {s['sameLanding']}, but the loop's q4 "
                                         f"{rows[step]['q4']} and the landing's {landing[-1]} say {same}")
+    # Oscillation about a branch, found here from loop.csv alone: q1 falls monotonically along
+    # both stable stretches of this diagram (28.7 -> 4.1 curled, 1.5 -> 0.2 opened), so within a
+    # sweep on one loop branch a q1 moving against the sweep's trend by more than 2% of its
+    # range is the state stepping back along its branch.
+    steps = [rows[k] for k in sorted(rows)]
+    span = max(float(r["q1"]) for r in steps) - min(float(r["q1"]) for r in steps)
+    expected = []
+    for a, b, c in zip(steps, steps[1:], steps[2:]):
+        if not (a["direction"] == b["direction"] == c["direction"] and a["branch"] == b["branch"] == c["branch"]):
+            continue
+        d1, d2 = float(b["q1"]) - float(a["q1"]), float(c["q1"]) - float(b["q1"])
+        if d1 * d2 < 0 and abs(d2) > 0.02 * span:
+            expected.append(int(c["step"]))
+    got = [e["step"] for e in summary["oscillation"]["aboutBranch"]]
+    check(expected and got == expected, f"steps moving back along their branch: the tool {got}, loop.csv's q1 {expected}")
+    changes = sum(a["branch"] != b["branch"] for a, b in zip(steps, steps[1:]))
+    check(changes == 2, f"loop.csv's branch changes {changes} times: this check expects the two snaps only")
+    check(not summary["oscillation"]["betweenSteps"] and not summary["oscillation"]["withinSteps"],
+          f"alternation between branches reported: {summary['oscillation']}; loop.csv's branch changes twice")
     for ext in (".csv", ".png"):
         check(os.path.getsize(out + ext) > 0, f"no {out + ext}")
 
