@@ -111,6 +111,7 @@ Usage
 #include "shellMeshMotion.H"
 #include "dictionaryReading.H"
 #include "shellModelDictionary.H"
+#include "fixedPointSettings.H"
 
 #include "fvCFD.H"
 #include "timeControlFunctionObject.H"
@@ -129,52 +130,22 @@ namespace sh = ::snapfoam::shell;
 namespace
 {
 
-struct couplingSettings
+// The shell update's settings are the fixed point's (fixedPointSettings,
+// one reader for both schemes), the rest this solver's
+struct couplingSettings : Foam::shellCoupling::fixedPointSettings
 {
-    Foam::word accelerator;
-    sh::AcceleratorOptions acceleratorOptions;
-    sh::CouplingOptions options;
-    Foam::word minimiser;
     Foam::label couplingInterval = 20;
     Foam::label firstCoupling = 40;
     Foam::label maxCouplings = 30;
     Foam::label maxIterations = 1500;
 };
 
-// The bounds of scripts/snapfoamloop/config.py (the driver reads the same
-// entries from system/velocityLoop, which shellCoupling #includes): stated
-// here too, so that a case run without the driver is held to them
-constexpr Foam::scalar maxFixedPointTolerance = 10;   // config.py: fixedPointTolerance maximum=10.0
-constexpr Foam::label maxLoadIncrements = 10000;      // config.py: MAX_LOAD_INCREMENTS (shellStep's
-                                                      // continuation step cap fails beyond)
-
-// FatalIOError naming the entry when value > maximum
-template<class Type>
-void requireAtMost(const Foam::dictionary& dict, const Foam::word& key, const Type value, const Type maximum)
-{
-    if (value > maximum)
-    {
-        FatalIOErrorInFunction(dict)
-            << "Entry '" << key << "' in dictionary " << dict.name() << ": value " << value
-            << " is above its maximum " << maximum << Foam::nl << Foam::exit(Foam::FatalIOError);
-    }
-}
-
 couplingSettings readCouplingSettings(const Foam::dictionary& dict)
 {
     using namespace Foam;
     using namespace Foam::shellCoupling;
     couplingSettings s;
-    s.accelerator = readWord(dict, "accelerator", wordList({"constant", "aitken", "IQN-ILS"}));
-    s.acceleratorOptions.initialRelaxation = readPositiveScalar(dict, "initialRelaxation");
-    s.acceleratorOptions.maxColumns = int(readPositiveLabel(dict, "maxColumns"));
-    s.options.tolerance = readPositiveScalar(dict, "fixedPointTolerance");
-    requireAtMost(dict, "fixedPointTolerance", s.options.tolerance, maxFixedPointTolerance);
-    const label loadIncrements = readPositiveLabel(dict, "loadIncrements");
-    requireAtMost(dict, "loadIncrements", loadIncrements, maxLoadIncrements);
-    s.options.step.loadIncrements = int(loadIncrements);
-    s.minimiser = readWord(dict, "minimiser", wordList({"newton", "lbfgs"}));
-    if (s.minimiser == "lbfgs") s.options.step.minimiser = sh::Minimiser::NloptLbfgs;
+    static_cast<fixedPointSettings&>(s) = readFixedPointSettings(dict);
     s.couplingInterval = readPositiveLabel(dict, "couplingInterval");
     s.firstCoupling = readPositiveLabel(dict, "firstCoupling");
     s.maxCouplings = readPositiveLabel(dict, "maxCouplings");
@@ -188,15 +159,6 @@ couplingSettings readCouplingSettings(const Foam::dictionary& dict)
             << "Entry 'firstCoupling' " << s.firstCoupling << " in dictionary " << dict.name()
             << " is not below 'maxIterations' " << s.maxIterations
             << ": the solve would end without a shell update" << nl << exit(FatalIOError);
-    }
-    try
-    {
-        s.acceleratorOptions.validate();
-        s.options.validate();
-    }
-    catch (const sh::InputError& e)
-    {
-        FatalIOErrorInFunction(dict) << e.what() << nl << exit(FatalIOError);
     }
     return s;
 }

@@ -64,6 +64,14 @@ void FixedPointAccelerator::recordStep(const Eigen::VectorXd& dx, const Eigen::V
     lastRelaxation_ = rn > 0.0 ? dx.norm() / rn : 0.0;
 }
 
+void FixedPointAccelerator::shortenLastStep(double factor)
+{
+    SNAPFOAM_ASSERT(factor > 0.0 && factor <= 1.0, "fixed-point accelerator: a step shortened by a factor outside (0, 1]");
+    SNAPFOAM_ASSERT(dimension_ >= 0, "fixed-point accelerator: a step shortened before any step");
+    lastRelaxation_ *= factor;
+    shortened(factor);
+}
+
 void FixedPointAccelerator::resetBase()
 {
     dimension_ = -1;
@@ -118,10 +126,14 @@ public:
     }
     std::string name() const override { return "aitken"; }
 
+protected:
+    // The factor the next secant starts from is the one applied
+    void shortened(double factor) override { w_ *= factor; }
+
 private:
     bool hasPrevious_ = false;
     Eigen::VectorXd previous_;  ///< r_{k-1}
-    double w_ = 0;              ///< w_{k-1}, as used (clamped)
+    double w_ = 0;              ///< w_{k-1}, as applied (clamped, then shortened)
 };
 
 class InterfaceQuasiNewtonILS final : public FixedPointAccelerator {

@@ -32,6 +32,14 @@
 //
 // A restart() forgets the history (after a snap or a remesh makes the old
 // differences meaningless); the dimension is fixed between restarts.
+//
+// A caller may take only part of a step (ShellCouplingIteration stops short
+// of a fold) and says so with shortenLastStep(): Aitken's secant is the
+// change of residual over the step actually taken, so its next factor must
+// start from the factor actually applied, not the one proposed (with the
+// proposed one, the factor after a step shortened to s of itself is 1/s too
+// large). IQN-ILS needs nothing: its differences are of the residuals and
+// images measured at the loads actually used.
 #pragma once
 
 #include <Eigen/Core>
@@ -69,11 +77,17 @@ public:
                                  const Eigen::Ref<const Eigen::VectorXd>& image) = 0;
     /// Forget the history: the next step is x + w0 r.
     virtual void restart() = 0;
+    /// The last step was taken only `factor` (in (0, 1]) of the way from x_k
+    /// to the x_{k+1} next() returned, along the same line; the next call
+    /// gets that shortened load as its x. std::logic_error for a factor
+    /// outside (0, 1] or before any step.
+    void shortenLastStep(double factor);
     /// "constant", "aitken" or "IQN-ILS".
     virtual std::string name() const = 0;
 
     /// Effective relaxation of the last step, |x_{k+1} - x_k| / |H(x_k) - x_k|
-    /// (0 when the residual was 0, and before any step).
+    /// (0 when the residual was 0, and before any step), shortened ones as
+    /// taken.
     double lastRelaxation() const { return lastRelaxation_; }
     /// Secant pairs used in the last IQN-ILS step (0 for the other methods).
     int secantPairs() const { return secantPairs_; }
@@ -88,6 +102,8 @@ protected:
     void recordStep(const Eigen::VectorXd& dx, const Eigen::VectorXd& r);
     /// Forgets the dimension and the reported figures (for restart()).
     void resetBase();
+    /// What shortenLastStep means to the method (nothing by default).
+    virtual void shortened(double /*factor*/) {}
 
     AcceleratorOptions options_;
     double lastRelaxation_ = 0;

@@ -4,6 +4,7 @@
 #include "core/Error.hpp"
 
 #include <cmath>
+#include <sstream>
 #include <utility>
 
 namespace snapfoam::shell {
@@ -78,6 +79,7 @@ CouplingUpdate ShellCouplingIteration::update(const Eigen::Ref<const Eigen::Vect
     u.index = static_cast<int>(history_.size());
     u.state = q_;
     u.forces = forces;
+    u.load = load_;
     const StepResult full = step(forces);
     u.fullStep = full.q;
     u.fullStepSnaps = full.snapped;
@@ -100,6 +102,7 @@ CouplingUpdate ShellCouplingIteration::update(const Eigen::Ref<const Eigen::Vect
     const Eigen::VectorXd image = forces.cwiseProduct(scale_);
     Eigen::VectorXd target = accelerator_->next(x, image).cwiseQuotient(scale_);
     u.secantPairs = accelerator_->secantPairs();
+    const double proposedLength = scaledLoadNorm(target - load_);
 
     const double fullLength = scaledLoadNorm(forces - load_);
     StepResult s = target.isApprox(forces, 0.0) ? full : step(target);
@@ -116,6 +119,10 @@ CouplingUpdate ShellCouplingIteration::update(const Eigen::Ref<const Eigen::Vect
         u.snapLoadFraction = s.snapLoadFraction().value_or(0.0);
         // The history belongs to the old branch
         accelerator_->restart();
+    } else if (u.approaches > 0 && proposedLength > 0.0) {
+        // Taken short of the fold, along the proposed step: the accelerator
+        // goes on from the step actually taken (Aitken's next factor)
+        accelerator_->shortenLastStep(scaledLoadNorm(target - load_) / proposedLength);
     }
     u.relaxation = scaledLoadNorm(target - load_) / fullLength;
     u.next = s.q;
@@ -139,6 +146,42 @@ bool ShellCouplingIteration::diverging(double residual) const
 void ShellCouplingIteration::restart()
 {
     accelerator_->restart();
+}
+
+CouplingUpdate replay(ShellCouplingIteration& iteration, const std::vector<CouplingPass>& passes,
+                      double stateTolerance)
+{
+    if (passes.empty()) throw InputError("coupling replay: no pass to replay");
+    if (!iteration.history().empty())
+        throw InputError("coupling replay: the iteration has already made "
+                         + std::to_string(iteration.history().size()) + " updates (a replay starts afresh)");
+    CouplingUpdate last;
+    for (std::size_t k = 0; k < passes.size(); ++k) {
+        const CouplingPass& p = passes[k];
+        if (p.state.size() != iteration.state().size())
+            throw InputError("coupling replay: pass " + std::to_string(k) + " has a state of "
+                             + std::to_string(p.state.size()) + " coordinates, the kinematics "
+                             + std::to_string(iteration.state().size()));
+        for (Eigen::Index j = 0; j < p.state.size(); ++j)
+            requireFinite(p.state[j], "coupling replay: pass " + std::to_string(k) + " state coordinate "
+                                          + std::to_string(j));
+        // The forces belong to the recorded state: it must be where the
+        // replayed iteration stands, else they would be applied to another
+        // shape (a history made with other settings, another shell, or
+        // after a change of the code)
+        const double d = (p.state - iteration.state()).cwiseQuotient(iteration.scale()).norm();
+        if (!(d <= stateTolerance)) {
+            std::ostringstream msg;
+            msg << "coupling replay: the state of pass " << k << " is at scaled distance " << d
+                << " from " << (k == 0 ? "the start state" : "where the update of pass " + std::to_string(k - 1)
+                                                                 + " left the shell")
+                << " (at most " << stateTolerance
+                << "): the history was not made by this iteration (other settings, shell or start?)";
+            throw InputError(msg.str());
+        }
+        last = iteration.update(p.forces);
+    }
+    return last;
 }
 
 }  // namespace snapfoam::shell

@@ -2,11 +2,14 @@
 // The shell's side of a partitioned steady FSI iteration, without the flow:
 // given the generalised forces F the flow exerts on the current shape q_k,
 // say how far q_k is from being consistent with them and where the shell
-// goes next. A flow solver that moves its mesh with the shell (apps/
-// shellSimpleFoam) calls update() every few flow iterations.
+// goes next. The one implementation of the coupled update for both coupling
+// schemes that iterate: a flow solver that moves its mesh with the shell
+// (apps/shellSimpleFoam, scheme movingMesh) calls update() every few flow
+// iterations; the velocity loop's fixed point (scripts/snapfoamloop/
+// coupling.py, a fresh mesh per shape) replays its passes through replay()
+// below after every flow solve (apps/shellCouplingUpdate).
 //
-// The load is relaxed, not the shape, as in the velocity loop's fixed point
-// (scripts/snapfoamloop/coupling.py), so that every state handed to the flow
+// The load is relaxed, not the shape, so that every state handed to the flow
 // is an exact equilibrium of the shell under a load it reached along a load
 // path, and snaps are decided by that path (equilibria/QuasiStaticStep.hpp):
 //   residual r_k = |G(q_k) - q_k| (scaled coordinates), G(q_k) the
@@ -21,12 +24,16 @@
 // again around that shape; only a fold within foldAccept of the full step
 // (the branch cannot carry the flow's load however the step is relaxed) is
 // crossed: that is a snap, recorded, and the accelerator restarts on the new
-// branch. Converged: r_k < tolerance; then no move is proposed.
+// branch. The accelerator is told how much of its step was taken
+// (FixedPointAccelerator::shortenLastStep), so that Aitken's next factor
+// starts from the relaxation actually applied (the secant is over the step
+// taken). Converged: r_k < tolerance; then no move is proposed.
 // Diverged: r_k not finite, or r_k > 1 and r_k > divergenceFactor r_0 with
-// no snap since r_0 (r_0 the first residual of this iteration): the rule of
-// the velocity loop's fixed point (scripts/snapfoamloop/coupling.py
-// DIVERGENCE_FACTOR, the same value: tests/foamCoupling/movingMeshTest.py
-// compares them); then no move is proposed either. A scaled residual of 1
+// no snap since r_0 (r_0 the first residual of this iteration; the driver
+// applies the same rule over all of a velocity's movingMesh runs with
+// scripts/snapfoamloop/coupling.py DIVERGENCE_FACTOR, the same value:
+// tests/foamCoupling/movingMeshTest.py compares them); then no move is
+// proposed either. A scaled residual of 1
 // is a shape one coordinate scale away from its own equilibrium: no longer
 // a coupling that relaxation can still bring in.
 #pragma once
@@ -63,6 +70,7 @@ struct CouplingUpdate {
     bool fullStepSnaps = false;    ///< the unrelaxed step G(q_k) left the branch
     Eigen::VectorXd state;         ///< q_k (the shape the forces belong to)
     Eigen::VectorXd forces;        ///< F(q_k)
+    Eigen::VectorXd load;          ///< L_k, the load q_k carries
     Eigen::VectorXd fullStep;      ///< G(q_k)
     Eigen::VectorXd next;          ///< q_{k+1} (q_k when converged)
     Eigen::VectorXd nextLoad;      ///< L_{k+1} (L_k when converged)
@@ -115,5 +123,25 @@ private:
     Eigen::VectorXd load_;
     std::vector<CouplingUpdate> history_;
 };
+
+/// One pass of a recorded coupled iteration: the shape the flow was solved
+/// around and the generalised forces it gave there.
+struct CouplingPass {
+    Eigen::VectorXd state;
+    Eigen::VectorXd forces;
+};
+
+/// The iteration through recorded passes, for a caller that keeps no C++
+/// state between its flow solves (the velocity loop's fixed point, through
+/// apps/shellCouplingUpdate): update() with each pass's forces in turn and
+/// the last update returned. Everything an update depends on (state, load,
+/// the accelerator's history, the first residual and the snaps of the
+/// divergence rule) follows from the start state, the options and the
+/// forces, so the replay is the iteration that made the history, bit for
+/// bit. Checked: `iteration` has made no update yet (its start is pass 0's
+/// state), and every pass's state is where the replay stands (scaled
+/// distance <= stateTolerance); else InputError naming the pass.
+CouplingUpdate replay(ShellCouplingIteration& iteration, const std::vector<CouplingPass>& passes,
+                      double stateTolerance = 1e-12);
 
 }  // namespace snapfoam::shell
