@@ -38,6 +38,11 @@ Description
     and the store postProcessing/aeroStore/solves.json (samples with q, U,
     rho, lambda, forces, drag, lift, meshKey, kind). Writes
     postProcessing/continuation/{branches.csv, folds.json, requests.json},
+    and keeps what depends on the shell alone (unloaded states, opened
+    tip-load seeds, each solve's frozen-direction seeds) in
+    postProcessing/continuation/shellStates-<key>.json, reused by every later
+    round and run of the same shell model (key: a hash of the kinematics and
+    every coefficient of the energy; a thickness factor is another model),
     and with -thicknessFactors thicknessSweep.{csv,json}: the same study for
     a laminate of scaled thickness (A x f, D x f^3) on the stored solves, no
     new solve asked, saying where the stored solves do not cover the branches.
@@ -234,6 +239,47 @@ std::vector<sh::AerodynamicSample> readStore(const fileName& path, const bool ex
     return out;
 }
 
+// The shape-only states of one shell model (src/shell/aero/AeroShellStates.hpp),
+// kept in dir/shellStates-<key>.json: computed once per shell (about a minute
+// of CPU for the unloaded states at N = 9 or 36), then read back by every
+// later round, run and thickness factor of the same shell. A file that does
+// not parse or belongs to another model is recomputed (and said so).
+sh::AeroShellStates loadShellStates(const fileName& dir, const sh::ShellEnergyModel& model)
+{
+    const std::string key = sh::shellModelKey(model);
+    const fileName path = dir/("shellStates-" + key + ".json");
+    if (isFile(path))
+    {
+        try
+        {
+            std::ifstream is(path);
+            const sh::json::Json j = sh::json::Json::parse(is);
+            sh::AeroShellStates s = sh::aeroShellStatesFromJson(j, model.size(), path);
+            if (s.key == key)
+            {
+                Info<< "Shell states of this shell model read from " << path << " (computed once in "
+                    << s.seconds << " s; " << label(s.frozen.size()) << " solves' frozen-direction seeds)" << endl;
+                return s;
+            }
+            WarningInFunction << path << " holds the states of shell " << s.key.c_str() << ", not " << key.c_str()
+                << ": recomputed" << endl;
+        }
+        catch (const std::exception& e)
+        {
+            WarningInFunction << path << " is not readable (" << e.what() << "): recomputed" << endl;
+        }
+    }
+    sh::AeroShellStates s = sh::computeAeroShellStates(model);
+    Info<< "Shell states of this shell model computed in " << s.seconds << " s (" << label(s.unloaded.size())
+        << " unloaded, " << label(s.openedTipLoad.size()) << " opened tip-load seeds), kept in " << path << endl;
+    return s;
+}
+
+void saveShellStates(const fileName& dir, const sh::AeroShellStates& s)
+{
+    sh::json::writeFile(dir/("shellStates-" + s.key + ".json"), sh::aeroShellStatesJson(s));
+}
+
 void writeThicknessSweep(const fileName& dir, const sh::ShellEnergyModel& base, const shellCoupling::shellModelInputs& inputs,
                          const scalarList& factors, const std::vector<sh::AerodynamicSample>& samples,
                          sh::AeroelasticStudyOptions options)
@@ -250,7 +296,9 @@ void writeThicknessSweep(const fileName& dir, const sh::ShellEnergyModel& base, 
         p.stiffness.A *= f;
         p.stiffness.D *= f * f * f;
         const sh::ShellEnergyModel model(p, inputs.kinematics, inputs.airyOrder);
-        const sh::AeroelasticStudyResult r = sh::runAeroelasticStudy(model, samples, options);
+        sh::AeroShellStates states = loadShellStates(dir, model);
+        const sh::AeroelasticStudyResult r = sh::runAeroelasticStudy(model, samples, options, states);
+        saveShellStates(dir, states);
         const sh::AeroFold* through = nullptr;
         const sh::AeroFold* back = nullptr;
         for (const auto& fold : r.folds)
@@ -268,13 +316,20 @@ void writeThicknessSweep(const fileName& dir, const sh::ShellEnergyModel& base, 
             << cell(back, true) << ',';
         if (r.bistableInterval) csv << r.bistableInterval->first << ',' << r.bistableInterval->second;
         else csv << ',';
-        csv << ',' << r.folds.size() << ',' << r.branches.size() << ',' << (r.complete ? 1 : 0) << ','
+        // covered: the stored solves sample and explore every branch (no
+        // verification is asked in a sweep; folds.json-style verification
+        // status is in thicknessSweep.json)
+        csv << ',' << r.folds.size() << ',' << r.branches.size() << ',' << (r.covered ? 1 : 0) << ','
             << r.requests.size() << '\n';
         sh::json::Json e;
         e["thicknessFactor"] = f;
         e["snapThrough_m_s"] = through ? sh::json::number(through->point.velocity) : sh::json::Json(nullptr);
         e["snapBack_m_s"] = back ? sh::json::number(back->point.velocity) : sh::json::Json(nullptr);
-        e["covered"] = r.complete;
+        e["covered"] = r.covered;
+        e["complete"] = r.complete;
+        e["incomplete"] = r.incomplete;
+        e["unexploredSeeds"] = label(r.unexploredSeeds.size());
+        e["failedVerifications"] = r.failedVerifications;
         e["newSolvesNeeded"] = sh::json::Json::array();
         for (const auto& q : r.requests)
             e["newSolvesNeeded"].push_back({{"q", sh::json::array(q.q)}, {"U", q.velocity}, {"kind", q.kind},
@@ -382,7 +437,9 @@ int main(int argc, char* argv[])
                 << (g - F).cwiseProduct(s).norm() / F.cwiseProduct(s).norm() << nl << "End" << endl;
             return 0;
         }
-        const sh::AeroelasticStudyResult r = sh::runAeroelasticStudy(model, samples, options);
+        sh::AeroShellStates states = loadShellStates(outDir, model);
+        const sh::AeroelasticStudyResult r = sh::runAeroelasticStudy(model, samples, options, states);
+        saveShellStates(outDir, states);
         sh::writeAeroBranchesCsv(outDir/"branches.csv", model, r);
         sh::writeAeroFoldsJson(outDir/"folds.json", model, options, r);
         sh::writeAeroRequestsJson(outDir/"requests.json", r);

@@ -5,9 +5,6 @@
 #include "core/Json.hpp"
 #include "equilibria/Continuation.hpp"
 #include "equilibria/Equilibria.hpp"
-#include "equilibria/FrozenLoadStudy.hpp"
-#include "equilibria/LoadSweep.hpp"
-#include "equilibria/UnloadedStates.hpp"
 #include "loads/LoadModel.hpp"
 #include "numerics/SymmetricSpectrum.hpp"
 
@@ -48,6 +45,21 @@ void AeroelasticStudyOptions::validate() const
 }
 
 namespace {
+
+// A dead load mu Q, Q fixed: the aerodynamic load frozen at one state.
+class FrozenShape final : public LoadModel {
+public:
+    explicit FrozenShape(Eigen::VectorXd Q) : Q_(std::move(Q)) {}
+    Eigen::VectorXd forces(const Eigen::Ref<const Eigen::VectorXd>&) const override { return Q_; }
+    Eigen::MatrixXd forceJacobian(const Eigen::Ref<const Eigen::VectorXd>&) const override
+    {
+        return Eigen::MatrixXd::Zero(Q_.size(), Q_.size());
+    }
+    std::string name() const override { return "frozenLoad"; }
+
+private:
+    Eigen::VectorXd Q_;
+};
 
 // Everything a round needs about the shell, the model and the options.
 class Study {
@@ -142,6 +154,76 @@ public:
             else lowest = std::min(lowest, energy(e.q));
         }
         if (std::isfinite(lowest)) p.frozenLoadBarrier = lowest - here;
+    }
+    bool exhaustiveBarrier() const { return finder_.has_value(); }
+
+    // Any N: the equilibria of the frozen load mu Q (Q = lambda c(q) at this
+    // state) traced by continuation from the state (mu = 1) both ways; where
+    // the path crosses mu = 1 again it meets another equilibrium of the same
+    // frozen load (Newton-polished there): an unstable one is a saddle the
+    // barrier is measured to (the lowest), a stable one another stable state.
+    // Not exhaustive: equilibria off this path are not seen. Returns why not,
+    // when the trace fails.
+    std::optional<std::string> frozenLoadBarrierByPath(AeroBranchPoint& p) const
+    {
+        if (!p.stable) return std::nullopt;
+        const Eigen::VectorXd Q = p.lambda * aero_.forces(p.q);
+        const Eigen::VectorXd Qs = Q.cwiseProduct(scale_);
+        const FrozenShape load(Q);
+        const double lambdaMax = lambdaOf(options_.velocityMax);
+        const double muMax = std::clamp(4 * lambdaMax / std::max(p.lambda, 1e-300), 4.0, 1e3);
+        ContinuationOptions o;
+        o.lambdaMin = -muMax;
+        o.lambdaMax = muMax;
+        o.lambdaScale = std::max(1.0, muMax / 8);
+        o.initialStep = 0.02;
+        o.maxStep = 0.1;
+        o.maxSteps = 4000;
+        o.maxFolds = 4;
+        o.stopOnFailure = true;
+        auto energy = [&](const Eigen::VectorXd& q) { return model_.total().value(q) - Q.dot(q); };
+        const double here = energy(p.q);
+        double lowest = std::numeric_limits<double>::infinity();
+        std::vector<Eigen::VectorXd> found{p.q};
+        p.frozenLoadStableStates = 1;
+        std::string failure;
+        for (int direction : {+1, -1}) {
+            o.initialDirection = direction;
+            ContinuationResult r;
+            try {
+                r = continueEquilibria(model_, load, p.q, 1.0, o);
+            } catch (const std::exception& e) {
+                failure = e.what();
+                continue;
+            }
+            if (r.stopReason.rfind("failed: ", 0) == 0) failure = r.stopReason;
+            for (std::size_t i = 1; i < r.points.size(); ++i) {
+                const double a = r.points[i - 1].lambda - 1, b = r.points[i].lambda - 1;
+                if (!(a * b < 0)) continue;
+                Eigen::VectorXd x = (r.points[i - 1].q + a / (a - b) * (r.points[i].q - r.points[i - 1].q))
+                                        .cwiseQuotient(scale_);
+                bool converged = false;
+                for (int it = 0; it < 30 && !converged; ++it) {
+                    const Eigen::VectorXd R = energy_.gradient(x) - Qs;
+                    if (!R.allFinite()) break;
+                    converged = R.norm() < 1e-10 * (energy_.hessian(x).norm() * (x.norm() + 1) + Qs.norm());
+                    if (converged) break;
+                    x -= energy_.hessian(x).fullPivLu().solve(R);
+                }
+                if (!converged || !x.allFinite()) continue;
+                const Eigen::VectorXd q = x.cwiseProduct(scale_);
+                bool known = false;
+                for (const auto& f : found) known = known || (f - q).cwiseQuotient(scale_).norm() < 1e-6 * (1 + x.norm());
+                if (known) continue;
+                found.push_back(q);
+                const double smallest = smallestEigenvalue(energy_.hessian(x), "aeroelastic study: frozen-load Hessian");
+                if (smallest > 0) ++p.frozenLoadStableStates;
+                else lowest = std::min(lowest, energy(q));
+            }
+        }
+        if (std::isfinite(lowest)) p.frozenLoadBarrier = lowest - here;
+        if (!failure.empty() && !std::isfinite(lowest)) return failure;
+        return std::nullopt;
     }
 
     // Newton on grad E(q) = lambda c(q) at fixed lambda (scaled coordinates).
@@ -407,10 +489,24 @@ AeroelasticStudyResult runAeroelasticStudy(const ShellEnergyModel& model, const 
                                            const AeroelasticStudyOptions& options)
 {
     options.validate();
+    AeroShellStates states = computeAeroShellStates(model);
+    return runAeroelasticStudy(model, samples, options, states);
+}
+
+AeroelasticStudyResult runAeroelasticStudy(const ShellEnergyModel& model, const std::vector<AerodynamicSample>& samples,
+                                           const AeroelasticStudyOptions& options, AeroShellStates& states)
+{
+    options.validate();
+    if (states.key != shellModelKey(model))
+        throw InputError("aeroelastic study: the shell states given are of another shell model (key " + states.key
+                         + ", the model's " + shellModelKey(model) + ")");
+    if (states.unloaded.empty()) throw InputError("aeroelastic study: the shell states have no unloaded state");
     AeroelasticStudyResult out;
-    const UnloadedStates unloaded = findStableUnloadedStates(model);
-    out.unloaded = unloaded.states;
-    if (!unloaded.exhaustive) out.notes.push_back("unloaded states: " + unloaded.method);
+    out.unloaded = states.unloaded;
+    out.unloadedExhaustive = states.unloadedExhaustive;
+    out.unloadedMethod = states.unloadedMethod;
+    if (!states.unloadedExhaustive) out.notes.push_back("unloaded states: " + states.unloadedMethod);
+    for (const auto& n : states.notes) out.notes.push_back(n);
     out.samples = static_cast<int>(samples.size());
     const double Uref = std::clamp(options.velocityMax / 3, options.solveVelocityMin, options.velocityMax);
 
@@ -423,6 +519,7 @@ AeroelasticStudyResult runAeroelasticStudy(const ShellEnergyModel& model, const 
                                     "the unloaded shape at a second velocity: is F / (1/2 rho U^2) independent of U?"});
         }
         out.notes.push_back("no flow solve stored yet");
+        out.incomplete.push_back("no flow solve stored yet");
         return out;
     }
 
@@ -458,110 +555,147 @@ AeroelasticStudyResult runAeroelasticStudy(const ShellEnergyModel& model, const 
         if (auto e = study.extension(r, what)) out.requests.push_back(*e);
     }
 
-    // Seeds of other branches: each sample's forces frozen in direction give
-    // every equilibrium of the shell under that pattern (exhaustively); one
-    // point per frozen branch, corrected onto the model, not near a traced
-    // branch, starts a new trace (both directions of lambda).
+    // Seeds of other branches. A seed is an equilibrium of some load near the
+    // model's: corrected onto the model (Newton at its lambda) where the model
+    // is trusted and traced both ways when not near a known branch; where the
+    // model is not trusted it becomes a candidate for an "explore" solve.
     struct Candidate { Eigen::VectorXd q; double lambda; std::string what; };
     std::vector<Candidate> untrustedSeeds;
-    // First the states the flow would have to hold for the tunnel's flat shape:
-    // the opened branch of the tip-load problem (at F1, between and at F2) and
-    // the flat shell. Solved once each (any U: c does not depend on it), they
-    // say whether a flow load can point the way that holds them.
-    try {
-        const EquilibriumFinder finder(model);
-        const Eigen::VectorXd tip = shallowTipLoadDirection(model);
-        const BistabilityThresholds t = findBistabilityThresholds(model, finder, tip, 200.0, 401);
-        if (t.snapBack && t.snapThrough) {
-            const double F1 = t.snapBack->load, F2 = t.snapThrough->load;
-            for (const double F : {1.02 * F1, 0.5 * (F1 + F2), 0.98 * F2}) {
-                const EquilibriumSet set = finder.solve(F * tip);
-                // the opened states: stable, and not the curled branch's (the
-                // largest tip rotation among the stable ones)
-                double curled = -1e300;
-                for (const auto& o : set.equilibria)
-                    if (o.stable) curled = std::max(curled, study.tipRotation(o.q));
-                for (const auto& e : set.equilibria) {
-                    if (!e.stable || study.tipRotation(e.q) >= curled) continue;
-                    untrustedSeeds.insert(untrustedSeeds.begin(),
-                                          {e.q, study.lambdaOf(Uref), "the opened tip-load state at F = " + fmt(F) + " N"});
-                }
-            }
+    int seedsNotCorrected = 0;
+    const auto known = [&](const Eigen::VectorXd& q) {
+        for (const auto& b : out.branches)
+            if (study.distanceToBranch(q, b) < options.distinctBranchDistance) return true;
+        return false;
+    };
+    // Returns false when the model is not trusted at the seed (or Newton fails there).
+    const auto branchFromSeed = [&](const Eigen::VectorXd& guess, double lambda, const std::string& what) {
+        if (known(guess)) return true;
+        const auto q = study.equilibriumAt(guess, lambda);
+        if (!q) {
+            if (study.trusted(guess, lambda)) ++seedsNotCorrected;
+            return false;
         }
-    } catch (const std::exception& e) {
-        out.notes.push_back(std::string("no opened tip-load seeds: ") + e.what());
-    }
+        if (!study.trusted(*q, lambda)) return false;
+        if (known(*q)) return true;
+        const ContinuationResult up = study.trace(*q, lambda, +1);
+        const ContinuationResult down = study.trace(*q, lambda, -1);
+        out.branches.push_back(study.branchFrom(up, &down, static_cast<int>(out.branches.size()), what, out.folds));
+        if (auto e = study.extension(up, what)) out.requests.push_back(*e);
+        if (auto e = study.extension(down, what)) out.requests.push_back(*e);
+        return true;
+    };
+    // First the states the flow would have to hold for the tunnel's flat shape:
+    // the opened branch of the tip-load problem and the flat shell. Solved once
+    // each (any U: c does not depend on it), they say whether a flow load can
+    // point the way that holds them.
+    for (auto it = states.openedTipLoad.rbegin(); it != states.openedTipLoad.rend(); ++it)
+        untrustedSeeds.push_back({it->q, study.lambdaOf(Uref), it->what});
     untrustedSeeds.push_back({Eigen::VectorXd::Zero(model.size()), study.lambdaOf(Uref), "the flat shell"});
-    const std::size_t openedSeeds = untrustedSeeds.size();
+    // An explored solve the flow nearly holds (small misalignment at its
+    // holding velocity) is a start too: the branch through it, if the model
+    // there now knows it.
+    for (const auto& s : samples) {
+        if (s.kind != "explore") continue;
+        const auto [U, misalignment] = study.holding(s);
+        if (!std::isfinite(U) || misalignment > 0.5 || U > options.velocityMax) continue;
+        branchFromSeed(s.q, study.lambdaOf(U), "branch through the explored solve " + s.id + " (held at U = " + fmt(U)
+                                                   + " m/s, misalignment " + fmt(misalignment, 2) + ")");
+    }
+    // Each sample's forces frozen in direction: their equilibria (shape-only,
+    // kept in states.frozen between rounds).
     const double lambdaMax = study.lambdaOf(options.velocityMax);
     for (const auto& s : samples) {
-        FrozenLoadOptions fo;
-        fo.lambdaMin = 0;
-        fo.lambdaMax = lambdaMax;
-        fo.loadCount = 61;
-        FrozenLoadResult frozen;
-        try {
-            frozen = runFrozenLoadStudy(model, s.forces / s.lambda, fo);
-        } catch (const std::exception& e) {
-            const std::string note = std::string("no frozen-direction seeds: ") + e.what();
-            if (std::find(out.notes.begin(), out.notes.end(), note) == out.notes.end()) out.notes.push_back(note);
-            continue;
-        }
-        std::map<int, std::vector<const SweepPoint*>> byBranch;
-        for (const auto& p : frozen.sweep.points) byBranch[p.branch].push_back(&p);
-        for (const auto& [id, points] : byBranch) {
-            const SweepPoint& mid = *points[points.size() / 2];
-            bool known = false;
-            for (const auto& b : out.branches)
-                if (study.distanceToBranch(mid.state.q, b) < options.distinctBranchDistance) known = true;
-            if (known) continue;
-            const auto q = study.equilibriumAt(mid.state.q, mid.load);
-            if (!q || !study.trusted(*q, mid.load)) {
-                untrustedSeeds.push_back({mid.state.q, mid.load,
-                                          "an equilibrium of " + s.id + "'s load frozen in direction, at U = "
-                                              + fmt(study.velocityOf(mid.load)) + " m/s"});
-                continue;
-            }
-            for (const auto& b : out.branches)
-                if (study.distanceToBranch(*q, b) < options.distinctBranchDistance) known = true;
-            if (known) continue;
-            const std::string what = "branch seeded from " + s.id + "'s frozen-direction equilibria at U = "
-                                     + fmt(study.velocityOf(mid.load)) + " m/s";
-            const ContinuationResult up = study.trace(*q, mid.load, +1);
-            const ContinuationResult down = study.trace(*q, mid.load, -1);
-            out.branches.push_back(study.branchFrom(up, &down, static_cast<int>(out.branches.size()), what, out.folds));
-            if (auto e = study.extension(up, what)) out.requests.push_back(*e);
-            if (auto e = study.extension(down, what)) out.requests.push_back(*e);
+        const std::string key = frozenSeedsKey(s, lambdaMax);
+        auto found = states.frozen.find(key);
+        if (found == states.frozen.end())
+            found = states.frozen
+                        .emplace(key, computeFrozenDirectionSeeds(model, states, s, lambdaMax,
+                                                                  options.distinctBranchDistance))
+                        .first;
+        const FrozenDirectionSeeds& frozen = found->second;
+        if (!frozen.note.empty() && std::find(out.notes.begin(), out.notes.end(), frozen.note) == out.notes.end())
+            out.notes.push_back(frozen.note);
+        for (const auto& seed : frozen.seeds) {
+            const std::string what = "branch seeded from " + seed.what + " at U = " + fmt(study.velocityOf(seed.lambda))
+                                     + " m/s";
+            if (!branchFromSeed(seed.q, seed.lambda, what))
+                untrustedSeeds.push_back({seed.q, seed.lambda, seed.what + ", at U = "
+                                                                   + fmt(study.velocityOf(seed.lambda)) + " m/s"});
         }
     }
+    if (seedsNotCorrected > 0)
+        out.notes.push_back(std::to_string(seedsNotCorrected)
+                            + " seed(s) where the model is trusted gave no equilibrium of the model nearby (Newton "
+                              "from the seed at its lambda failed): solved as explore candidates like untrusted ones");
     // Explore where the model cannot say whether a seed is a branch: a few
     // solves, far from every sample and from each other, and only once the
     // branches already found are sampled (a seed is often a part of them that
     // their traces have not reached yet).
-    if (!out.requests.empty()) untrustedSeeds.clear();
+    const bool pendingExtension = !out.requests.empty();
     int explored = 0;
     for (const auto& s : samples) explored += s.kind == "explore";
     std::vector<Eigen::VectorXd> chosen;
-    for (std::size_t k = 0; k < untrustedSeeds.size(); ++k) {
-        const Candidate& c = untrustedSeeds[k];
-        // The opened and flat seeds are solved even where the model claims trust
-        // (it may extrapolate there from the curled branch alone).
-        if (k >= openedSeeds && study.trusted(c.q, c.lambda)) continue;
-        if (explored + static_cast<int>(chosen.size()) >= options.maxExploreSamples) {
-            out.notes.push_back("exploration budget (maxExploreSamples " + std::to_string(options.maxExploreSamples)
-                                + ") spent: " + std::to_string(untrustedSeeds.size())
-                                + " frozen-direction seeds where the model is not trusted were not explored");
-            break;
+    bool budgetSpent = false;
+    if (!pendingExtension)
+        for (std::size_t k = 0; k < untrustedSeeds.size(); ++k) {
+            const Candidate& c = untrustedSeeds[k];
+            // The opened and flat seeds are solved even where the model claims trust
+            // (it may extrapolate there from the curled branch alone); the others
+            // are here because the model is not trusted at them or failed there.
+            // One solve informs the model within about trustRadius: closer seeds share it.
+            if (study.distanceToSamples(c.q) < options.trustRadius) continue;
+            bool near = false;
+            for (const auto& q : chosen) near = near || (q - c.q).cwiseQuotient(scale).norm() < options.trustRadius;
+            for (const auto& u : out.unexploredSeeds)
+                near = near || (u.q - c.q).cwiseQuotient(scale).norm() < options.trustRadius;
+            if (near) continue;
+            if (!chosen.empty()) break;  // one a round: the next seeds are judged with its answer
+            if (budgetSpent || explored >= options.maxExploreSamples) {
+                budgetSpent = true;
+                out.unexploredSeeds.push_back({c.q, study.velocityOf(c.lambda), c.what});
+                continue;
+            }
+            chosen.push_back(c.q);
+            out.requests.push_back({c.q, std::max(options.solveVelocityMin, study.velocityOf(c.lambda)), "explore",
+                                    c.what + ": can the flow hold it? another branch?"});
         }
-        // One solve informs the model within about trustRadius: closer seeds share it.
-        if (study.distanceToSamples(c.q) < options.trustRadius) continue;
-        bool near = false;
-        for (const auto& q : chosen) near = near || (q - c.q).cwiseQuotient(scale).norm() < options.trustRadius;
-        if (near) continue;
-        if (!chosen.empty()) break;  // one a round: the next seeds are judged with its answer
-        chosen.push_back(c.q);
-        out.requests.push_back({c.q, std::max(options.solveVelocityMin, study.velocityOf(c.lambda)), "explore",
-                                c.what + ": can the flow hold it? another branch?"});
+    if (!out.unexploredSeeds.empty()) {
+        out.notes.push_back("exploration budget (maxExploreSamples " + std::to_string(options.maxExploreSamples)
+                            + ") spent: " + std::to_string(out.unexploredSeeds.size())
+                            + " seed(s) far from every solve, where the model is not trusted, were not explored "
+                              "(listed in unexploredSeeds)");
+        out.incomplete.push_back(std::to_string(out.unexploredSeeds.size()) + " unexplored seed(s)");
+    }
+
+    // The frozen-load barrier where the exhaustive search does not apply: by
+    // the frozen-load path at a few stable points of each branch.
+    if (study.exhaustiveBarrier()) {
+        out.barrierMethod = "exhaustive (every equilibrium of the frozen load), at every stable point";
+    } else if (options.barrierPointsPerBranch > 0) {
+        int computed = 0, failed = 0;
+        std::string reason;
+        for (auto& b : out.branches) {
+            std::vector<AeroBranchPoint*> stable;
+            for (auto& p : b.points)
+                if (p.stable) stable.push_back(&p);
+            const std::size_t n = std::min<std::size_t>(static_cast<std::size_t>(options.barrierPointsPerBranch),
+                                                        stable.size());
+            for (std::size_t i = 0; i < n; ++i) {
+                AeroBranchPoint& p = *stable[n == 1 ? 0 : i * (stable.size() - 1) / (n - 1)];
+                if (p.frozenLoadStableStates > 0) continue;  // the same point twice
+                ++computed;
+                if (auto why = study.frozenLoadBarrierByPath(p)) { ++failed; reason = *why; }
+            }
+        }
+        out.barrierMethod = "the frozen-load path traced by continuation from the state (not exhaustive: equilibria "
+                            "off that path are not seen), at up to " + std::to_string(options.barrierPointsPerBranch)
+                            + " stable points per branch (" + std::to_string(computed)
+                            + " points); empty elsewhere";
+        if (failed)
+            out.notes.push_back("frozen-load barrier: the trace failed at " + std::to_string(failed) + " of "
+                                + std::to_string(computed) + " points (" + reason + ")");
+    } else {
+        out.barrierMethod = "not computed (barrierPointsPerBranch 0 and no exhaustive search for this energy)";
     }
 
     // Verification, once the branches are sampled.
@@ -581,11 +715,17 @@ AeroelasticStudyResult runAeroelasticStudy(const ShellEnergyModel& model, const 
         }
     }
     for (const auto& t : targets) {
+        // A solve verifies a point when it is at that shape and velocity: within
+        // verifyMatchDistance (scaled) and 1% in U, and for a fold also within
+        // the fold's error bar (a fold that moved by more than its bar since the
+        // solve was asked is not verified by it).
+        double window = std::max(0.01 * t.p.velocity, 0.02);
+        if (t.fold) window = std::min(window, std::max(t.fold->error.total, 0.02));
         const AerodynamicSample* best = nullptr;
         double bestDistance = 1e300;
         for (const auto& s : samples) {
             if (s.kind != "verify") continue;
-            if (std::abs(s.velocity - t.p.velocity) > std::max(0.01 * t.p.velocity, 0.02)) continue;
+            if (std::abs(s.velocity - t.p.velocity) > window) continue;
             const double d = (s.q - t.p.q).cwiseQuotient(scale).norm();
             if (d < bestDistance) { bestDistance = d; best = &s; }
         }
@@ -602,16 +742,40 @@ AeroelasticStudyResult runAeroelasticStudy(const ShellEnergyModel& model, const 
                 t.fold->residual = v.residual;
                 t.fold->verificationSample = best->id;
             }
+            if (!v.passed)
+                out.failedVerifications.push_back(t.what + ": " + best->id + " at U = " + fmt(best->velocity)
+                                                  + " m/s has the coupled residual " + fmt(v.residual, 3)
+                                                  + " > verifyTolerance " + fmt(options.verifyTolerance, 3));
             out.verifications.push_back(v);
-        } else if (sampled && options.requestVerification) {
+            continue;
+        }
+        std::ostringstream why;
+        why << t.what << " at U = " << std::setprecision(4) << t.p.velocity << " m/s: ";
+        if (best)
+            why << "the nearest verify solve within " << window << " m/s (" << best->id << ") is "
+                << std::setprecision(3) << bestDistance << " away (verifyMatchDistance " << options.verifyMatchDistance
+                << ")";
+        else
+            why << "no verify solve within " << std::setprecision(3) << window << " m/s";
+        out.unverifiedTargets.push_back(why.str());
+        if (sampled && options.requestVerification)
             out.requests.push_back({t.p.q, t.p.velocity, "verify",
                                     t.what + ": a direct flow solve at the predicted shape and U = "
                                         + fmt(t.p.velocity) + " m/s"});
-        }
     }
 
     classifyFolds(out, study, options);
-    out.complete = out.requests.empty();
+    bool onlyVerify = true;
+    for (const auto& q : out.requests) onlyVerify = onlyVerify && q.kind == "verify";
+    out.covered = onlyVerify && out.unexploredSeeds.empty() && !pendingExtension;
+    int otherRequests = 0;
+    for (const auto& q : out.requests) otherRequests += q.kind != "verify";
+    if (otherRequests) out.incomplete.push_back(std::to_string(otherRequests) + " flow solve(s) requested to extend or explore");
+    if (!out.unverifiedTargets.empty())
+        out.incomplete.push_back(std::to_string(out.unverifiedTargets.size()) + " verification target(s) without a matching solve");
+    if (!out.failedVerifications.empty())
+        out.incomplete.push_back(std::to_string(out.failedVerifications.size()) + " failed verification(s)");
+    out.complete = out.requests.empty() && out.incomplete.empty();
     return out;
 }
 
@@ -692,6 +856,8 @@ void writeAeroFoldsJson(const std::string& path, const ShellEnergyModel& model, 
 {
     json::Json j;
     j["complete"] = r.complete;
+    j["covered"] = r.covered;
+    j["incomplete"] = r.incomplete;
     j["coordinates"] = json::Json::array();
     for (const auto& t : model.kinematics().terms()) j["coordinates"].push_back(t.name);
     j["stability"] = "stable: every eigenvalue of K = Hess E - lambda dc/dq has a positive real part (no divergence; "
@@ -772,6 +938,16 @@ void writeAeroFoldsJson(const std::string& path, const ShellEnergyModel& model, 
                   {"noiseVariance", r.hyperparameters.noiseVariance},
                   {"forcesNoise", r.forcesNoise.size() ? json::array(r.forcesNoise) : json::Json::array()}};
     j["pendingRequests"] = r.requests.size();
+    j["unexploredSeeds"] = json::Json::array();
+    for (const auto& u : r.unexploredSeeds)
+        j["unexploredSeeds"].push_back({{"q", json::array(u.q)}, {"U", json::number(u.velocity)}, {"what", u.what}});
+    j["failedVerifications"] = r.failedVerifications;
+    j["unverifiedTargets"] = r.unverifiedTargets;
+    j["unloaded"] = json::Json::array();
+    for (const auto& q : r.unloaded) j["unloaded"].push_back(json::array(q));
+    j["unloadedExhaustive"] = r.unloadedExhaustive;
+    j["unloadedMethod"] = r.unloadedMethod;
+    j["frozenLoadBarrierMethod"] = r.barrierMethod;
     j["notes"] = r.notes;
     json::writeFile(path, j);
 }
@@ -780,6 +956,7 @@ void writeAeroRequestsJson(const std::string& path, const AeroelasticStudyResult
 {
     json::Json j;
     j["complete"] = r.complete;
+    j["incomplete"] = r.incomplete;
     j["requests"] = json::Json::array();
     for (const auto& q : r.requests) j["requests"].push_back(requestJson(q));
     json::writeFile(path, j);
@@ -802,7 +979,15 @@ std::string summariseAeroelasticStudy(const AeroelasticStudyResult& r)
            << "\n";
     for (const auto& [a, b] : r.bistableIntervals) os << "  bistable between " << a << " and " << b << " m/s\n";
     for (const auto& n : r.notes) os << "  note: " << n << "\n";
-    os << (r.complete ? "complete" : std::to_string(r.requests.size()) + " flow solves requested") << "\n";
+    for (const auto& v : r.failedVerifications) os << "  verification FAILED: " << v << "\n";
+    for (const auto& u : r.unexploredSeeds)
+        os << "  unexplored seed: " << u.what << " (U = " << u.velocity << " m/s)\n";
+    if (r.complete) os << "complete\n";
+    else {
+        os << "NOT complete (" << r.requests.size() << " flow solves requested)";
+        for (std::size_t i = 0; i < r.incomplete.size(); ++i) os << (i ? "; " : ": ") << r.incomplete[i];
+        os << "\n";
+    }
     return os.str();
 }
 

@@ -22,6 +22,7 @@
 // damping, which a quasi-static model does not have.
 #pragma once
 
+#include "aero/AeroShellStates.hpp"
 #include "aero/AerodynamicModel.hpp"
 #include "model/ShellEnergyModel.hpp"
 
@@ -55,6 +56,11 @@ struct AeroelasticStudyOptions {
     double meshForceBias = 0;        ///< the mesh's generalised forces are low by this fraction (mesh study)
     double meshForceBiasUncertainty = 0;  ///< its uncertainty (fraction)
     bool requestVerification = true; ///< false: report verification only from solves already stored
+    /// Where the energy lacks the structure of the exhaustive search (any N,
+    /// clamp, support), the frozen-load barrier comes from the frozen-load path
+    /// traced by continuation from the state (one trace per point): at this
+    /// many stable points per branch, evenly spread (0: none).
+    int barrierPointsPerBranch = 8;
     GaussianProcessOptions process;
     void validate() const;           ///< throws InputError naming the entry
 };
@@ -73,9 +79,10 @@ struct AeroBranchPoint {
     /// to the lowest unstable equilibrium of the shell under the load frozen at
     /// this state (lambda c(q) held fixed: "the barrier of the frozen load", a
     /// turbulent gust must supply it); NaN when that load has no other
-    /// equilibrium or the state is unstable.
+    /// equilibrium or the state is unstable, or where it was not computed
+    /// (AeroelasticStudyResult::barrierMethod says which points have it).
     double frozenLoadBarrier = std::numeric_limits<double>::quiet_NaN();
-    int frozenLoadStableStates = 0;       ///< stable equilibria of that frozen load (1: monostable)
+    int frozenLoadStableStates = 0;       ///< stable equilibria of that frozen load found (1: monostable)
 };
 
 struct AeroBranch {
@@ -151,14 +158,35 @@ struct AeroSolveResidual {
     double misalignment = 0;
 };
 
+/// A seed of another branch that no solve has looked at: where the model is
+/// not trusted and the exploration budget is spent (complete stays false).
+struct AeroUnexploredSeed {
+    Eigen::VectorXd q;
+    double velocity = 0;  ///< m/s, of the seed's load
+    std::string what;
+};
+
 struct AeroelasticStudyResult {
     std::vector<Eigen::VectorXd> unloaded;     ///< stable equilibria at lambda = 0
+    bool unloadedExhaustive = false;
+    std::string unloadedMethod;
     std::vector<AeroBranch> branches;
     std::vector<AeroFold> folds;
     std::vector<AeroRequest> requests;         ///< the solves still needed
     std::vector<AeroVerification> verifications;
     std::vector<AeroSolveResidual> solveResiduals;  ///< one per stored solve
-    bool complete = false;                     ///< no request left
+    /// Nothing left to do: no request, no unexplored seed, every verification
+    /// target matched by a solve (within verifyMatchDistance, and for a fold
+    /// within its error bar in U) that passed. `incomplete` says why not.
+    bool complete = false;
+    /// The branches are sampled and explored (no request other than verify,
+    /// no unexplored seed): what a sweep on stored solves calls covered.
+    bool covered = false;
+    std::vector<std::string> incomplete;
+    std::vector<AeroUnexploredSeed> unexploredSeeds;
+    std::vector<std::string> failedVerifications;  ///< target: residual above verifyTolerance
+    std::vector<std::string> unverifiedTargets;    ///< targets without a matching verify solve
+    std::string barrierMethod;                 ///< how frozenLoadBarrier was computed, and where
     /// m/s: the first velocity interval with two or more stable states (from
     /// the traced branches, to 0.05 m/s), and all of them.
     std::optional<std::pair<double, double>> bistableInterval;
@@ -171,9 +199,15 @@ struct AeroelasticStudyResult {
 };
 
 /// Throws InputError for bad options or samples, ConvergenceError when the
-/// unloaded state or a continuation fails.
+/// unloaded state or a continuation fails. Computes the shell's states itself.
 AeroelasticStudyResult runAeroelasticStudy(const ShellEnergyModel& model, const std::vector<AerodynamicSample>& samples,
                                            const AeroelasticStudyOptions& options);
+/// The same with the shape-only states given (computeAeroShellStates, or
+/// read back from a cache): InputError when their key is not the model's.
+/// The frozen-direction seeds of samples not yet in states.frozen are
+/// computed and added (so the caller can store them for the next round).
+AeroelasticStudyResult runAeroelasticStudy(const ShellEnergyModel& model, const std::vector<AerodynamicSample>& samples,
+                                           const AeroelasticStudyOptions& options, AeroShellStates& states);
 
 /// branches.csv: branch,point,lambda,U,<coordinates>,drag,lift,dragSd,liftSd,
 /// tipRotation_deg,stable,smallestRealPart,complexPair,modelError,
