@@ -21,8 +21,12 @@ MAX_FIXED_POINT = 100       # flow solves at one velocity
 MAX_LOAD_INCREMENTS = 10000     # shellStep fails beyond (its continuation step cap)
 MAX_NP = 256
 MAX_REMESHES = 100          # fresh meshes per velocity (scheme movingMesh)
+MAX_COLUMNS = 1000          # IQN-ILS secant pairs (it keeps at most one per coordinate anyway)
+# The accelerators of the shell update (src/shell/coupling/FixedPointAccelerator.hpp),
+# the same for fixedPoint (apps/shellCouplingUpdate) and movingMesh (apps/shellSimpleFoam)
+ACCELERATORS = ("constant", "aitken", "IQN-ILS")
 
-KEYS = ("Umax", "step", "fineStep", "fineUp", "fineDown", "schedule", "snapResolution", "foldGuidance", "scheme", "initialRelaxation",
+KEYS = ("Umax", "step", "fineStep", "fineUp", "fineDown", "schedule", "snapResolution", "foldGuidance", "scheme", "accelerator", "maxColumns", "initialRelaxation",
         "fixedPointTolerance", "maxFixedPointIterations", "stallWindow", "loadIncrements",
         "minimiser", "np", "meshLevel", "maxRemeshes")
 
@@ -99,6 +103,8 @@ class LoopConfig:
                                              "(the uniform schedule's snaps are bracketed by its steps); delete it")
             self.snapResolution = self.foldGuidance = None
         self.scheme = e.word("scheme", ("lagged", "fixedPoint", "movingMesh"))
+        self.accelerator = e.word("accelerator", ACCELERATORS)
+        self.maxColumns = e.integer("maxColumns", minimum=1, maximum=MAX_COLUMNS)
         self.relaxation = e.number("initialRelaxation", positive=True, maximum=1.0)
         self.tolerance = e.number("fixedPointTolerance", positive=True, maximum=10.0)
         self.maxFixedPoint = e.integer("maxFixedPointIterations", minimum=1, maximum=MAX_FIXED_POINT)

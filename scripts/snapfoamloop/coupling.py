@@ -2,31 +2,40 @@
 """Coupling schemes behind one interface: advance(U, q_n) -> Outcome.
 
 FixedPoint   at every velocity, iterate shape -> flow -> shape to the
-             coupled equilibrium, a fresh mesh per shape, with Aitken
-             relaxation (the plain iteration alternates between two shapes
-             from ~30 m/s on).
+             coupled equilibrium, a fresh mesh per shape, the load relaxed
+             by the accelerator of system/velocityLoop (constant, aitken or
+             IQN-ILS; the plain iteration alternates between two shapes from
+             ~30 m/s on).
 LaggedStep   the paper's scheme: the flow at U around the previous shape q_n
              gives forces F(q_n, U), held over the step; one shell step. At a
              snap (the step jumps to another branch) that velocity is solved
              again on the new shape with the fixed point until consistent.
 
-The fixed point relaxes the load, not the shape, so that every iterate is
-an exact equilibrium of the shell on a branch it reached along a load path.
-Pass k: x_k is the equilibrium of the load L_k it carries (L_0 = grad E(q_n),
-x_0 = q_n for the fixed-point scheme); the flow around x_k gives F(x_k); the
-residual is r_k = |G(x_k) - x_k| in scaled coordinates, with G(x_k) the
-equilibrium reached from x_k under F(x_k). The next load is
-L_{k+1} = L_k + omega_k (F(x_k) - L_k), omega_k by Aitken on the load
-residual F(x_k) - L_k (scaled force units), and x_{k+1} the equilibrium
-reached from x_k along the straight load path L_k -> L_{k+1} (shellStep).
-If that path meets a fold well inside the full step F(x_k) - L_k, the step
-stops short of the fold (FOLD_APPROACH of the way; shell steps only, no
-flow solve) and the next pass looks again with the flow around that
-shape: the iteration leaves a branch only when the fold lies within
-FOLD_ACCEPT of the full step, i.e. when the branch cannot carry the flow's
-load at this velocity however the step is relaxed. Such a crossing is a snap event (pass,
-load fraction, from, to); Aitken and the stall test restart on the new
-branch, whose residuals are the only ones the stall test then judges.
+The fixed point's shell update is shellSimpleFoam's (movingMesh): one
+implementation, src/shell/coupling/ShellCouplingIteration, which this
+module reaches through apps/shellCouplingUpdate after every flow solve
+(Scheme.update: the start state and every pass's state and forces are
+replayed, so no C++ state is kept between the solves), with the settings
+of system/velocityLoop (accelerator, maxColumns, initialRelaxation,
+fixedPointTolerance, loadIncrements, minimiser) read by the same reader.
+It relaxes the load, not the shape, so that every iterate is an exact
+equilibrium of the shell on a branch it reached along a load path. Pass
+k: x_k is the equilibrium of the load L_k it carries (L_0 = grad E(x_0),
+x_0 = q_n for the fixed-point scheme); the flow around x_k gives F(x_k);
+the residual is r_k = |G(x_k) - x_k| in scaled coordinates, with G(x_k)
+the equilibrium reached from x_k under F(x_k). The next load L_{k+1} is
+the accelerator's from L_k and F(x_k) (scaled force units), and x_{k+1}
+the equilibrium reached from x_k along the straight load path
+L_k -> L_{k+1}. If that path meets a fold well inside the full step
+F(x_k) - L_k, the step stops short of the fold (shell steps only, no flow
+solve; Aitken goes on from the relaxation so applied) and the next pass
+looks again with the flow around that shape: the iteration leaves a
+branch only when the fold lies within reach of the full step, i.e. when
+the branch cannot carry the flow's load at this velocity however the step
+is relaxed (CouplingOptions foldAccept, foldApproach, maxApproach). Such a
+crossing is a snap event (pass, load fraction, from, to); the accelerator
+and the stall test restart on the new branch, whose residuals are the
+only ones the stall test then judges.
 
 Whether the velocity snapped is decided from the reported state, not from
 the events (an iteration may snap and snap back): the state is on the
@@ -42,8 +51,8 @@ A fixed point ends
               that way;
   capped      maxFixedPointIterations reached while still improving;
   diverged    r_k not finite, or above 1 and 10 times the first residual
-              with no snap in between: a CouplingError (the loop stops, the
-              finished steps are kept).
+              with no snap in between (the update's rule): a CouplingError
+              (the loop stops, the finished steps are kept).
 A stalled or capped fixed point reports the pass with the smallest residual
 (its equilibrium G(x_k) and the forces F(x_k) that made it), converged false,
 and the spread (min..max) of drag, lift and the generalised forces over its
@@ -52,19 +61,20 @@ last stallWindow + 1 solves as the error bar; the loop goes on.
 MovingMesh   (the default of cases/aileron) one coupled solve per
              velocity, the mesh moving with the shell (apps/shellSimpleFoam);
              see its docstring. It ends diverged by the same rule as the
-             fixed point (diverging() below, DIVERGENCE_FACTOR; the solver's
-             ShellCouplingIteration states it in C++ with the same factor,
-             which its record carries and tests/foamCoupling/movingMeshTest.py
+             fixed point, ShellCouplingIteration's, in each run, and by
+             diverging() below over all of a velocity's runs (remeshes
+             included; DIVERGENCE_FACTOR, the C++ factor, which the solver's
+             record carries and tests/foamCoupling/movingMeshTest.py
              compares), a CouplingError too.
 
 The continuation in lambda = 1/2 rho U^2 (scripts/continuationStudy.py)
 samples the flow at chosen shapes instead of following one branch."""
+import json
 import math
 import os
+import subprocess
 
-FOLD_ACCEPT = 0.05       # a fold within this fraction of the full load step F(x) - L(x) is crossed (the snap)
-FOLD_APPROACH = 0.9      # otherwise the step stops at this fraction of the way to the fold
-MAX_APPROACH = 8         # shell steps tried per pass (a path that folds again nearer is taken shorter)
+UPDATE_TOOL = "shellCouplingUpdate"   # apps/: the shell update of the fixed point
 BRANCH_TOLERANCE = 1e-6   # scaled distance: the same equilibrium, found again by the load path
 
 
@@ -77,9 +87,11 @@ DIVERGENCE_FACTOR = 10.0  # the same in src/shell/coupling/ShellCouplingIteratio
 
 
 def diverging(residuals, snapped):
-    """The divergence rule: the latest scaled residual not finite, or above 1
-    and above DIVERGENCE_FACTOR times the first, with no snap among the
-    updates (a new branch: the first residual says nothing about it)."""
+    """The divergence rule of ShellCouplingIteration, over updates of several
+    of its runs (movingMesh remeshes: snapfoamloop/movingmesh.py): the latest
+    scaled residual not finite, or above 1 and above DIVERGENCE_FACTOR times
+    the first, with no snap among the updates (a new branch: the first
+    residual says nothing about it)."""
     r = residuals[-1]
     if not math.isfinite(r):
         return True
@@ -161,75 +173,80 @@ class Scheme:
         return (not back["snapped"]) and scaled_norm([a - b for a, b in zip(back["q"], q_n)],
                                                      back["scale"]) < BRANCH_TOLERANCE
 
+    def update(self, start, history):
+        """The shell update of the last pass of `history` ([{"state", "forces"}],
+        the first state `start`): apps/shellCouplingUpdate replays the passes
+        through ShellCouplingIteration with the settings of the shell case's
+        system/velocityLoop (the case's, copied by the context) and writes the
+        update (its keys: the tool's description). A tool that fails, or a
+        record without the update, is a CouplingError."""
+        folder = os.path.join(self.ctx.shell_case, "coupling")
+        os.makedirs(folder, exist_ok=True)
+        path, out = os.path.join(folder, "history.json"), os.path.join(folder, "update.json")
+        with open(path, "w") as f:
+            json.dump({"start": list(start), "passes": history}, f)
+        if os.path.exists(out):
+            os.remove(out)
+        tool = os.path.join(self.ctx.apps, UPDATE_TOOL)
+        args = [tool, "-case", self.ctx.shell_case, "-history", path, "-output", out]
+        try:
+            p = subprocess.run(args, capture_output=True, text=True, cwd=self.ctx.shell_case,
+                               env=dict(os.environ, PWD=self.ctx.shell_case))
+        except OSError as e:
+            raise CouplingError(f"cannot run {tool}: {e.strerror}") from None
+        if p.returncode != 0:
+            raise CouplingError(f"{UPDATE_TOOL} failed:\n" + (p.stdout + p.stderr)[-2000:])
+        try:
+            with open(out) as f:
+                u = json.load(f)
+            for key in ("residual", "converged", "diverged", "fullStep", "fullStepSnaps", "next", "relaxation",
+                        "approaches", "snapped", "snapLoadFraction", "firstResidual"):
+                u[key]
+        except (OSError, ValueError, KeyError) as e:
+            raise CouplingError(f"{UPDATE_TOOL} wrote no usable {out}: {e}") from None
+        return u
+
     def fixed_point(self, out, U, q_n, x0, tag, first_pass):
         """Load-relaxed fixed point; see the module's docstring."""
         x = list(x0)
-        load = self.ctx.load_of(x)           # the load x carries: x is its exact equilibrium
-        omega, prev_rho = self.cfg.relaxation, None
         passes = []
+        history = []                          # what the update replays: every pass's state and forces
         for i in range(self.cfg.maxFixedPoint):
             k = first_pass + i
             r, solve = self._solve(out, x, U, f"{tag}.fp{i}", k)
-            full = self.ctx.shell(x, r.forces)          # G(x): the unrelaxed step, for the residual
-            norm = scaled_norm([a - b for a, b in zip(full["q"], x)], full["scale"])
-            solve.update(snapped=bool(full["snapped"]), residual=norm)
+            history.append({"state": list(x), "forces": list(r.forces)})
+            u = self.update(x0, history)
+            full = {"q": u["fullStep"], "snapped": bool(u["fullStepSnaps"])}   # G(x): the unrelaxed step
+            norm = float("nan") if u["residual"] is None else u["residual"]   # null: not finite
+            solve.update(snapped=full["snapped"], residual=norm)
             out.residuals.append(norm)
             passes.append((k, x, r, full, norm))
             self.ctx.log(f"    pass {k}: residual {norm:.3g} (tolerance {self.cfg.tolerance:g})"
                          f"{', the full step leaves the branch' if full['snapped'] else ''}")
-            if norm < self.cfg.tolerance:
+            if u["converged"]:
                 self._accept(out, U, q_n, passes, len(passes) - 1)
                 out.consistent, out.converged, out.end = True, True, "converged"
                 return out
-            first = out.residuals[0]
-            if diverging(out.residuals, bool(out.snap_events)):
+            if u["diverged"]:
+                first = float("nan") if u["firstResidual"] is None else u["firstResidual"]
                 raise CouplingError(f"fixed point at U = {U} m/s diverged: scaled residual {norm:.3g} after "
                                     f"{i + 1} solves (first {first:.3g})")
             if stalled(out.residuals[out.residuals_branch_start:], self.cfg.stallWindow):
                 break
-            # Aitken on the load residual rho = (F(x) - L(x)), in scaled force units.
-            scale = full["scale"]
-            rho = [(f - l) * s for f, l, s in zip(r.forces, load, scale)]
-            if prev_rho is not None:
-                d = [a - b for a, b in zip(rho, prev_rho)]
-                dd = sum(v * v for v in d)
-                if dd > 0:
-                    omega = -omega * sum(p * v for p, v in zip(prev_rho, d)) / dd
-                    omega = min(1.0, max(0.05, omega))
-            # A relaxed load that crosses a fold of the branch: where the fold
-            # lies well inside the step, stop short of it (FOLD_APPROACH of the
-            # way) and look again with the flow around that shape; only a fold
-            # within FOLD_ACCEPT of the full step F(x) - L(x), i.e. a branch
-            # that cannot carry the flow's load however the step is relaxed,
-            # is crossed: that is the snap.
-            if omega == 1.0:   # the unrelaxed step: already taken, as G(x)
-                target, step = list(r.forces), full
-            else:
-                target = [l + omega * (f - l) for l, f in zip(load, r.forces)]
-                step = self.ctx.shell(x, target)
-            for _ in range(MAX_APPROACH):
-                if not step["snapped"]:
-                    break
-                reach = omega * float(step.get("snapLoadFraction") or 0.0)
-                if reach <= FOLD_ACCEPT:
-                    break
-                self.ctx.log(f"    pass {k}: omega {omega:.3g} crosses a fold at {reach:.3g} of the full step: "
-                             f"stopping at {FOLD_APPROACH * reach:.3g}")
-                omega = FOLD_APPROACH * reach
-                target = [l + omega * (f - l) for l, f in zip(load, r.forces)]
-                step = self.ctx.shell(x, target)
-            if step["snapped"]:
+            if u["approaches"] and not u["snapped"]:
+                self.ctx.log(f"    pass {k}: the relaxed load meets a fold well inside the full step: stopping "
+                             f"short of it (relaxation {u['relaxation']:.3g} of the full step, "
+                             f"{u['approaches']} shortened step(s))")
+            if u["snapped"]:
                 # The relaxed load path left the branch at a fold: the shell
                 # snaps there. The residual history belongs to the old branch.
-                out.snap_events.append({"pass": k, "U": U, "loadFraction": step.get("snapLoadFraction"),
-                                        "from": list(x), "to": list(step["q"])})
-                self.ctx.log(f"    pass {k}: the relaxed load (omega {omega:.3g}) crosses a fold at load fraction "
-                             f"{step.get('snapLoadFraction')}: snap to q ({', '.join(f'{v:.4g}' for v in step['q'])})")
-                omega, prev_rho = self.cfg.relaxation, None
+                out.snap_events.append({"pass": k, "U": U, "loadFraction": u["snapLoadFraction"],
+                                        "from": list(x), "to": list(u["next"])})
+                self.ctx.log(f"    pass {k}: the relaxed load (relaxation {u['relaxation']:.3g}) crosses a fold at "
+                             f"load fraction {u['snapLoadFraction']}: snap to q "
+                             f"({', '.join(f'{v:.4g}' for v in u['next'])})")
                 out.residuals_branch_start = len(out.residuals)
-            else:
-                prev_rho = rho
-            x, load = list(step["q"]), target
+            x = list(u["next"])
         best = min(range(len(passes)), key=lambda j: passes[j][4])
         self._accept(out, U, q_n, passes, best)
         out.consistent, out.converged = False, False
