@@ -135,12 +135,22 @@ void tipLoadPathSeeds(const ShellEnergyModel& model, AeroShellStates& s)
     c.maxFolds = 20;
     const ContinuationResult path = traceWithRetries(model, tip, q0, 0.0, c);
     const auto stretches = stretchesOf(path);
+    // The curled stretch covers [0, F2] (to the end of the range without a
+    // fold); the opened states are those that coexist with it: stable points
+    // of the other stretches at loads in that range (as the exhaustive seeds,
+    // between F1 and F2), not the far stretches of large loads.
+    double curledHi = 0;
+    for (const auto* p : stretches.front()) curledHi = std::max(curledHi, p->lambda);
     int opened = 0;
     for (std::size_t k = 1; k < stretches.size(); ++k) {
         std::vector<const ContinuationPoint*> stable;
-        for (const auto* p : stretches[k])
+        int inRange = 0;
+        for (const auto* p : stretches[k]) {
+            if (!(p->lambda >= 0 && p->lambda <= curledHi)) continue;
+            ++inRange;
             if (p->stable) stable.push_back(p);
-        if (stable.size() < 3 || 2 * stable.size() <= stretches[k].size()) continue;
+        }
+        if (stable.size() < 3 || 2 * static_cast<int>(stable.size()) <= inRange) continue;
         ++opened;
         for (const double at : {0.05, 0.5, 0.95}) {
             const ContinuationPoint& p = *stable[static_cast<std::size_t>(at * static_cast<double>(stable.size() - 1))];
@@ -152,10 +162,11 @@ void tipLoadPathSeeds(const ShellEnergyModel& model, AeroShellStates& s)
     s.openedMethod = "the shallow tip dead load traced by continuation from the most curled unloaded state to +-"
                      + fmt(maxLoad) + " N (" + std::to_string(path.points.size()) + " points, "
                      + std::to_string(path.folds.size()) + " folds, stopped: " + path.stopReason + "): "
-                     + std::to_string(opened) + " stable stretch(es) other than the curled one, 3 seeds each";
+                     + std::to_string(opened) + " stable stretch(es) other than the curled one within the curled "
+                       "one's load range [0, " + fmt(curledHi) + "] N, 3 seeds each";
     if (opened == 0)
         s.notes.push_back("no opened tip-load seeds: the traced tip-load path has no stable stretch besides the curled "
-                          "one within +-" + fmt(maxLoad) + " N (" + path.stopReason + ")");
+                          "one at loads in [0, " + fmt(curledHi) + "] N (" + path.stopReason + ")");
     // Stable crossings of F = 0: unloaded states Newton's starts may miss.
     if (s.unloadedExhaustive) return;
     const EnergyPolynomial scaled = model.total().scaled(scale);
@@ -214,7 +225,7 @@ void exhaustiveTipLoadSeeds(const ShellEnergyModel& model, const EquilibriumFind
 std::string shellModelKey(const ShellEnergyModel& model)
 {
     Hash h;
-    h.add(std::string("aeroShellStates v1"));
+    h.add(std::string("aeroShellStates v2"));
     const Kinematics& k = model.kinematics();
     for (const auto& t : k.terms()) {
         h.add(t.name);
