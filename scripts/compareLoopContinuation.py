@@ -31,8 +31,9 @@ q, each coordinate divided by its range over all branch points (the loop's
 coordinates are taken between `scheme` and `drag_N` of loop.csv, the
 continuation's between `U` and `drag` of branches.csv, as
 snapfoamloop/plotcontinuation.py does; they must be the same names). The
-shapes a step passed through (its start, every shape it solved the flow
-at in pass order (solves.csv), its state) are put on the stable stretch
+shapes a step passed through (every shape it solved the flow at, in pass
+order (solves.csv; the first is where the step started), then its state)
+are put on the stable stretch
 with the nearest point at any velocity: the start and a lagged solve's
 shape belong to the previous velocity, where their stretch may still exist
 and at this one no longer does. Oscillation:
@@ -41,7 +42,10 @@ and at this one no longer does. Oscillation:
   within a step   the step's sequence of shapes (start, every flow-solve
                   shape, the reported state) changes stretch more than once
                   (the lagged step snapped and the consistent state went
-                  back, or a fixed point crossed back and forth).
+                  back, or a fixed point crossed back and forth);
+  about a branch  on one stretch the state moves back along it while the
+                  velocity goes on (between steps), or a step's shapes turn
+                  back along it (within a step): over- and undershooting.
 Snaps: each of loop.json's snap brackets against the continuation's fold of
 the same kind (snapThrough up, snapBack down): the fold's distance to the
 bracket (0 inside it), whether that is within 0.5 m/s, and whether the
@@ -295,7 +299,7 @@ def compare(loop, cont, references):
     if loop.names != cont.names:
         raise InputError(f"{loop.loop_csv} has coordinates {loop.names}, {cont.branches_csv} has {cont.names}: "
                          "not the same kinematics")
-    rows, previous = [], None
+    rows = []
     for st in loop.steps:
         s, p, d = cont.classify(st["U"], st["q"])
         row = {"step": st["step"], "U_m_s": st["U"], "direction": st["direction"],
@@ -310,9 +314,28 @@ def compare(loop, cont, references):
         row["lead"] = row["position"] - cont.position(s, p["q"]) if s else None
         row["drag_N"], row["drag_continuation_N"] = st["drag"], p["drag"] if p else math.nan
         row["lift_N"], row["lift_continuation_N"] = st["lift"], p["lift"] if p else math.nan
-        # the step's shapes in order: its start (the previous state), each flow-solve shape, its state
-        seq = ([previous["q"]] if previous else []) + [x["q"] for x in sorted(loop.solves.get(st["step"], []),
-                                                                              key=lambda x: x["pass"])] + [st["q"]]
+        for k in ("drag", "lift"):
+            lv, cv = row[f"{k}_N"], row[f"{k}_continuation_N"]
+            row[f"{k}_difference_pct"] = 100 * (cv - lv) / lv if lv else math.nan
+        # the step's shapes in order: each flow-solve shape, then its state (the first solve's shape
+        # is where the step started: the previous state for lagged and fixedPoint, the previous
+        # step's flow shape for movingMesh, whose runs start on the mesh they left)
+        seq = [x["q"] for x in sorted(loop.solves.get(st["step"], []), key=lambda x: x["pass"])] + [st["q"]]
+        # ... and along a stretch: how often the step's shapes turned back on it (over- and
+        # undershooting the consistent state inside one velocity)
+        turns, last_move, prev = 0, 0.0, None
+        for q in seq:
+            sq, _ = cont.nearest_stretch(q)
+            pos = cont.position(sq, q) if sq else None
+            if prev is not None and sq is not None and prev[0] is sq:
+                move = pos - prev[1]
+                if abs(move) > REVERSAL:
+                    turns += move * last_move < 0
+                    last_move = move
+            else:
+                last_move = 0.0
+            prev = (sq, pos)
+        row["inStepTurns"] = turns
         labels = []
         for q in seq:
             # by shape alone, at any velocity: the start and the lagged solve's shape belong to
@@ -324,7 +347,6 @@ def compare(loop, cont, references):
         row["inStepStretches"] = " ".join("-" if x is None else str(x) for x in labels)
         row["inStepChanges"] = len(labels) - 1
         rows.append(row)
-        previous = st
     # oscillation between steps: a return to a stretch left within the same sweep
     between, within = [], []
     for direction in ("up", "down"):
@@ -351,6 +373,9 @@ def compare(loop, cont, references):
                           "stretch": b["stretch"], "movedBack": abs(moved),
                           "leadBefore": a["lead"], "leadAfter": b["lead"]})
     for r in rows:
+        if r["inStepTurns"]:
+            about.append({"step": r["step"], "U_m_s": r["U_m_s"], "direction": r["direction"],
+                          "withinStep": True, "turns": r["inStepTurns"]})
         if r["inStepChanges"] > 1:
             within.append({"step": r["step"], "U_m_s": r["U_m_s"], "direction": r["direction"],
                            "stretches": r["inStepStretches"]})
@@ -410,7 +435,8 @@ def compare(loop, cont, references):
                         "aboutBranch": about, "reversalThreshold": REVERSAL,
                         "meaning": "oscillates: alternation between branches (between or within steps); "
                                    "aboutBranch: on one branch the state moved back along it while the "
-                                   "velocity went on (over- and undershooting the consistent state)"},
+                                   "velocity went on, or (withinStep) the shapes of one step turned back "
+                                   "along it (over- and undershooting the consistent state)"},
         "snaps": snaps,
         "unclassifiedSteps": [r["step"] for r in rows if r["stretch"] is None and r["U_m_s"] > 0],
     }
@@ -482,7 +508,9 @@ def print_table(summary, rows, names):
         d = "-" if r["distance"] is None else f"{r['distance']:.3f}"
         print(f"| {r['step']} | {r['U_m_s']:g} | {r['direction']} | {r['stretch']} | {d} | " + " | ".join(qs) +
               f" | {r['drag_N']:.4g} / {r['drag_continuation_N']:.4g} | {r['inStepStretches']} |")
-    print()
+    diffs = [abs(r["drag_difference_pct"]) for r in rows if math.isfinite(r["drag_difference_pct"])]
+    print(f"\nlargest drag difference {max(diffs, default=math.nan):.1f}% over {len(diffs)} loop states "
+          "(continuation against loop, at the loop's velocity on the stretch it is put on)")
     for s in summary["snaps"]:
         print(json.dumps(s))
     osc = summary["oscillation"]

@@ -14,9 +14,10 @@ synthetic  a made-up S-shaped diagram (coordinates named p0_0 and phi, the
                      barrier made 0 from 2.5 m/s on) between 2.4 and 2.6 m/s
            oscillating  the same with the upper stretch visited at 1.5 m/s on
                      the way up (a return to the lower one at 2 m/s), a step
-                     at 3 m/s whose fixed point crossed three times, and a
-                     state ahead of the branch at 2 m/s and behind it at
-                     2.5 m/s (a reversal at 2.5 m/s): each must be reported
+                     at 3 m/s whose fixed point crossed three times, a step
+                     at 1 m/s whose shapes turn twice along the lower stretch,
+                     and a state ahead of the branch at 2 m/s and behind it
+                     at 2.5 m/s (a reversal at 2.5 m/s): each must be reported
            reference brackets: a fold 0.6 m/s off is outside the 0.5 m/s
            acceptance, one 0.2 m/s off inside it and inside a 0.25 m/s bar,
            not inside a 0.1 m/s bar. Refusals (exit 2, the file named): a
@@ -136,6 +137,9 @@ def write_loop(folder, oscillating, names=("p0_0", "phi")):
         for k, (U, d, s) in enumerate(steps):
             prev = steps[k - 1][2] if k else 0.0
             shapes = [prev]
+            if oscillating and U == 1.0 and d == "up":
+                # one step's fixed point over- and undershooting along the lower stretch: two turns
+                shapes += [s_on("lower", 1.3), s_on("lower", 0.8)]
             if k == snaps[0]["step"]:
                 # the snapping step: lower -> upper (clean); lower -> upper -> lower -> upper (oscillating)
                 shapes += [s_on("upper", U)] + ([s_on("lower", 2.9), s_on("upper", U)] if oscillating else [])
@@ -191,8 +195,10 @@ def do_synthetic(work):
                   f"oscillating: returns to a stretch left at 2.0 (lower) and 3.0 m/s (upper), reported {osc['betweenSteps']}")
             check([e["U_m_s"] for e in osc["withinSteps"]] == [3.0],
                   f"oscillating: the step at 3.0 m/s crossed three times, reported {osc['withinSteps']}")
-            check([e["U_m_s"] for e in osc["aboutBranch"]] == [2.5],
+            check([e["U_m_s"] for e in osc["aboutBranch"] if not e.get("withinStep")] == [2.5],
                   f"oscillating: the state moved back along the branch at 2.5 m/s, reported {osc['aboutBranch']}")
+            check([(e["U_m_s"], e["turns"]) for e in osc["aboutBranch"] if e.get("withinStep")] == [(1.0, 2)],
+                  f"oscillating: the step at 1.0 m/s turned twice along its branch, reported {osc['aboutBranch']}")
         print(f"synthetic {name}: as constructed")
     # refusals, naming the file
     bare = os.path.join(work, "bare")
@@ -246,7 +252,7 @@ def do_recorded(work):
         d1, d2 = float(b["q1"]) - float(a["q1"]), float(c["q1"]) - float(b["q1"])
         if d1 * d2 < 0 and abs(d2) > 0.02 * span:
             expected.append(int(c["step"]))
-    got = [e["step"] for e in summary["oscillation"]["aboutBranch"]]
+    got = [e["step"] for e in summary["oscillation"]["aboutBranch"] if not e.get("withinStep")]
     check(expected and got == expected, f"steps moving back along their branch: the tool {got}, loop.csv's q1 {expected}")
     changes = sum(a["branch"] != b["branch"] for a, b in zip(steps, steps[1:]))
     check(changes == 2, f"loop.csv's branch changes {changes} times: this check expects the two snaps only")
