@@ -26,7 +26,8 @@
 #   continuation.foldAccuracy  (no tools, < 1 s) the committed snapCase folds against the fine velocity
 #                          loop's brackets (0.5 m/s; whether the error bar covers it is reported)
 #   continuation.study     snapCase with build/apps/shellContinuation, to the end: the snap-through
-#                          and snap-back folds against the velocity loop's brackets, a second run
+#                          and snap-back folds within 0.5 m/s of the fine velocity loop's brackets
+#                          (whether their error bars reach them printed, as foldAccuracy), a second run
 #                          without CFD, continuation.png (only once the shellContinuation target
 #                          exists; up to 25 flow solves of 14k cells)
 
