@@ -9,25 +9,28 @@ Each study writes under OUT/<study>/ (git-ignored) and keeps what it has
 finished: a second run resumes (the studies skip finished solves). The
 output of each is in OUT/<study>.log; OUT/all.json lists every study with its
 command, exit status and wall time, and the end prints that table. --quick
-runs each study at its smallest useful size (one velocity, two variants,
-a short loop) to check that the whole chain works on a machine (about
-40 min on 2 cores; the full set is several hours, and the fine and xfine mesh
-levels of meshStudy longer: see docs/benchmarks.md). A study that fails does
+runs each study at its smallest useful size (one velocity, one or two
+variants, a short loop, the coarse mesh level only) to check that the whole
+chain works on a machine (its measured time is in docs/benchmarks.md; the
+full set is several hours, and the fine and xfine mesh levels of meshStudy
+longer). A study that fails does
 not stop the others; the exit status is 1 when any failed.
 
 Studies (the quick variant in brackets):
   shellCore        bench/run.sh: energy, gradient, Hessian, thresholds; C++ against numpy [same]
   couplingSchemes  fixed point against moving mesh per velocity [one pair 25:27.5]
-  stoppingRule     forces against iterations, rules replayed [25 m/s, 400 iterations]
-  warmStart        uniform, mapped, moved starts [20:25]
+  stoppingRule     forces against iterations, rules replayed [25 m/s, 300 iterations]
+  warmStart        uniform, mapped, moved starts [20:25, uniform and moved]
   surfaceDensity   triangulation of the surface [40x15,80x30 at 25 m/s]
   flowHardCases    1 and 50 m/s, flat shell, np 1/2 [U1,flat]
-  meshStudy        consistent state on the mesh levels [coarse:25,medium:25]
-  velocitySchedule snap bracket against the loop's cost, uniform and adaptive [uniform-1, adaptive-1-0.25-g0]
+  meshStudy        consistent state on the mesh levels [coarse:25; a medium solve alone is 10 min or more]
+  velocitySchedule snap bracket against the loop's cost, uniform and adaptive [uniform-1]
   couplingTolerance reproducibility of a consistent state against the coupling tolerance (an input of
                    the error budget) [tolerance 0.05 at 25 m/s]
-  turbulenceModel  kOmegaSST against kEpsilon on the same fixed shapes [25 m/s, 400 iterations]
-  wholeLoop        the whole loop with fixedPoint and movingMesh, side by side [0 -> 10 -> 0 m/s]
+  turbulenceModel  kOmegaSST against kEpsilon on the same fixed shapes [25 m/s, 300 iterations]
+  wholeLoop        the whole loop with fixedPoint and movingMesh, side by side [0 -> 5 -> 0 m/s]
+  parallelModel    speed-up, memory per rank and the fine loop on n ranks, a model from the stored
+                   measurements (docs/benchmarks/parallelTiming.json, meshStudy.json) [same; no solve]
 """
 import argparse
 import json
@@ -58,8 +61,8 @@ def studies(a):
         "warmStart": [PY, os.path.join(HERE, "warmStart.py"), CASE, "--out", s("warmStart")] + common + np,
         "surfaceDensity": [PY, os.path.join(HERE, "surfaceDensity.py"), CASE, "--out", s("surfaceDensity")]
         + common + np,
-        "flowHardCases": [PY, os.path.join(HERE, "flowHardCases.py"), CASE, "--out", s("flowHardCases")]
-        + common + np,
+        # no --np: each of its cases has its own (np1, np2)
+        "flowHardCases": [PY, os.path.join(HERE, "flowHardCases.py"), CASE, "--out", s("flowHardCases")] + common,
         "meshStudy": [PY, os.path.join(HERE, "meshStudy.py"), CASE, "--out", s("meshStudy"), "--apps", a.apps,
                       "--np", str(a.np or 2)],
         "velocitySchedule": [PY, os.path.join(HERE, "velocitySchedule.py"), "--out", s("velocitySchedule"),
@@ -69,18 +72,19 @@ def studies(a):
         "turbulenceModel": [PY, os.path.join(HERE, "turbulenceModel.py"), CASE, "--out", s("turbulenceModel"),
                             "--apps", a.apps] + np,
         "wholeLoop": [PY, os.path.join(HERE, "wholeLoop.py"), CASE, "--out", s("wholeLoop"), "--apps", a.apps] + np,
+        "parallelModel": [PY, os.path.join(HERE, "parallelModel.py"), "--out", s("parallelModel")],
     }
     quick = {
         "couplingSchemes": ["--pairs", "25:27.5"],
-        "stoppingRule": ["--velocities", "25", "--iterations", "400"],
-        "warmStart": ["--pairs", "20:25"],
+        "stoppingRule": ["--velocities", "25", "--iterations", "300"],
+        "warmStart": ["--pairs", "20:25", "--starts", "uniform,moved"],
         "surfaceDensity": ["--grids", "40x15,80x30"],
         "flowHardCases": ["--cases", "U1,flat"],
-        "meshStudy": ["--runs", "coarse:25,medium:25"],
-        "velocitySchedule": ["--variants", "uniform-1,adaptive-1-0.25-g0"],
+        "meshStudy": ["--runs", "coarse:25"],
+        "velocitySchedule": ["--variants", "uniform-1"],
         "couplingTolerance": ["--tolerances", "0.05", "--velocities", "25"],
-        "turbulenceModel": ["--velocities", "25", "--iterations", "400"],
-        "wholeLoop": ["--umax", "10"],
+        "turbulenceModel": ["--velocities", "25", "--iterations", "300"],
+        "wholeLoop": ["--umax", "5"],
     }
     if a.quick:
         for k, extra in quick.items():

@@ -72,19 +72,9 @@ def level_factor(case, level):
 
 
 def record_states(record):
-    """{U: q} of the upward branch of a loop record, read by
-    couplingSchemes.loop_states (which reads CASE/postProcessing/loop/loop.csv:
-    given a folder of that layout linking to the record)."""
-    import tempfile
-    record = os.path.abspath(record)
-    view = tempfile.mkdtemp(prefix="meshStudyRecord")
-    link = os.path.join(view, "postProcessing", "loop", "loop.csv")
-    os.makedirs(os.path.dirname(link))
-    os.symlink(record, link)
-    try:
-        return couplingSchemes.loop_states(view)
-    finally:
-        shutil.rmtree(view, ignore_errors=True)
+    """{U: q} of the upward branch of a loop record (a loop.csv), read by
+    couplingSchemes.loop_states."""
+    return couplingSchemes.loop_states(os.path.abspath(record))
 
 
 # -- peak memory ----------------------------------------------------------------
