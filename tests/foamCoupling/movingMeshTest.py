@@ -285,12 +285,16 @@ def do_inputs(args):
 
 
 # A start state this fraction of the unloaded one: its motion (a tip
-# displacement of about 3 mm on 1.25 mm cells) keeps the cells valid and the
-# non-orthogonality near 55 degrees, but takes a face beyond the case's
-# maxInternalSkewness 3 (found by trying 0.99, 0.97, 0.95, 0.9: 0.99 moves
-# within every limit, 0.9 fails checkMesh too); the test checks each of these
+# displacement of about 6 mm on 1.25 mm cells) keeps the cells valid and the
+# non-orthogonality near 62 degrees, but takes a face beyond the case's
+# limits (found by trying 0.99, 0.97, 0.95, 0.93: 0.99 moves within every
+# limit, 0.97 only makes a face-decomposition tet negative, which the rule
+# does not count, 0.93 is past maxNonOrtho); the test checks each of these
 # premises on the record rather than trusting them.
-QUALITY_START = 0.97
+QUALITY_START = 0.95
+# The motion that only makes tets negative: accepted, and checkMesh
+# -allGeometry (which checks tets, unlike the rule) says so on the moved mesh
+TET_ONLY_START = 0.97
 
 
 def do_quality(args):
@@ -325,6 +329,36 @@ def do_quality(args):
     check(rec["settings"]["divergenceFactor"] == coupling.DIVERGENCE_FACTOR,
           f"the solver's divergence factor {rec['settings']['divergenceFactor']} is not the fixed point's "
           f"{coupling.DIVERGENCE_FACTOR}")
+
+    # The face-decomposition tets are left out of the rule (shellMeshMotion.C,
+    # motionQuality): a motion that only makes some negative is accepted
+    tets = os.path.join(s.work, "qualityTets")
+    solver._prepare(tets, s.q0, U_TEST, False)
+    solver._mesh(tets)
+    movingmesh.write_mesh_state(tets, s.q0)
+    foamrun.write_state(tets, [v * TET_ONLY_START for v in s.q0])
+    # Every update consistent (the largest tolerance allowed, 10), so none moves the mesh:
+    # the mesh written at the end is the one the start motion made
+    loop_dict = os.path.join(tets, "system", "velocityLoop")
+    text, n = re.subn(r"^fixedPointTolerance\s+[^;]+;", "fixedPointTolerance 10;", open(loop_dict).read(),
+                      flags=re.M)
+    check(n == 1, f"no fixedPointTolerance entry in {loop_dict}")
+    open(loop_dict, "w").write(text)
+    p = subprocess.run([os.path.join(s.apps, "shellSimpleFoam")], cwd=tets, stdout=subprocess.PIPE,
+                       stderr=subprocess.STDOUT, text=True, env=dict(os.environ, PWD=tets))
+    check(p.returncode == 0, f"shellSimpleFoam exit status {p.returncode}:\n" + p.stdout[-3000:])
+    with open(os.path.join(tets, movingmesh.COUPLING_JSON)) as f:
+        rec = json.load(f)
+    check(len(rec["motions"]) == 1 and rec["motions"][0]["ok"] and rec["end"] == "converged",
+          f"the tet-only motion was not accepted: {[(m['why'], m['ok'], m['newWrongFaces']) for m in rec['motions']]}, "
+          f"end {rec['end']}")
+    p = subprocess.run(["checkMesh", "-allGeometry", "-latestTime"], cwd=tets, stdout=subprocess.PIPE,
+                       stderr=subprocess.STDOUT, text=True, env=dict(os.environ, PWD=tets))
+    check("Error in face tets" in p.stdout,
+          "premise: the accepted moved mesh has no negative face-decomposition tet (checkMesh -allGeometry)\n"
+          + p.stdout[-1500:])
+    print(f"quality: a motion to {TET_ONLY_START} x the unloaded state makes face tets negative (checkMesh "
+          f"-allGeometry) and is accepted: the tet quality is not part of the rule")
 
 
 LEGENDRE6 = "kinematics\n{\n" + "".join(

@@ -120,6 +120,23 @@ void checkMotionInputs(const Foam::displacementMotionSolver& solver)
     }
 }
 
+// The limits a moved mesh is held to: the case's meshQualityControls
+// without the face-decomposition tet quality. That check guards the tets of
+// a face's triangles and the cell centre, which only tet-based algorithms use
+// (particle tracking, cell-point interpolation, tet searches); the finite-
+// volume solve needs the face pyramids positive (minVol, checked, and part of
+// "valid") and checkMesh does not look at tets without -allGeometry. Measured:
+// in the default aileron loop (coarse, 0 -> 35 -> 0 m/s) 18 of the 21
+// rejected motions had a face with a negative tet (most of them that face
+// alone, checkMesh OK), each costing a fresh mesh. -1e30 is snappyHexMesh's
+// own "off" for this control.
+Foam::dictionary motionQuality(const Foam::dictionary& meshQuality)
+{
+    Foam::dictionary d(meshQuality);
+    d.set("minTetQuality", -1e30);
+    return d;
+}
+
 } // End anonymous namespace
 
 
@@ -136,7 +153,7 @@ Foam::shellCoupling::shellMeshMotion::shellMeshMotion
     patchIDs_(patchIDs),
     surface_(surface),
     qReference_(qReference),
-    quality_(meshQuality),
+    quality_(motionQuality(meshQuality)),
     maxMappingDistance_(0),
     referenceWrongFaces_(),
     referenceWrongFacesTotal_(0)

@@ -28,8 +28,13 @@ Description
     - no face is beyond the limits snappyHexMesh meshed to (meshQuality-
       Controls of system/snappyHexMeshDict, checked by motionSmoother::
       checkMesh as snappyHexMesh checks them: non-orthogonality, skewness,
-      concavity, pyramid volumes, tet quality, twist, determinant, face
-      weight, volume ratio) unless it was beyond them in the reference mesh.
+      concavity, pyramid volumes, twist, determinant, face weight, volume
+      ratio) unless it was beyond them in the reference mesh. The one
+      control left out is the face-decomposition tet quality: it guards
+      tet-based algorithms (particle tracking, cell-point interpolation),
+      not the finite-volume solve, checkMesh does not check it without
+      -allGeometry, and it was the reason for 18 of the 21 rejected motions
+      of the default aileron loop (shellMeshMotion.C, motionQuality).
     A fresh snappyHexMesh mesh meets those limits (its reference then has
     no such face); a reference that is a moved mesh accepted by this rule
     has only the faces its fresh mesh had: the moved mesh is never worse
