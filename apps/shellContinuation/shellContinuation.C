@@ -270,6 +270,8 @@ sh::AeroShellStates loadShellStates(const fileName& dir, const sh::ShellEnergyMo
         }
     }
     sh::AeroShellStates s = sh::computeAeroShellStates(model);
+    // kept at once: a round stopped later does not lose them
+    sh::json::writeFile(path, sh::aeroShellStatesJson(s));
     Info<< "Shell states of this shell model computed in " << s.seconds << " s (" << label(s.unloaded.size())
         << " unloaded, " << label(s.openedTipLoad.size()) << " opened tip-load seeds), kept in " << path << endl;
     return s;

@@ -10,6 +10,7 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <functional>
@@ -170,15 +171,19 @@ public:
         const Eigen::VectorXd Q = p.lambda * aero_.forces(p.q);
         const Eigen::VectorXd Qs = Q.cwiseProduct(scale_);
         const FrozenShape load(Q);
+        // The frozen load's own fold (where its saddle branch turns back) is
+        // looked for up to 1.2 lambdaMax: a frozen pattern that folds only
+        // beyond Umax gives no barrier (a larger range costs much: the shell
+        // under hundreds of times the load is far outside the study).
         const double lambdaMax = lambdaOf(options_.velocityMax);
-        const double muMax = std::clamp(4 * lambdaMax / std::max(p.lambda, 1e-300), 4.0, 1e3);
+        const double muMax = std::max(1.5, 1.2 * lambdaMax / std::max(p.lambda, 1e-300));
         ContinuationOptions o;
         o.lambdaMin = -muMax;
         o.lambdaMax = muMax;
         o.lambdaScale = std::max(1.0, muMax / 8);
         o.initialStep = 0.02;
         o.maxStep = 0.1;
-        o.maxSteps = 4000;
+        o.maxSteps = 1500;
         o.maxFolds = 4;
         o.stopOnFailure = true;
         auto energy = [&](const Eigen::VectorXd& q) { return model_.total().value(q) - Q.dot(q); };
@@ -206,9 +211,10 @@ public:
                 for (int it = 0; it < 30 && !converged; ++it) {
                     const Eigen::VectorXd R = energy_.gradient(x) - Qs;
                     if (!R.allFinite()) break;
-                    converged = R.norm() < 1e-10 * (energy_.hessian(x).norm() * (x.norm() + 1) + Qs.norm());
+                    const Eigen::MatrixXd H = energy_.hessian(x);
+                    converged = R.norm() < 1e-10 * (H.norm() * (x.norm() + 1) + Qs.norm());
                     if (converged) break;
-                    x -= energy_.hessian(x).fullPivLu().solve(R);
+                    x -= H.partialPivLu().solve(R);
                 }
                 if (!converged || !x.allFinite()) continue;
                 const Eigen::VectorXd q = x.cwiseProduct(scale_);
@@ -523,6 +529,12 @@ AeroelasticStudyResult runAeroelasticStudy(const ShellEnergyModel& model, const 
         return out;
     }
 
+    auto clock = std::chrono::steady_clock::now();
+    const auto lap = [&](const char* what) {
+        const auto now = std::chrono::steady_clock::now();
+        out.seconds.emplace_back(what, std::chrono::duration<double>(now - clock).count());
+        clock = now;
+    };
     const AerodynamicModel aero(samples, model.coordinateScale(), options.process);
     out.hyperparameters = aero.process().hyperparameters();
     out.forcesNoise = aero.forcesNoise();
@@ -547,6 +559,7 @@ AeroelasticStudyResult runAeroelasticStudy(const ShellEnergyModel& model, const 
         out.solveResiduals.push_back({s.id, s.kind, s.velocity, study.coupledResidual(s), s.forces, U, misalignment});
     }
 
+    lap("model");
     // Branches from the unloaded states.
     for (std::size_t k = 0; k < out.unloaded.size(); ++k) {
         const std::string what = "branch of unloaded state " + std::to_string(k);
@@ -584,6 +597,7 @@ AeroelasticStudyResult runAeroelasticStudy(const ShellEnergyModel& model, const 
         if (auto e = study.extension(down, what)) out.requests.push_back(*e);
         return true;
     };
+    lap("branches");
     // First the states the flow would have to hold for the tunnel's flat shape:
     // the opened branch of the tip-load problem and the flat shell. Solved once
     // each (any U: c does not depend on it), they say whether a flow load can
@@ -606,13 +620,13 @@ AeroelasticStudyResult runAeroelasticStudy(const ShellEnergyModel& model, const 
     const double lambdaMax = study.lambdaOf(options.velocityMax);
     for (const auto& s : samples) {
         const std::string key = frozenSeedsKey(s, lambdaMax);
-        auto found = states.frozen.find(key);
-        if (found == states.frozen.end())
-            found = states.frozen
-                        .emplace(key, computeFrozenDirectionSeeds(model, states, s, lambdaMax,
-                                                                  options.distinctBranchDistance))
-                        .first;
-        const FrozenDirectionSeeds& frozen = found->second;
+        if (states.frozen.find(key) == states.frozen.end())
+            states.frozen.emplace(key, computeFrozenDirectionSeeds(model, states, s, lambdaMax,
+                                                                   options.distinctBranchDistance));
+    }
+    lap("frozenSeeds");
+    for (const auto& s : samples) {
+        const FrozenDirectionSeeds& frozen = states.frozen.at(frozenSeedsKey(s, lambdaMax));
         if (!frozen.note.empty() && std::find(out.notes.begin(), out.notes.end(), frozen.note) == out.notes.end())
             out.notes.push_back(frozen.note);
         for (const auto& seed : frozen.seeds) {
@@ -667,6 +681,7 @@ AeroelasticStudyResult runAeroelasticStudy(const ShellEnergyModel& model, const 
         out.incomplete.push_back(std::to_string(out.unexploredSeeds.size()) + " unexplored seed(s)");
     }
 
+    lap("seeds");
     // The frozen-load barrier where the exhaustive search does not apply: by
     // the frozen-load path at a few stable points of each branch.
     if (study.exhaustiveBarrier()) {
@@ -698,6 +713,7 @@ AeroelasticStudyResult runAeroelasticStudy(const ShellEnergyModel& model, const 
         out.barrierMethod = "not computed (barrierPointsPerBranch 0 and no exhaustive search for this energy)";
     }
 
+    lap("barrier");
     // Verification, once the branches are sampled.
     const bool sampled = out.requests.empty();
     struct Target { std::string what; AeroBranchPoint p; AeroFold* fold; };
@@ -765,6 +781,7 @@ AeroelasticStudyResult runAeroelasticStudy(const ShellEnergyModel& model, const 
     }
 
     classifyFolds(out, study, options);
+    lap("verification");
     bool onlyVerify = true;
     for (const auto& q : out.requests) onlyVerify = onlyVerify && q.kind == "verify";
     out.covered = onlyVerify && out.unexploredSeeds.empty() && !pendingExtension;
@@ -948,6 +965,8 @@ void writeAeroFoldsJson(const std::string& path, const ShellEnergyModel& model, 
     j["unloadedExhaustive"] = r.unloadedExhaustive;
     j["unloadedMethod"] = r.unloadedMethod;
     j["frozenLoadBarrierMethod"] = r.barrierMethod;
+    j["roundSeconds"] = json::Json::object();
+    for (const auto& [what, t] : r.seconds) j["roundSeconds"][what] = t;
     j["notes"] = r.notes;
     json::writeFile(path, j);
 }
@@ -982,6 +1001,11 @@ std::string summariseAeroelasticStudy(const AeroelasticStudyResult& r)
     for (const auto& v : r.failedVerifications) os << "  verification FAILED: " << v << "\n";
     for (const auto& u : r.unexploredSeeds)
         os << "  unexplored seed: " << u.what << " (U = " << u.velocity << " m/s)\n";
+    if (!r.seconds.empty()) {
+        os << "  round (s):";
+        for (const auto& [what, t] : r.seconds) os << ' ' << what << ' ' << t;
+        os << "\n";
+    }
     if (r.complete) os << "complete\n";
     else {
         os << "NOT complete (" << r.requests.size() << " flow solves requested)";

@@ -187,6 +187,10 @@ struct AeroelasticStudyResult {
     std::vector<std::string> failedVerifications;  ///< target: residual above verifyTolerance
     std::vector<std::string> unverifiedTargets;    ///< targets without a matching verify solve
     std::string barrierMethod;                 ///< how frozenLoadBarrier was computed, and where
+    /// Wall time of this round's parts (s): model, branches, frozenSeeds (new
+    /// solves' only: the others come from the shell states), seeds, barrier,
+    /// verification.
+    std::vector<std::pair<std::string, double>> seconds;
     /// m/s: the first velocity interval with two or more stable states (from
     /// the traced branches, to 0.05 m/s), and all of them.
     std::optional<std::pair<double, double>> bistableInterval;
