@@ -75,8 +75,12 @@ def analyse(out, tolerances, velocities, levels=("coarse",)):
     rows = []
     for level, tol, U in itertools.product(levels, tolerances, velocities):
         A, B = by.get((level, f"tol{tol:g}-A", U)), by.get((level, f"tol{tol:g}-B", U))
-        row = {"scheme": meshStudy.SCHEME, "level": level, "tolerance": tol, "U": U, "finished": bool(A and B)}
-        if A and B:
+        failed = [s for s in (A, B) if s and s.get("error")]
+        row = {"scheme": meshStudy.SCHEME, "level": level, "tolerance": tol, "U": U,
+               "finished": bool(A and B) and not failed}
+        if failed:   # a failed solve has no forces: reported with its error, not compared
+            row["error"] = "; ".join(f"{s['variant']}: {s['error'].splitlines()[-1][:300]}" for s in failed)
+        if row["finished"]:
             row["converged"] = bool(A["converged"] and B["converged"])
             for q in QUANTITIES:
                 a, b = meshStudy_value(A, q), meshStudy_value(B, q)
@@ -108,7 +112,7 @@ def analyse(out, tolerances, velocities, levels=("coarse",)):
     print("|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         if not r["finished"]:
-            print(f"| {r['level']} | {r['tolerance']:g} | {r['U']:g} | not finished | | | | | |")
+            print(f"| {r['level']} | {r['tolerance']:g} | {r['U']:g} | {'FAILED: ' + r['error'] if r.get('error') else 'not finished'} | | | | | |")
             continue
         print(f"| {r['level']} | {r['tolerance']:g} | {r['U']:g} | {r['drag_A']:.4g} / {r['drag_B']:.4g} | "
               f"{100 * r['drag_repro']:.2f}% | {100 * r['lift_repro']:.2f}% | {100 * r['F_q1_repro']:.2f}% | "
@@ -117,6 +121,7 @@ def analyse(out, tolerances, velocities, levels=("coarse",)):
         print(f"tolerance {tol}: largest reproducibility drag {100 * s['drag_reproMax']:.2f}%, lift "
               f"{100 * s['lift_reproMax']:.2f}%, F_q1 {100 * s['F_q1_reproMax']:.2f}% over {s['velocities']} m/s; "
               f"{s['meanIterations']:.0f} flow iterations per solve")
+    return rows
 
 
 def meshStudy_value(solve, q):
@@ -150,8 +155,9 @@ def main():
                 meshStudy.main([folder, "--out", os.path.join(out, "meshStudy"), "--apps", os.path.abspath(a.apps),
                                 "--np", str(a.np), "--runs", runs, "--variant", f"tol{tol:g}-{start}",
                                 "--record", record])
-    analyse(out, tolerances, velocities, levels)
+    rows = analyse(out, tolerances, velocities, levels)
+    return 1 if any(r.get("error") for r in rows) else 0   # a failed solve fails the study (bench/all.py)
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())
