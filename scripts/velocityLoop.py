@@ -419,7 +419,7 @@ def main(argv=None):
         cfg.np = a.np
     tools = {}
     # every tool the scheme runs, before anything runs (hashed: a rebuild during a record is reported)
-    for tool in ("shellStep", "shellSurface", "shellEquilibria", "shellScaleFields") + (
+    for tool in ("shellStep", "shellSurface", "shellEquilibria", "shellScaleFields", "shellCouplingUpdate") + (
             ("shellSimpleFoam",) if cfg.scheme == "movingMesh" else ()):
         path = os.path.join(apps, tool)
         if not os.access(path, os.X_OK):

@@ -19,7 +19,7 @@ Description
     (the shellForces function object of system/controlDict, handed over with
     setCoupled) move the shell towards its equilibrium under them
     (snapfoam::shell::ShellCouplingIteration: the load relaxed by the
-    accelerator of system/shellCoupling, constant, aitken or IQN-ILS; snaps
+    accelerator of system/velocityLoop, constant, aitken or IQN-ILS; snaps
     decided by the load path), the sheet's points follow the new surface
     (each mapped once to its material point, Foam::shellCoupling::
     shellMeshMotion) and the mesh follows by the motion solver of
@@ -80,9 +80,11 @@ Description
     constant/shellMeshState (entry q; absent: the start state), the start
     state is constant/shellState; a start state that differs from the mesh's
     shape is reached by a first motion (the next velocity of a loop starts
-    from the previous one's mesh and fields). The tolerance, relaxation,
-    minimiser and load increments are the velocity loop's (system/
-    shellCoupling includes system/velocityLoop: one source).
+    from the previous one's mesh and fields, rescaled to this velocity by
+    the driver: apps/shellScaleFields). The tolerance, accelerator,
+    relaxation, minimiser and load increments are the velocity loop's
+    (system/shellCoupling includes system/velocityLoop: one source, read by
+    the same reader as the fixed point's apps/shellCouplingUpdate).
 
 Usage
     shellSimpleFoam [-case DIR] [-parallel]
@@ -91,12 +93,12 @@ Usage
     \verbatim
     #include "velocityLoop"     // fixedPointTolerance initialRelaxation
                                 // loadIncrements minimiser
-    accelerator      aitken;    // constant | aitken | IQN-ILS
+                                // accelerator (constant | aitken | IQN-ILS)
+                                // maxColumns (IQN-ILS secant pairs)
     couplingInterval 20;        // flow iterations between shell updates
     firstCoupling    20;        // iterations before the first update
     maxCouplings     30;        // shell updates, at most
     maxIterations    1500;      // flow iterations, at most
-    maxColumns       8;         // IQN-ILS secant pairs
     \endverbatim
 
 \*---------------------------------------------------------------------------*/

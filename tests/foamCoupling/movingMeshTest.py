@@ -244,7 +244,7 @@ def do_remesh(args):
 
 # (what is broken, file, regex, replacement, what the error must say)
 BAD_INPUTS = [
-    ("accelerator typo", "system/shellCoupling", r"^accelerator\s+\w+;", "accelerator aitkn;",
+    ("accelerator typo", "system/velocityLoop", r"^accelerator\s+\w+;", "accelerator aitkn;",
      r"accelerator.*'aitkn' is not one of constant, aitken, IQN-ILS"),
     ("zero coupling interval", "system/shellCoupling", r"^couplingInterval\s+\w+;", "couplingInterval 0;",
      r"couplingInterval.*'0' is not positive"),

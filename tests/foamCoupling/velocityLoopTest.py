@@ -598,7 +598,8 @@ def private_tools(args, name):
     apps = os.path.join(os.path.abspath(args.work), name + ".apps")
     lib = os.path.join(apps, "lib")
     os.makedirs(lib, exist_ok=True)
-    for tool in ("shellStep", "shellSurface", "shellEquilibria", "shellSimpleFoam", "shellScaleFields"):
+    for tool in ("shellStep", "shellSurface", "shellEquilibria", "shellSimpleFoam", "shellScaleFields",
+                 "shellCouplingUpdate"):
         shutil.copy2(os.path.join(args.apps, tool), os.path.join(apps, tool))
     shutil.copy2(os.path.join(args.lib, "libsnapfoamFoamCoupling.so"), os.path.join(lib, "libsnapfoamFoamCoupling.so"))
     return argparse.Namespace(work=args.work, apps=apps, lib=lib)
@@ -1000,7 +1001,39 @@ def do_coupling(args):
     def aero(c):
         return lambda x, n: c * (1.0 - 0.1 * x)
 
-    def run(c, x0, scheme=coupling.FixedPoint):
+    class ToyUpdate:
+        """The shell update on the toy shell, for the schemes' own logic (ends,
+        records, snap detection): constant relaxation of the load by
+        initialRelaxation, a fold crossed where the relaxed path meets it. The
+        real update (apps/shellCouplingUpdate: ShellCouplingIteration, its
+        accelerators and fold approach) is tested by couplingUpdate.* and
+        tests/shell/CouplingReplayTest.cpp."""
+        def update(self, start, history):
+            x, load, residuals, snapped = list(start), self.ctx.load_of(start), [], False
+            for p in history:
+                check(p["state"] == x, f"toy update: a pass solved at {p['state']}, not at {x}")
+                full = self.ctx.shell(x, p["forces"])
+                residuals.append(abs(full["q"][0] - x[0]))
+                u = {"residual": residuals[-1], "converged": residuals[-1] < self.cfg.tolerance,
+                     "fullStep": full["q"], "fullStepSnaps": full["snapped"], "firstResidual": residuals[0],
+                     "approaches": 0, "relaxation": self.cfg.relaxation, "snapped": False,
+                     "snapLoadFraction": None, "next": x}
+                u["diverged"] = not u["converged"] and coupling.diverging(residuals, snapped)
+                if not (u["converged"] or u["diverged"]):
+                    target = [l + self.cfg.relaxation * (f - l) for l, f in zip(load, p["forces"])]
+                    step = self.ctx.shell(x, target)
+                    u.update(next=step["q"], snapped=step["snapped"], snapLoadFraction=step["snapLoadFraction"])
+                    snapped = snapped or step["snapped"]
+                    x, load = step["q"], target
+            return u
+
+    class ToyFixedPoint(ToyUpdate, coupling.FixedPoint):
+        pass
+
+    class ToyLagged(ToyUpdate, coupling.LaggedStep):
+        pass
+
+    def run(c, x0, scheme=ToyFixedPoint):
         ctx = Ctx(aero(c))
         out = scheme(ctx, Cfg()).advance(5.0, [x0], "t")
         return ctx, out
@@ -1016,11 +1049,10 @@ def do_coupling(args):
           f"snap-through: converged {out.converged}, snapped {out.snapped}, q {out.q}")
     check(len(out.snap_events) == 1 and out.snap_pass == out.snap_events[0]["pass"],
           f"snap-through events {out.snap_events}, snapPass {out.snap_pass}")
-    # A snap on a later pass, recorded: by hand, pass 0 (omega 0.5) and pass 1
-    # (Aitken: 0.83) meet the fold at 0.38 and 0.064 of the full load step
-    # (both > FOLD_ACCEPT 0.05) and stop short of it at x = 0.945 and 0.995;
-    # pass 2 meets it at 0.0067 of the step and crosses: snapPass 2.
-    check(out.snap_pass == 2, f"snap-through on pass {out.snap_pass}, expected the third pass (2)")
+    # A snap on a later pass, recorded: by hand, pass 0 moves the load from
+    # 0.45 by 0.5 of the full step to c (1 - 0.045) = 1.91, to 1.18, past the
+    # end of the curled branch (1): snapPass 0 (the pass whose step snapped).
+    check(out.snap_pass == 0, f"snap-through on pass {out.snap_pass}, expected the first pass (0)")
     # bistable c = 0.8: from the opened side it stays opened (x = 2.8 / 1.08), from the curled side curled
     ctx, out = run(0.8, 2.6)
     check(out.converged and not out.snapped and abs(out.q[0] - 2.8 / 1.08) < 1e-5,
@@ -1033,15 +1065,15 @@ def do_coupling(args):
     check(out.converged and out.snapped and abs(out.q[0] - 0.4 / 1.04) < 1e-5,
           f"snap-back: converged {out.converged}, snapped {out.snapped}, q {out.q}")
     # lagged: no snap -> one solve; a snap -> re-solved to the consistent opened state
-    ctx, out = run(0.5, 0.3, coupling.LaggedStep)
+    ctx, out = run(0.5, 0.3, ToyLagged)
     check(not out.snapped and len(out.solves) == 1 and out.end == "single", "lagged without a snap")
-    ctx, out = run(2.0, 0.45, coupling.LaggedStep)
+    ctx, out = run(2.0, 0.45, ToyLagged)
     check(out.snapped and out.snap_pass == 0 and out.converged and abs(out.q[0] - 4.0 / 1.2) < 1e-5,
           f"lagged snap: snapped {out.snapped}, snapPass {out.snap_pass}, q {out.q}")
     # a noise floor on the curled branch: stalled, best pass reported with the spread
     ctx, out = run(0.5, 0.3)
     noisy = Ctx(lambda x, n: 0.5 * (1 - 0.1 * x) + 0.02 * (-1) ** n)
-    out = coupling.FixedPoint(noisy, Cfg()).advance(5.0, [0.3], "t")
+    out = ToyFixedPoint(noisy, Cfg()).advance(5.0, [0.3], "t")
     check(not out.converged and out.stalled and out.end == "stalled", f"end {out.end}, residuals {out.residuals}")
     check(len(out.solves) < Cfg.maxFixedPoint, f"the stall was not detected early: {len(out.solves)} solves")
     k = out.residuals.index(min(out.residuals))
@@ -1051,12 +1083,12 @@ def do_coupling(args):
 
     class Capped(Cfg):
         maxFixedPoint = 2
-    out = coupling.FixedPoint(Ctx(aero(0.5)), Capped()).advance(5.0, [0.0], "t")
+    out = ToyFixedPoint(Ctx(aero(0.5)), Capped()).advance(5.0, [0.0], "t")
     check(not out.converged and not out.stalled and out.end == "capped" and len(out.solves) == 2,
           f"end {out.end}, {len(out.solves)} solves, residuals {out.residuals}")
     # divergence: a load that grows without bound with the shape
     try:
-        coupling.FixedPoint(Ctx(lambda x, n: -30.0 * x - 0.2 if n > 1 else 0.1), Cfg()).advance(5.0, [0.0], "t")
+        ToyFixedPoint(Ctx(lambda x, n: -30.0 * x - 0.2 if n > 1 else 0.1), Cfg()).advance(5.0, [0.0], "t")
     except coupling.CouplingError as e:
         check("diverged" in str(e), str(e))
     else:
@@ -1158,7 +1190,8 @@ def do_tools(args):
     """Every tool the coupled checks need is there (a missing one FAILS)."""
     missing = [t for t in ("blockMesh", "snappyHexMesh", "checkMesh", "mapFields", "simpleFoam", "decomposePar",
                            "reconstructPar", "mpirun") if not shutil.which(t)]
-    missing += [t for t in ("shellStep", "shellSurface", "shellEquilibria", "shellSimpleFoam", "shellScaleFields")
+    missing += [t for t in ("shellStep", "shellSurface", "shellEquilibria", "shellSimpleFoam", "shellScaleFields",
+                              "shellCouplingUpdate")
                 if not os.access(os.path.join(args.apps, t), os.X_OK)]
     if not os.path.isfile(os.path.join(args.lib, "libsnapfoamFoamCoupling.so")):
         missing.append(os.path.join(args.lib, "libsnapfoamFoamCoupling.so"))
