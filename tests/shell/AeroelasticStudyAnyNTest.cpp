@@ -19,6 +19,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <cfenv>
 #include <cmath>
 #include <iostream>
 #include <optional>
@@ -94,9 +95,15 @@ struct Oracle {
     }
 
     // Rounds until complete or nothing is asked (the shell states computed once
-    // and reused, as shellContinuation's cache does).
+    // and reused, as shellContinuation's cache does). Floating point
+    // exceptions trap, as under OpenFOAM's FOAM_SIGFPE in shellContinuation
+    // (an overflow there is a crash, not a NaN).
     AeroelasticStudyResult run(std::vector<AerodynamicSample>& samples, AeroShellStates& states, int budget) const
     {
+        struct Trap {
+            Trap() { feenableexcept(FE_DIVBYZERO | FE_INVALID | FE_OVERFLOW); }
+            ~Trap() { fedisableexcept(FE_DIVBYZERO | FE_INVALID | FE_OVERFLOW); }
+        } trap;
         for (int round = 0; round < 80; ++round) {
             AeroelasticStudyResult r = runAeroelasticStudy(model, samples, options, states);
             if (r.complete || r.requests.empty() || static_cast<int>(samples.size()) >= budget) return r;

@@ -323,8 +323,10 @@ FrozenDirectionSeeds computeFrozenDirectionSeeds(const ShellEnergyModel& model, 
     o.lambdaMax = lambdaMax;
     o.initialStep = 0.02;
     o.maxStep = 0.08;
-    o.maxSteps = 5000;
-    o.maxFolds = 8;
+    // Bounded: at 36 coordinates a trace is ~1 ms a step, and this runs for
+    // every solve (once: the seeds are kept with the shell states).
+    o.maxSteps = 2000;
+    o.maxFolds = 6;
     o.stopOnFailure = true;
     std::vector<std::string> failures;
     std::vector<Eigen::VectorXd> taken;
@@ -360,6 +362,7 @@ FrozenDirectionSeeds computeFrozenDirectionSeeds(const ShellEnergyModel& model, 
         // the flow at this shape pushes the other way, or beyond the range: no such equilibrium
     } else {
         bool converged = false;
+        const Eigen::VectorXd x0 = x;
         for (int it = 0; it < 40 && !converged; ++it) {
             const Eigen::VectorXd R = energy.gradient(x) - lambda * cs;
             if (!R.allFinite()) break;
@@ -367,6 +370,7 @@ FrozenDirectionSeeds computeFrozenDirectionSeeds(const ShellEnergyModel& model, 
             const Eigen::VectorXd dx = energy.hessian(x).fullPivLu().solve(R);
             if (!dx.allFinite()) break;
             x -= std::min(1.0, 0.5 / std::max(dx.norm(), 1e-300)) * dx;
+            if ((x - x0).norm() > 4 * (1 + x0.norm())) break;  // wandered off: no equilibrium near the shape
         }
         if (converged) {
             const Eigen::VectorXd q = scale.asDiagonal() * x;

@@ -167,7 +167,8 @@ public:
     // when the trace fails.
     std::optional<std::string> frozenLoadBarrierByPath(AeroBranchPoint& p) const
     {
-        if (!p.stable) return std::nullopt;
+        // unloaded (lambda = 0): no load to freeze, no barrier of it
+        if (!p.stable || !(p.lambda > 0)) return std::nullopt;
         const Eigen::VectorXd Q = p.lambda * aero_.forces(p.q);
         const Eigen::VectorXd Qs = Q.cwiseProduct(scale_);
         const FrozenShape load(Q);
@@ -176,7 +177,7 @@ public:
         // beyond Umax gives no barrier (a larger range costs much: the shell
         // under hundreds of times the load is far outside the study).
         const double lambdaMax = lambdaOf(options_.velocityMax);
-        const double muMax = std::max(1.5, 1.2 * lambdaMax / std::max(p.lambda, 1e-300));
+        const double muMax = std::clamp(1.2 * lambdaMax / p.lambda, 1.5, 1e4);
         ContinuationOptions o;
         o.lambdaMin = -muMax;
         o.lambdaMax = muMax;
@@ -207,14 +208,21 @@ public:
                 if (!(a * b < 0)) continue;
                 Eigen::VectorXd x = (r.points[i - 1].q + a / (a - b) * (r.points[i].q - r.points[i - 1].q))
                                         .cwiseQuotient(scale_);
+                // Newton at mu = 1, at most 0.5 scaled per step and never far
+                // from the guess (a full step near a singular Hessian overflowed
+                // the energy: a floating point exception under FOAM_SIGFPE).
                 bool converged = false;
+                const Eigen::VectorXd guess = x;
                 for (int it = 0; it < 30 && !converged; ++it) {
                     const Eigen::VectorXd R = energy_.gradient(x) - Qs;
                     if (!R.allFinite()) break;
                     const Eigen::MatrixXd H = energy_.hessian(x);
                     converged = R.norm() < 1e-10 * (H.norm() * (x.norm() + 1) + Qs.norm());
                     if (converged) break;
-                    x -= H.partialPivLu().solve(R);
+                    const Eigen::VectorXd dx = H.fullPivLu().solve(R);
+                    if (!dx.allFinite()) break;
+                    x -= std::min(1.0, 0.5 / std::max(dx.norm(), 1e-300)) * dx;
+                    if ((x - guess).norm() > 2 * (1 + guess.norm())) break;
                 }
                 if (!converged || !x.allFinite()) continue;
                 const Eigen::VectorXd q = x.cwiseProduct(scale_);
@@ -692,7 +700,7 @@ AeroelasticStudyResult runAeroelasticStudy(const ShellEnergyModel& model, const 
         for (auto& b : out.branches) {
             std::vector<AeroBranchPoint*> stable;
             for (auto& p : b.points)
-                if (p.stable) stable.push_back(&p);
+                if (p.stable && p.lambda > 0) stable.push_back(&p);
             const std::size_t n = std::min<std::size_t>(static_cast<std::size_t>(options.barrierPointsPerBranch),
                                                         stable.size());
             for (std::size_t i = 0; i < n; ++i) {
