@@ -24,8 +24,9 @@ upward branch of the moving-mesh loop record), both fixed:
 - moved: apps/shellSimpleFoam on the warm-up's mesh and fields
   (movingmesh.MovingMeshSolver, as the movingMesh scheme starts a velocity),
   the first motion taking the mesh from q_prev to q; then no further shell
-  update moves it (fixedPointTolerance set to 1e6 in the solve folder's
-  velocityLoop, firstCoupling 40, couplingInterval 1: every update is
+  update moves it (fixedPointTolerance set to 10, the largest shellSimpleFoam
+  accepts, in the solve folder's velocityLoop: the consistent shape's scaled
+  updates are far below it; firstCoupling 40, couplingInterval 1: every update is
   "consistent", so the run is a flow solve at the fixed shape q and ends
   when shellForces' window rule is met, the same rule as the others).
 Measured: SIMPLE iterations to the stop, solver clock, wall time of the whole
@@ -47,7 +48,7 @@ from snapfoamloop import movingmesh  # noqa: E402
 
 class FrozenShellSolver(movingmesh.MovingMeshSolver):
     """shellSimpleFoam as a flow solve at a fixed shape after the first
-    motion: every shell update is within the tolerance (1e6), so none
+    motion: every shell update is within the tolerance (10), so none
     moves the mesh, and the run ends when the forces have settled."""
 
     def __init__(self, *args, cap=600, **kw):
@@ -59,7 +60,7 @@ class FrozenShellSolver(movingmesh.MovingMeshSolver):
         p = os.path.join(case, "system", "velocityLoop")
         with open(p) as f:
             t = f.read()
-        t, n = re.subn(r"^(fixedPointTolerance\s+)[^;]*;", r"\g<1>1e6;", t, count=1, flags=re.M)
+        t, n = re.subn(r"^(fixedPointTolerance\s+)[^;]*;", r"\g<1>10;", t, count=1, flags=re.M)
         assert n == 1, p
         with open(p, "w") as f:
             f.write(t)
