@@ -213,10 +213,14 @@ public:
                 // the energy: a floating point exception under FOAM_SIGFPE).
                 bool converged = false;
                 const Eigen::VectorXd guess = x;
+                const int n = static_cast<int>(x.size());
+                Eigen::VectorXd G(n);
+                Eigen::MatrixXd H(n, n);
+                double value = 0;
                 for (int it = 0; it < 30 && !converged; ++it) {
-                    const Eigen::VectorXd R = energy_.gradient(x) - Qs;
+                    energy_.evaluate(x, value, G, H);  // one pass: the cost at 36 coordinates
+                    const Eigen::VectorXd R = G - Qs;
                     if (!R.allFinite()) break;
-                    const Eigen::MatrixXd H = energy_.hessian(x);
                     converged = R.norm() < 1e-10 * (H.norm() * (x.norm() + 1) + Qs.norm());
                     if (converged) break;
                     const Eigen::VectorXd dx = H.fullPivLu().solve(R);
@@ -230,7 +234,7 @@ public:
                 for (const auto& f : found) known = known || (f - q).cwiseQuotient(scale_).norm() < 1e-6 * (1 + x.norm());
                 if (known) continue;
                 found.push_back(q);
-                const double smallest = smallestEigenvalue(energy_.hessian(x), "aeroelastic study: frozen-load Hessian");
+                const double smallest = smallestEigenvalue(H, "aeroelastic study: frozen-load Hessian");
                 if (smallest > 0) ++p.frozenLoadStableStates;
                 else lowest = std::min(lowest, energy(q));
             }
