@@ -3,7 +3,7 @@
 """Every benchmark study of docs/benchmarks.md, one after the other, from one
 command (issue 11).
 
-    bench/all.py [--quick] [--only a,b] [--out bench/results] [--apps build/apps] [--np N]
+    bench/all.py [--quick] [--only a,b] [--out bench/results] [--apps build/apps] [--np N] [--snapshot]
 
 Each study writes under OUT/<study>/ (git-ignored) and keeps what it has
 finished: a second run resumes (the studies skip finished solves). The
@@ -14,7 +14,12 @@ variants, a short loop, the coarse mesh level only) to check that the whole
 chain works on a machine (its measured time is in docs/benchmarks.md; the
 full set is several hours, and the fine and xfine mesh levels of meshStudy
 longer). A study that fails does
-not stop the others; the exit status is 1 when any failed.
+not stop the others; the exit status is 1 when any failed. --snapshot
+first copies the built tools, benchmarks and the function object's library
+into OUT/bin and runs every study on that copy: a rebuild during the run
+(another user of the build tree) then cannot swap or truncate a binary under a
+running study (a relinked libsnapfoamFoamCoupling.so read half-written fails
+every tool that loads it with "file too short").
 
 Studies (the quick variant in brackets):
   shellCore        bench/run.sh: energy, gradient, Hessian, thresholds; C++ against numpy [same]
@@ -92,6 +97,24 @@ def studies(a):
     return full
 
 
+def snapshot(build, dest):
+    """A copy of BUILD's tools in the layout the studies expect (apps/,
+    src/foamCoupling/ with the library, bench/ with the benchmark programs)."""
+    import shutil
+    if os.path.isdir(dest):
+        shutil.rmtree(dest)
+    shutil.copytree(os.path.join(build, "apps"), os.path.join(dest, "apps"),
+                    ignore=shutil.ignore_patterns("CMakeFiles", "*.dir", "*.cmake"))
+    lib = os.path.join(dest, "src", "foamCoupling")
+    os.makedirs(lib)
+    shutil.copy2(os.path.join(build, "src", "foamCoupling", "libsnapfoamFoamCoupling.so"), lib)
+    os.makedirs(os.path.join(dest, "bench"))
+    for prog in ("benchShellModel", "benchGeneralisedForces"):
+        shutil.copy2(os.path.join(build, "bench", prog), os.path.join(dest, "bench", prog))
+    print(f"bench/all.py: the tools copied from {build} into {dest}", flush=True)
+    return dest
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--quick", action="store_true", help="each study at its smallest useful size")
@@ -100,9 +123,15 @@ def main():
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
     ap.add_argument("--apps", help="default: BUILD/apps")
     ap.add_argument("--np", type=int, help="processes per flow solve (default: each study's own)")
+    ap.add_argument("--snapshot", action="store_true", help="run on a copy of the built tools in OUT/bin")
     a = ap.parse_args()
     a.out = os.path.abspath(a.out + ("/quick" if a.quick else ""))
     a.build = os.path.abspath(a.build)
+    if a.snapshot:
+        if a.apps:
+            print("bench/all.py: --snapshot copies BUILD/apps; give --build, not --apps", file=sys.stderr)
+            return 2
+        a.build = snapshot(a.build, os.path.join(a.out, "bin"))
     a.apps = os.path.abspath(a.apps or os.path.join(a.build, "apps"))
     table = studies(a)
     names = a.only.split(",") if a.only else list(table)
