@@ -59,7 +59,7 @@ def studies(a):
     def s(name):
         return os.path.join(out, name)
     full = {
-        "shellCore": ["bash", os.path.join(HERE, "run.sh"), a.build],
+        "shellCore": ["bash", os.path.join(HERE, "run.sh"), a.build, s("shellCore")],
         "couplingSchemes": [PY, os.path.join(HERE, "couplingSchemes.py"), CASE, "--out", s("couplingSchemes")]
         + common + np,
         "stoppingRule": [PY, os.path.join(HERE, "stoppingRule.py"), CASE, "--out", s("stoppingRule")] + common + np,
