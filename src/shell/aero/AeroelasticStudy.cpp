@@ -203,9 +203,13 @@ public:
                 continue;
             }
             if (r.stopReason.rfind("failed: ", 0) == 0) failure = r.stopReason;
+            int crossings = 0;
             for (std::size_t i = 1; i < r.points.size(); ++i) {
                 const double a = r.points[i - 1].lambda - 1, b = r.points[i].lambda - 1;
                 if (!(a * b < 0)) continue;
+                // the nearest crossings along the path (a richer ansatz's path
+                // can wind through mu = 1 many times; each costs a Newton solve)
+                if (++crossings > 4) break;
                 Eigen::VectorXd x = (r.points[i - 1].q + a / (a - b) * (r.points[i].q - r.points[i - 1].q))
                                         .cwiseQuotient(scale_);
                 // Newton at mu = 1, at most 0.5 scaled per step and never far
