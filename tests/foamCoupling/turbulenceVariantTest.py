@@ -57,6 +57,7 @@ def main():
     # a case that is not as the study expects: refused, naming the file
     broken = os.path.join(os.path.abspath(a.work), "broken")
     shutil.rmtree(broken, ignore_errors=True)
+    shutil.rmtree(broken + ".src", ignore_errors=True)   # a second run finds the first one's copy
     shutil.copytree(case, broken + ".src")
     with open(os.path.join(broken + ".src", "constant", "turbulenceProperties"), "w") as f:
         f.write("FoamFile { version 2.0; format ascii; class dictionary; object turbulenceProperties; }\n"
