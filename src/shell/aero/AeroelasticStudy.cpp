@@ -221,7 +221,7 @@ public:
                 Eigen::VectorXd G(n);
                 Eigen::MatrixXd H(n, n);
                 double value = 0;
-                for (int it = 0; it < 30 && !converged; ++it) {
+                for (int it = 0; it < 15 && !converged; ++it) {
                     energy_.evaluate(x, value, G, H);  // one pass: the cost at 36 coordinates
                     const Eigen::VectorXd R = G - Qs;
                     if (!R.allFinite()) break;
@@ -705,7 +705,17 @@ AeroelasticStudyResult runAeroelasticStudy(const ShellEnergyModel& model, const 
     } else if (options.barrierPointsPerBranch > 0) {
         int computed = 0, failed = 0;
         std::string reason;
+        // On the branches of the unloaded states and those with a fold (where a
+        // gust-triggered snap matters); a seeded stretch without a fold is a
+        // piece of a branch still being sampled, and each point costs a trace.
+        int skipped = 0;
         for (auto& b : out.branches) {
+            bool fold = false;
+            for (const auto& f : out.folds) fold = fold || f.branch == b.id;
+            if (b.origin.rfind("branch of unloaded state", 0) != 0 && !fold) {
+                ++skipped;
+                continue;
+            }
             std::vector<AeroBranchPoint*> stable;
             for (auto& p : b.points)
                 if (p.stable && p.lambda > 0) stable.push_back(&p);
@@ -720,8 +730,9 @@ AeroelasticStudyResult runAeroelasticStudy(const ShellEnergyModel& model, const 
         }
         out.barrierMethod = "the frozen-load path traced by continuation from the state (not exhaustive: equilibria "
                             "off that path are not seen), at up to " + std::to_string(options.barrierPointsPerBranch)
-                            + " stable points per branch (" + std::to_string(computed)
-                            + " points); empty elsewhere";
+                            + " stable points per branch of an unloaded state or with a fold ("
+                            + std::to_string(computed) + " points; " + std::to_string(skipped)
+                            + " seeded branches without a fold not computed); empty elsewhere";
         if (failed)
             out.notes.push_back("frozen-load barrier: the trace failed at " + std::to_string(failed) + " of "
                                 + std::to_string(computed) + " points (" + reason + ")");
