@@ -5,14 +5,17 @@
 solves.json here is the store of the continuation study of docs/results.md
 section 5 (scripts/continuationStudy.py on cases/aileron, coarse mesh, 27 flow
 solves of 2026-12-16). On a copy of cases/aileron with this store the tool
-must: find the diagram complete (it asks for no solve: the store covers every
-branch up to Umax, and a change of the study that needs new solves fails
-here, saying which); trace one branch from the unloaded state to Umax, stable
+must: ask for no solve (the store covers every branch up to Umax, and a
+change of the study that needs new solves fails here, saying which) and find
+the diagram complete or incomplete only for unexplored seeds: the
+exploration budget (maxExploreSamples) is spent and exactly
+UNEXPLORED_SEEDS frozen-direction equilibria of stored solves are left
+(a change of that number fails here); trace one branch from the unloaded state to Umax, stable
 (no eigenvalue of K with a non-positive real part) and fold-free; pass every
 verification (coupled residual of the direct solves below verifyTolerance);
 find the opened tip-load states not held by the flow (misalignment above
 0.3 at the best velocity); answer -probe at a stored state; and run the
-thickness sweep in seconds. The velocity loop's consistent states
+thickness sweep in seconds, the nominal shell needing no new solve. The velocity loop's consistent states
 (docs/results.md section 2) are not re-run here.
 
 Usage: aileronStoreTest.py --work DIR --apps DIR --lib DIR
@@ -28,6 +31,9 @@ import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 CASE = os.path.join(HERE, "..", "..", "..", "cases", "aileron")
+# The seeds the 27 stored solves leave unexplored once the exploration budget is
+# spent (docs/results.md section 5: frozen-direction equilibria at 42-48 m/s)
+UNEXPLORED_SEEDS = 4
 
 
 class Failure(Exception):
@@ -79,14 +85,35 @@ def main():
         folds = json.load(f)
     with open(os.path.join(out, "requests.json")) as f:
         requests = json.load(f)
-    check(requests["complete"] and not requests["requests"],
-          f"the stored solves no longer complete the diagram; the tool asks for {requests['requests'][:3]}")
+    check(not requests["requests"] and (requests["complete"] or
+                                        all("unexplored" in w for w in requests["incomplete"])),
+          f"the stored solves no longer cover the diagram: the tool asks for {requests['requests'][:3]}, "
+          f"incomplete: {requests.get('incomplete')}")
     check(folds["flowSolves"] == 27, f"{folds['flowSolves']} solves read, the store has 27")
+    # The unexplored seeds: each an equilibrium of a stored solve's load frozen in
+    # direction (named by its id), within the study's velocities, left only because
+    # the exploration budget is spent; their number is the one the reasons give.
+    with open(os.path.join(CASE, "system", "continuation")) as f:
+        entries = {l.split()[0]: l.split()[1].rstrip(";") for l in f if len(l.split()) > 1}
+    umax, budget = float(entries["Umax"]), int(entries["maxExploreSamples"])
+    ids = {smp["id"] for smp in json.load(open(os.path.join(HERE, "solves.json")))["samples"]}
+    seeds = folds["unexploredSeeds"]
+    check(len(seeds) == UNEXPLORED_SEEDS, f"{len(seeds)} unexplored seeds, expected {UNEXPLORED_SEEDS}: {seeds}")
+    for u in seeds:
+        source = u["what"].split("equilibrium of ")[-1].split("'s load")[0]
+        check("frozen in direction" in u["what"] and source in ids, f"unexplored seed not of a stored solve: {u}")
+        check(0 < u["U"] <= umax and len(u["q"]) == 3, f"unexplored seed outside the study: {u}")
+    check(folds["incomplete"] == requests["incomplete"] and
+          (folds["incomplete"] == [f"{len(seeds)} unexplored seed(s)"] if seeds else not folds["incomplete"]),
+          f"incomplete reasons {folds['incomplete']} (requests.json {requests['incomplete']}) against "
+          f"{len(seeds)} unexplored seeds")
+    check(folds["complete"] == requests["complete"] == (not seeds), f"complete {folds['complete']} with "
+          f"{len(seeds)} unexplored seeds")
+    check(not folds["failedVerifications"] and not folds["unverifiedTargets"],
+          f"verification: failed {folds['failedVerifications']}, unmatched {folds['unverifiedTargets']}")
     check(folds["folds"] == [] and folds["snapThrough_m_s"] is None and folds["bistableInterval_m_s"] is None,
           f"folds found: {folds['folds']}")
     check(len(folds["branches"]) == 1, f"{len(folds['branches'])} branches")
-    with open(os.path.join(CASE, "system", "continuation")) as f:
-        umax = float(next(l.split()[1].rstrip(";") for l in f if l.startswith("Umax")))
     check(folds["branches"][0]["U_range"][1] >= umax - 1e-6, f"branch ends at {folds['branches'][0]['U_range']}")
     with open(os.path.join(out, "branches.csv")) as f:
         rows = list(csv.DictReader(f))
@@ -94,7 +121,8 @@ def main():
     check(len(folds["verifications"]) == 3 and all(v["passed"] for v in folds["verifications"]),
           f"verifications: {folds['verifications']}")
     opened = [s for s in folds["solves"] if s["kind"] == "explore"]
-    check(len(opened) == 6, f"{len(opened)} explore solves")
+    check(len(opened) == budget, f"{len(opened)} explore solves, maxExploreSamples {budget}: the seeds are "
+                                 "unexplored only once the budget is spent")
     check(all(s["misalignment"] > 0.3 for s in opened), f"an explored shape the flow holds: {opened}")
     check(abs(folds["scalingDifference"] - 0.00254) < 1e-4, f"U^2 scaling {folds['scalingDifference']}")
     study_wall = time.time() - t0
@@ -113,9 +141,16 @@ def main():
         sweep = json.load(f)
     check([e["thicknessFactor"] for e in sweep] == [0.9, 0.95, 1, 1.05, 1.1], "sweep factors")
     check(all(e["snapThrough_m_s"] is None for e in sweep), f"a fold in the sweep: {sweep}")
-    check(next(e for e in sweep if e["thicknessFactor"] == 1)["covered"], "the nominal shell not covered")
+    # covered also requires no unexplored seed now; the sweep asks for no verification,
+    # so newSolvesNeeded are the extend/explore solves the stored ones do not answer
+    nominal = next(e for e in sweep if e["thicknessFactor"] == 1)
+    check(not nominal["newSolvesNeeded"], f"the nominal shell needs new solves: {nominal['newSolvesNeeded'][:3]}")
+    check(nominal["unexploredSeeds"] == len(seeds) and nominal["covered"] == (not seeds),
+          f"the sweep's nominal shell ({nominal['unexploredSeeds']} unexplored seeds, covered {nominal['covered']}) "
+          f"is not the study's ({len(seeds)})")
     print(f"aileronStoreTest: passed (study {study_wall:.1f} s, thickness sweep of 5 {sweep_wall:.1f} s; "
-          f"covered: {[e['thicknessFactor'] for e in sweep if e['covered']]})")
+          f"{len(seeds)} unexplored seeds; no new solve needed: "
+          f"{[e['thicknessFactor'] for e in sweep if not e['newSolvesNeeded']]})")
 
 
 if __name__ == "__main__":
