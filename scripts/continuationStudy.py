@@ -11,11 +11,14 @@ of c(q) to the flow solves of the case's store, traces every branch by
 pseudo-arclength continuation and writes CASE/postProcessing/continuation/
 (branches.csv, folds.json, requests.json); requests.json lists the flow
 solves it still needs ({"complete": false, "requests": [{"q", "U", "kind",
-"reason"}]}). This driver closes the loop:
+"reason"}], "incomplete": [why not complete]}). This driver closes the loop:
 
     run shellContinuation -case CASE -meshKey KEY (the stored solves of this
     mesh key only; nonzero exit: stop with its message)
-    read requests.json; complete: done
+    read requests.json; complete: done; not complete and no solve requested
+    (seeds left unexplored once the exploration budget is spent, a failed or
+    unmatched verification): done, the diagram finished but incomplete (its
+    reasons, folds.json's unexploredSeeds and failedVerifications logged)
     solve each request not already in the store (CASE/continuationWork/<id>/,
     the previous solution mapped from the nearest stored solve whose fields
     are still there), add it to the store (saved after every solve), print
@@ -33,8 +36,11 @@ shellContinuation run stay; raise maxSolves and run again). One study per
 case at a time (CASE/postProcessing/continuation.lock). At the end
 continuation.png (snapfoamloop/plotcontinuation.py). --fresh discards the
 store, the outputs and the work folder first (all stored CFD is lost).
-Exit status 0 when the diagram is complete, 1 on a failed flow solve, a
-failed shellContinuation or the budget reached, 2 on bad inputs.
+Exit status 0 when the diagram is complete; 3 when it is finished but
+incomplete (no flow solve requested, yet not complete: the outputs, the cost
+and continuation.png are written as for a complete one); 1 on a failed flow
+solve, a failed shellContinuation, the budget reached or requests only of
+solves already stored; 2 on bad inputs.
 """
 import argparse
 import json
@@ -54,6 +60,7 @@ from snapfoamloop.lock import Lock, LockBusy  # noqa: E402
 InputError = velocityLoop.InputError
 fmt = velocityLoop.fmt
 
+INCOMPLETE = 3         # exit status: finished, no solve requested, yet not complete
 MAX_SOLVES = 10000     # a typo must not start a study that never ends
 KEEP_FIELDS = 3        # solve folders whose mesh and fields are kept (to map from); the others keep logs only
 KINDS = ("start", "scaling", "extend", "explore", "verify")   # request kinds shellContinuation writes (any word is accepted)
@@ -89,8 +96,9 @@ class ContinuationConfig:
 
 
 def read_requests(path, n):
-    """(complete, [request]) from shellContinuation's requests.json; StudyFailed
-    naming the file and the entry when it is not what the tool promises."""
+    """(complete, [request], [why not complete]) from shellContinuation's
+    requests.json (its 'incomplete' list is optional); StudyFailed naming the
+    file and the entry when it is not what the tool promises."""
     try:
         with open(path) as f:
             data = json.load(f)
@@ -120,7 +128,12 @@ def read_requests(path, n):
                     "reason": reason if isinstance(reason, str) else json.dumps(reason)})
     if data["complete"] and out:
         raise StudyFailed(f"{path}: complete is true but {len(out)} requests are listed")
-    return data["complete"], out
+    incomplete = data.get("incomplete", [])
+    if not isinstance(incomplete, list) or not all(isinstance(w, str) for w in incomplete):
+        raise StudyFailed(f"{path}: 'incomplete' = {incomplete!r} is not a list of reasons (strings)")
+    if data["complete"] and incomplete:
+        raise StudyFailed(f"{path}: complete is true but 'incomplete' lists {incomplete}")
+    return data["complete"], out, incomplete
 
 
 def has_fields(folder):
@@ -234,16 +247,18 @@ class Study:
         return sample
 
     def run(self):
+        """(new flow solves, None when the diagram is complete or the reasons it
+        is finished but not complete)."""
         round_ = 0
         new = 0
         while True:
             round_ += 1
             wall = self.continuation(round_)
-            complete, requests = read_requests(self.requests_path, len(self.names))
+            complete, requests, incomplete = read_requests(self.requests_path, len(self.names))
             if complete:
                 self.log(f"continuationStudy: round {round_}: shellContinuation ({wall:.0f} s) reports the "
                          f"diagram complete")
-                break
+                return new, None
             open_ = []
             for req in requests:
                 if self.store.find(req["q"], req["U"], self.key) is None and \
@@ -256,8 +271,13 @@ class Study:
                      f"{len(requests)} solves, {len(requests) - len(open_)} already stored, {len(open_)} to run"
                      f"{' (' + kinds + ')' if kinds else ''}")
             if not requests:
-                raise StudyFailed(f"{self.requests_path}: not complete, yet no flow solve requested (see "
-                                  f"{os.path.join(self.work, 'log.shellContinuation')})")
+                # Nothing more a flow solve would answer (the exploration budget is
+                # spent, a verification failed or matched no solve): a finished diagram,
+                # reported as incomplete rather than a failed study.
+                reasons = incomplete or [f"no reason given (see {os.path.join(self.work, 'log.shellContinuation')})"]
+                self.log(f"continuationStudy: round {round_}: shellContinuation ({wall:.0f} s) requests no flow "
+                         f"solve, yet the diagram is NOT complete: {'; '.join(reasons)}")
+                return new, reasons
             if not open_:
                 raise StudyFailed(f"{self.requests_path}: shellContinuation requests only solves that are in the "
                                   f"store ({self.store.path}) and is not complete: it would ask again forever "
@@ -272,7 +292,6 @@ class Study:
                                       f"{done} stored solves are reused", outputs_current=True)
                 self.solve(req, i, len(open_))
                 new += 1
-        return new
 
 
 def summary_line(out_dir):
@@ -292,13 +311,31 @@ def summary_line(out_dir):
     return (", ".join(parts) or "no fold") + f"; {bist}"
 
 
+def incomplete_lines(out_dir):
+    """What folds.json leaves open: each unexplored seed, failed verification
+    and verification target without a matching solve, one line each."""
+    try:
+        with open(os.path.join(out_dir, "folds.json")) as f:
+            folds = json.load(f)
+    except (OSError, ValueError) as e:
+        return [f"no readable folds.json ({e})"]
+    lines = []
+    for u in folds.get("unexploredSeeds") or []:
+        q = u.get("q") if isinstance(u, dict) else None
+        where = f" q ({', '.join(fmt(v) for v in q)})" if isinstance(q, list) else ""
+        lines.append(f"unexplored seed: {u.get('what', '?') if isinstance(u, dict) else u}{where}")
+    lines += [f"verification FAILED: {v}" for v in folds.get("failedVerifications") or []]
+    lines += [f"verification target without a matching solve: {v}" for v in folds.get("unverifiedTargets") or []]
+    return lines
+
+
 def parse_args(argv):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("case", nargs="?", default=".")
     at_least_1 = velocityLoop.integer_at_least(1, "must be at least 1")
     ap.add_argument("--np", type=at_least_1, help="processes per flow solve (overrides the dictionary)")
     ap.add_argument("--apps", default=os.path.join(os.environ.get("SNAPFOAM_BUILD_DIR", "build"), "apps"),
-                    help="folder of shellContinuation and shellSurface")
+                    help="folder of shellContinuation, shellSurface and shellScaleFields")
     ap.add_argument("--max-solves", type=at_least_1, help="flow solves of the study on this mesh, at most "
                     "(overrides maxSolves)")
     ap.add_argument("--fresh", action="store_true", help="discard the store (all its flow solves), the "
@@ -329,7 +366,8 @@ def main(argv=None):
         cfg.np = a.np
     if a.max_solves is not None:
         cfg.maxSolves = a.max_solves
-    for tool in ("shellContinuation", "shellSurface"):
+    # shellScaleFields: every mapped start is rescaled to the solve's velocity (foamrun)
+    for tool in ("shellContinuation", "shellSurface", "shellScaleFields"):
         path = os.path.join(apps, tool)
         if not os.access(path, os.X_OK):
             raise InputError(f"no {path}: run ./Allwmake first")
@@ -363,7 +401,7 @@ def main(argv=None):
         study = Study(a, case, work, apps, cfg, names, rho, key, store, log)
         t0 = time.time()
         try:
-            new = study.run()
+            new, incomplete = study.run()
         except StudyFailed as e:
             log(f"continuationStudy: FAILED: {e}")
             if e.outputs_current:
@@ -387,10 +425,19 @@ def main(argv=None):
         except Exception as e:  # a plot problem must not fail a finished study
             png = None
             log(f"continuationStudy: warning: plot failed: {e}")
-        log(f"continuationStudy: done: {summary_line(out_dir)}; {new} new flow solves this run, "
+        if incomplete is not None:
+            for line in incomplete_lines(out_dir):
+                log(f"continuationStudy: {line}")
+        log(f"continuationStudy: {'done' if incomplete is None else 'finished, the diagram NOT complete'}: "
+            f"{summary_line(out_dir)}; {new} new flow solves this run, "
             f"{store.count(key)} on this mesh in the store, {time.time() - t0:.0f} s")
         log(f"continuationStudy: outputs in {out_dir}: branches.csv, folds.json, requests.json"
             + (", continuation.png" if png else ""))
+        if incomplete is not None:
+            log(f"continuationStudy: exit {INCOMPLETE}: finished but incomplete ({'; '.join(incomplete)}); no "
+                "flow solve would be asked by running again (raise maxExploreSamples in system/continuation "
+                "to explore the seeds, or see the failed verifications)")
+            return INCOMPLETE
         return 0
     finally:
         lock.release()

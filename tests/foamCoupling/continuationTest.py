@@ -24,6 +24,10 @@ Usage: continuationTest.py <check> --work DIR [--apps BUILD/apps --lib BUILD/src
             rounds, then complete): the requests solved once each, stored with
             their kind and mesh key; the budget reached is exit 1 with the
             outputs kept, raised it resumes; a second run runs no flow solve;
+            not complete with no solve requested (unexplored seeds, a failed
+            verification) is exit 3 with the reasons, the seeds and the
+            failure logged and the outputs, cost and plot written; requests
+            only of stored solves, or a bad 'incomplete' entry, are exit 1;
             a second driver in the case is refused (pid named) and a killed
             one resumes with its stale lock taken over, losing at most the
             solve in progress; only the newest solves keep their fields;
@@ -35,7 +39,7 @@ Usage: continuationTest.py <check> --work DIR [--apps BUILD/apps --lib BUILD/src
             the differences of every c, drag and lift included, are printed
   scalingSnap  the same on snapCase at 1.5 and 3 m/s (the case of `study`)
   study     snapCase end to end with build/apps/shellContinuation: the study
-            completes; folds.json has a snap-through and a snap-back each
+            completes (exit 0; exit 3, finished but incomplete, fails here); folds.json has a snap-through and a snap-back each
             within 0.5 m/s of the fine velocity loop's bracket (FINE_LOOP, with
             where it comes from), and whether each fold's error bar reaches
             that bracket is printed, with the frozen-load limit beside a fold
@@ -402,7 +406,8 @@ def do_inputs(args):
 FAKE = r'''#!/usr/bin/python3
 """A stand-in for shellContinuation (continuationTest.py driver): the requests of
 plan.json in rounds, each round written until all its solves are in the store;
-then complete, with a small branches.csv and folds.json."""
+then complete, with a small branches.csv and folds.json (or, with final.json,
+its "requests" as requests.json and its "folds" entries added to folds.json)."""
 import json, os, sys
 case = sys.argv[sys.argv.index("-case") + 1]
 here = os.path.dirname(os.path.abspath(__file__))
@@ -428,10 +433,13 @@ with open(os.path.join(out, "branches.csv"), "w") as f:
     for p in range(5):
         U = 0.5 * p
         f.write(f"0,{p},{0.6125 * U * U},{U},1,2,3,{0.1 * U * U},{0.01 * U},0,0,{p},{int(p < 4)},-1,0.01\n")
-json.dump({"folds": [{"branch": 0, "U": 1.9, "lambda": 2.2, "q": [1, 2, 3], "kind": "snapThrough",
-                      "errorBar_m_s": {"total": 0.1}, "verified": False}],
-           "bistableInterval_m_s": None, "flowSolves": len(samples)}, open(os.path.join(out, "folds.json"), "w"))
-json.dump({"complete": True, "requests": []}, open(os.path.join(out, "requests.json"), "w"))
+final_path = os.path.join(here, "final.json")
+final = json.load(open(final_path)) if os.path.exists(final_path) else {"requests": {"complete": True, "requests": []}}
+json.dump(dict({"folds": [{"branch": 0, "U": 1.9, "lambda": 2.2, "q": [1, 2, 3], "kind": "snapThrough",
+                           "errorBar_m_s": {"total": 0.1}, "verified": False}],
+                "bistableInterval_m_s": None, "flowSolves": len(samples)}, **final.get("folds", {})),
+          open(os.path.join(out, "folds.json"), "w"))
+json.dump(final["requests"], open(os.path.join(out, "requests.json"), "w"))
 '''
 
 
@@ -461,7 +469,7 @@ def do_driver(args):
     apps = os.path.join(os.path.abspath(args.work), "driver", "apps")
     shutil.rmtree(apps, ignore_errors=True)
     os.makedirs(apps)
-    for tool in ("shellSurface", "shellStep"):
+    for tool in ("shellSurface", "shellStep", "shellScaleFields"):
         os.symlink(os.path.join(os.path.abspath(args.apps), tool), os.path.join(apps, tool))
     with open(os.path.join(apps, "shellContinuation"), "w") as f:
         f.write(FAKE)
@@ -535,6 +543,41 @@ def do_driver(args):
           and abs(cost.get("flowSolveWall_s", -1) - round(sum(x["wall"] for x in samples()), 1)) <= 0.05,
           f"folds.json cost {cost}", out)
 
+    # Not complete, no solve requested: finished but incomplete (exit 3), the
+    # reasons, the seeds and the failed verification logged, everything written
+    out_dir = os.path.join(case, "postProcessing", "continuation")
+    final = os.path.join(apps, "final.json")
+    reasons = ["1 unexplored seed(s)", "1 failed verification(s)"]
+    seed = {"q": [1.5, 2.5, 3.5], "U": 1.75, "what": "an equilibrium of s0002's load frozen in direction"}
+    failed = "fold 0: s0003 at U = 1.5 m/s has the coupled residual 0.2 > verifyTolerance 0.05"
+    with open(final, "w") as f:
+        json.dump({"requests": {"complete": False, "incomplete": reasons, "requests": []},
+                   "folds": {"complete": False, "unexploredSeeds": [seed], "failedVerifications": [failed]}}, f)
+    os.remove(png)
+    status, out = run_driver(case, env, apps=apps)
+    check(status == 3, f"an incomplete diagram with no request is exit {status}, not 3", out)
+    check(all(r in out for r in reasons) and seed["what"] in out and "q (1.5, 2.5, 3.5)" in out and failed in out
+          and "NOT complete" in out and "continuationStudy: FAILED" not in out,
+          "the incomplete diagram's reasons not logged", out)
+    check(os.path.isfile(png) and os.path.getsize(png) > 0 and "snapThrough at 1.9 m/s +- 0.1" in out,
+          "the incomplete diagram was not plotted and summarised", out)
+    with open(os.path.join(out_dir, "folds.json")) as f:
+        cost = json.load(f).get("cost", {})
+    check(cost.get("flowSolves") == 4 and cost.get("newFlowSolvesThisRun") == 0 and len(samples()) == 4,
+          f"the incomplete diagram's cost {cost}", out)
+    # ... but requests only of stored solves would be asked forever: exit 1
+    with open(final, "w") as f:
+        json.dump({"requests": {"complete": False, "incomplete": ["1 flow solve(s) requested"], "requests": [A]}}, f)
+    status, out = run_driver(case, env, apps=apps)
+    check(status == 1 and "requests only solves that are in the store" in out, "stored-only requests accepted", out)
+    for bad in ("4 unexplored seeds", [3]):
+        with open(final, "w") as f:
+            json.dump({"requests": {"complete": False, "incomplete": bad, "requests": []}}, f)
+        status, out = run_driver(case, env, apps=apps)
+        check(status == 1 and "'incomplete'" in out and "requests.json" in out, f"'incomplete' = {bad!r} accepted",
+              out)
+    os.remove(final)
+
     # A failing shellContinuation stops the study with its message
     open(os.path.join(apps, "fail"), "w").close()
     status, out = run_driver(case, env, apps=apps)
@@ -545,7 +588,8 @@ def do_driver(args):
     status, out = run_driver(case, env, "--fresh", "--max-solves", "1", apps=apps)
     check(status == 1 and "0 solves on this mesh (0 in all)" in out and len(samples()) == 1
           and not os.path.isdir(os.path.join(case, "continuationWork", "s0002")), "--fresh did not start over", out)
-    print(f"driver: {len(s)} solves, budget, lock, kill + resume, second run without CFD, tool failure, --fresh")
+    print(f"driver: {len(s)} solves, budget, lock, kill + resume, second run without CFD, incomplete (exit 3), "
+          "stored-only requests, tool failure, --fresh")
 
 
 # -- scaling ----------------------------------------------------------------------
@@ -667,7 +711,7 @@ def do_study(args):
     status, out = run_driver(case, env, apps=apps, timeout=STUDY_TIMEOUT)
     with open(os.path.join(os.path.dirname(case), "study.log"), "w") as f:
         f.write(out)
-    check(status == 0, f"the study failed (exit {status})", out)
+    check(status == 0, f"the study failed (exit {status}{': finished but NOT complete' if status == 3 else ''})", out)
     first = time.time() - t0
     with open(store_path) as f:
         solves = len(json.load(f)["samples"])
