@@ -660,7 +660,9 @@ def main_cost(argv):
         json.dump(out, f, indent=1)
         f.write("\n")
     print(json.dumps(out, indent=1))
-    return 0 if rc == 0 and rc2 == 0 else 1
+    # continuationStudy.py's 3 is a finished but incomplete diagram (unexplored
+    # seeds, a failed verification): its cost is measured all the same
+    return 0 if rc in (0, 3) and rc2 == 0 else 1
 
 
 if __name__ == "__main__":
