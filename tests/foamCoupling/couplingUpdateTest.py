@@ -29,7 +29,6 @@ Usage: couplingUpdateTest.py CHECK --work DIR --apps DIR --lib DIR
                   driver (exit 2) and the tool refuse them naming the key and
                   system/velocityLoop; nothing is solved
 """
-import argparse
 import json
 import math
 import os
@@ -37,12 +36,11 @@ import re
 import shutil
 import subprocess
 import sys
-import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 import velocityLoopTest as vlt  # noqa: E402  (Loop, check, tool_environment, fixed_point_case)
-from velocityLoopTest import Failure, check  # noqa: E402
+from velocityLoopTest import check, run_checks  # noqa: E402
 
 SNAP_CASE = os.path.join(HERE, "snapCase")
 TOOL = "shellCouplingUpdate"
@@ -271,20 +269,7 @@ CHECKS = {"replay": do_replay, "iqnLoop": do_iqn_loop, "badAccelerator": do_bad_
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("check", choices=sorted(CHECKS))
-    ap.add_argument("--work", required=True, help="folder for the case copies")
-    ap.add_argument("--apps", required=True, help="folder of shellStep and shellCouplingUpdate")
-    ap.add_argument("--lib", required=True, help="folder of libsnapfoamFoamCoupling.so")
-    args = ap.parse_args()
-    t0 = time.time()
-    try:
-        CHECKS[args.check](args)
-    except Failure as e:
-        print(f"couplingUpdateTest {args.check}: FAILED: {e}", flush=True)
-        return 1
-    print(f"couplingUpdateTest {args.check}: passed ({time.time() - t0:.1f} s)")
-    return 0
+    return run_checks("couplingUpdateTest", CHECKS, __doc__, "folder of shellStep and shellCouplingUpdate")
 
 
 if __name__ == "__main__":

@@ -202,23 +202,32 @@ def do_parallel(args):
     check_mesh(r2.runs[-1]["folder"])
 
 
+def mesh_for(s, folder, q_mesh, q_start):
+    """A solve folder with a fresh mesh of q_mesh and the start state q_start."""
+    s.ctx.moving._prepare(folder, q_mesh, U_TEST, False)
+    s.ctx.moving._mesh(folder)
+    movingmesh.write_mesh_state(folder, q_mesh)
+    foamrun.write_state(folder, q_start)
+
+
+def run_solver(s, folder, what=""):
+    """shellSimpleFoam in folder, which must exit 0; its coupling record."""
+    p = subprocess.run([os.path.join(s.apps, "shellSimpleFoam")], cwd=folder, stdout=subprocess.PIPE,
+                       stderr=subprocess.STDOUT, text=True, env=dict(os.environ, PWD=folder))
+    check(p.returncode == 0, f"shellSimpleFoam exit status {p.returncode}{what}:\n" + p.stdout[-3000:])
+    with open(os.path.join(folder, movingmesh.COUPLING_JSON)) as f:
+        return json.load(f)
+
+
 def do_remesh(args):
     s = Setup(args, "remesh")
     solver = s.ctx.moving
     folder = os.path.join(s.work, "far")
     # A mesh of the unloaded shape, a start state whose tip is far from it
     far = [v * 0.5 for v in s.q0]
-    solver._prepare(folder, s.q0, U_TEST, False)
-    solver._mesh(folder)
-    movingmesh.write_mesh_state(folder, s.q0)
-    foamrun.write_state(folder, far)
+    mesh_for(s, folder, s.q0, far)
     shutil.copy2(os.path.join(folder, "constant", "polyMesh", "points"), os.path.join(folder, "points.before"))
-    p = subprocess.run([os.path.join(s.apps, "shellSimpleFoam")], cwd=folder, stdout=subprocess.PIPE,
-                       stderr=subprocess.STDOUT, text=True, env=dict(os.environ, PWD=folder))
-    check(p.returncode == 0, f"shellSimpleFoam exit status {p.returncode} (a crash, not a remesh):\n"
-                             + p.stdout[-3000:])
-    with open(os.path.join(folder, movingmesh.COUPLING_JSON)) as f:
-        rec = json.load(f)
+    rec = run_solver(s, folder, " (a crash, not a remesh)")
     check(rec["end"] == "remesh", f"end '{rec['end']}', not 'remesh'")
     check(rec["motions"] and not rec["motions"][0]["ok"], f"the first motion was not rejected: {rec['motions']}")
     check(scaled(rec["remeshState"], far, s.ctx.scale) < 1e-12, f"remeshState {rec['remeshState']} is not {far}")
@@ -299,19 +308,11 @@ TET_ONLY_START = 0.97
 
 def do_quality(args):
     s = Setup(args, "quality")
-    solver = s.ctx.moving
     folder = os.path.join(s.work, "quality")
-    solver._prepare(folder, s.q0, U_TEST, False)
-    solver._mesh(folder)
-    movingmesh.write_mesh_state(folder, s.q0)
-    check_mesh(folder)   # the fresh mesh (time 0 only): checkMesh's verdict
     start = [v * QUALITY_START for v in s.q0]
-    foamrun.write_state(folder, start)
-    p = subprocess.run([os.path.join(s.apps, "shellSimpleFoam")], cwd=folder, stdout=subprocess.PIPE,
-                       stderr=subprocess.STDOUT, text=True, env=dict(os.environ, PWD=folder))
-    check(p.returncode == 0, f"shellSimpleFoam exit status {p.returncode}:\n" + p.stdout[-3000:])
-    with open(os.path.join(folder, movingmesh.COUPLING_JSON)) as f:
-        rec = json.load(f)
+    mesh_for(s, folder, s.q0, start)
+    check_mesh(folder)   # the fresh mesh (time 0 only): checkMesh's verdict
+    rec = run_solver(s, folder)
     check(rec.get("referenceWrongFaces") == 0,
           f"the fresh mesh has {rec.get('referenceWrongFaces')} faces beyond its own meshQualityControls")
     m = rec["motions"][0]
@@ -333,10 +334,7 @@ def do_quality(args):
     # The face-decomposition tets are left out of the rule (shellMeshMotion.C,
     # motionQuality): a motion that only makes some negative is accepted
     tets = os.path.join(s.work, "qualityTets")
-    solver._prepare(tets, s.q0, U_TEST, False)
-    solver._mesh(tets)
-    movingmesh.write_mesh_state(tets, s.q0)
-    foamrun.write_state(tets, [v * TET_ONLY_START for v in s.q0])
+    mesh_for(s, tets, s.q0, [v * TET_ONLY_START for v in s.q0])
     # Every update consistent (the largest tolerance allowed, 10), so none moves the mesh:
     # the mesh written at the end is the one the start motion made
     loop_dict = os.path.join(tets, "system", "velocityLoop")
@@ -344,11 +342,7 @@ def do_quality(args):
                       flags=re.M)
     check(n == 1, f"no fixedPointTolerance entry in {loop_dict}")
     open(loop_dict, "w").write(text)
-    p = subprocess.run([os.path.join(s.apps, "shellSimpleFoam")], cwd=tets, stdout=subprocess.PIPE,
-                       stderr=subprocess.STDOUT, text=True, env=dict(os.environ, PWD=tets))
-    check(p.returncode == 0, f"shellSimpleFoam exit status {p.returncode}:\n" + p.stdout[-3000:])
-    with open(os.path.join(tets, movingmesh.COUPLING_JSON)) as f:
-        rec = json.load(f)
+    rec = run_solver(s, tets)
     check(len(rec["motions"]) == 1 and rec["motions"][0]["ok"] and rec["end"] == "converged",
           f"the tet-only motion was not accepted: {[(m['why'], m['ok'], m['newWrongFaces']) for m in rec['motions']]}, "
           f"end {rec['end']}")

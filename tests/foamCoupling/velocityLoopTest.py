@@ -1212,21 +1212,27 @@ CHECKS = {"run": do_run, "resume": do_resume, "kill": do_kill, "meshFailure": do
           "manyCoordinatesStart": do_many_coordinates_start}
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("check", choices=sorted(CHECKS))
+def run_checks(name, checks, description, apps_help):
+    """A test driver's main: one check of `checks` by name (--work, --apps,
+    --lib), 1 on a Failure, 0 when it passes; the driver named `name`."""
+    ap = argparse.ArgumentParser(description=description, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("check", choices=sorted(checks))
     ap.add_argument("--work", required=True, help="folder for the case copies")
-    ap.add_argument("--apps", required=True, help="folder of shellStep and shellSurface")
+    ap.add_argument("--apps", required=True, help=apps_help)
     ap.add_argument("--lib", required=True, help="folder of libsnapfoamFoamCoupling.so")
     args = ap.parse_args()
     t0 = time.time()
     try:
-        CHECKS[args.check](args)
+        checks[args.check](args)
     except Failure as e:
-        print(f"velocityLoopTest {args.check}: FAILED: {e}", flush=True)
+        print(f"{name} {args.check}: FAILED: {e}", flush=True)
         return 1
-    print(f"velocityLoopTest {args.check}: passed ({time.time() - t0:.1f} s)")
+    print(f"{name} {args.check}: passed ({time.time() - t0:.1f} s)")
     return 0
+
+
+def main():
+    return run_checks("velocityLoopTest", CHECKS, __doc__, "folder of shellStep and shellSurface")
 
 
 if __name__ == "__main__":
