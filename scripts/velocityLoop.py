@@ -154,25 +154,11 @@ class Context:
     def shell(self, q_from, forces):
         foamrun.write_state(self.shell_case, q_from)
         out = os.path.join(self.shell_case, "step.json")
-        if os.path.exists(out):
-            os.remove(out)
-        args = [os.path.join(self.apps, "shellStep"), "-case", self.shell_case, "-noUpdate", "-output", out,
-                "-forces", "(" + " ".join(repr(float(f)) for f in forces) + ")",
+        args = ["-noUpdate", "-forces", "(" + " ".join(repr(float(f)) for f in forces) + ")",
                 "-minimiser", self.cfg.minimiser, "-loadIncrements", str(self.cfg.loadIncrements)]
-        try:
-            p = subprocess.run(args, capture_output=True, text=True, cwd=self.shell_case,
-                               env=dict(os.environ, PWD=self.shell_case))
-        except OSError as e:
-            raise coupling.CouplingError(f"cannot run {args[0]}: {e.strerror}") from None
-        if p.returncode != 0:
-            raise coupling.CouplingError("shellStep failed:\n" + (p.stdout + p.stderr)[-2000:])
-        try:
-            with open(out) as f:
-                step = json.load(f)
-            self.scale, self.names = step["scale"], step["names"]
-            step["q"], step["snapped"]
-        except (OSError, ValueError, KeyError) as e:
-            raise coupling.CouplingError(f"shellStep wrote no usable {out}: {e}") from None
+        step = coupling.run_shell_tool(self.apps, "shellStep", self.shell_case, args, out,
+                                       ("scale", "names", "q", "snapped"))
+        self.scale, self.names = step["scale"], step["names"]
         if step.get("converged") is False:
             raise coupling.CouplingError(f"shellStep did not converge: {step.get('message', '')}")
         if "startForces" in step:

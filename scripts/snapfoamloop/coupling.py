@@ -75,6 +75,31 @@ import os
 import subprocess
 
 UPDATE_TOOL = "shellCouplingUpdate"   # apps/: the shell update of the fixed point
+
+
+def run_shell_tool(apps, name, case, args, out, keys):
+    """apps/<name> -case CASE ARGS -output OUT (a shell-side tool that writes
+    a JSON record): the record, with every one of `keys` in it. A tool that
+    cannot run or fails, or a record that is missing or lacks a key, is a
+    CouplingError naming the tool (and the output file)."""
+    if os.path.exists(out):
+        os.remove(out)
+    tool = os.path.join(apps, name)
+    try:
+        p = subprocess.run([tool, "-case", case] + list(args) + ["-output", out], capture_output=True,
+                           text=True, cwd=case, env=dict(os.environ, PWD=case))
+    except OSError as e:
+        raise CouplingError(f"cannot run {tool}: {e.strerror}") from None
+    if p.returncode != 0:
+        raise CouplingError(f"{name} failed:\n" + (p.stdout + p.stderr)[-2000:])
+    try:
+        with open(out) as f:
+            record = json.load(f)
+        for key in keys:
+            record[key]
+    except (OSError, ValueError, KeyError) as e:
+        raise CouplingError(f"{name} wrote no usable {out}: {e}") from None
+    return record
 BRANCH_TOLERANCE = 1e-6   # scaled distance: the same equilibrium, found again by the load path
 
 
@@ -185,26 +210,9 @@ class Scheme:
         path, out = os.path.join(folder, "history.json"), os.path.join(folder, "update.json")
         with open(path, "w") as f:
             json.dump({"start": list(start), "passes": history}, f)
-        if os.path.exists(out):
-            os.remove(out)
-        tool = os.path.join(self.ctx.apps, UPDATE_TOOL)
-        args = [tool, "-case", self.ctx.shell_case, "-history", path, "-output", out]
-        try:
-            p = subprocess.run(args, capture_output=True, text=True, cwd=self.ctx.shell_case,
-                               env=dict(os.environ, PWD=self.ctx.shell_case))
-        except OSError as e:
-            raise CouplingError(f"cannot run {tool}: {e.strerror}") from None
-        if p.returncode != 0:
-            raise CouplingError(f"{UPDATE_TOOL} failed:\n" + (p.stdout + p.stderr)[-2000:])
-        try:
-            with open(out) as f:
-                u = json.load(f)
-            for key in ("residual", "converged", "diverged", "fullStep", "fullStepSnaps", "next", "relaxation",
-                        "approaches", "snapped", "snapLoadFraction", "firstResidual"):
-                u[key]
-        except (OSError, ValueError, KeyError) as e:
-            raise CouplingError(f"{UPDATE_TOOL} wrote no usable {out}: {e}") from None
-        return u
+        return run_shell_tool(self.ctx.apps, UPDATE_TOOL, self.ctx.shell_case, ["-history", path], out,
+                              ("residual", "converged", "diverged", "fullStep", "fullStepSnaps", "next",
+                               "relaxation", "approaches", "snapped", "snapLoadFraction", "firstResidual"))
 
     def fixed_point(self, out, U, q_n, x0, tag, first_pass):
         """Load-relaxed fixed point; see the module's docstring."""
