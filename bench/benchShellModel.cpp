@@ -4,10 +4,12 @@
 // equilibrium (601 loads), and locating F1/F2 at the folds, on the paper's
 // shell and on hard cases; before and after side by side in one run:
 //
-//  * evaluation: EnergyPolynomial::evaluate (symmetric packed tensors, exact
-//    zeros skipped, fixed-size code up to 8 coordinates) against a copy of
-//    the former dense kernel (all N^4 entries of the quartic, run-time loops)
-//    on the same coefficients;
+//  * evaluation: EnergyPolynomial::evaluate (symmetric packed tensors,
+//    fixed-size code up to 8 coordinates, its own kernel at N = 3) against a
+//    copy of the former dense kernel (all N^4 entries of the quartic,
+//    run-time loops) on the same coefficients; at N = 3 on the paper's shell
+//    also against a copy of the former fixed-size kernel (before the N = 3
+//    kernel), the three in turn in three rounds;
 //  * thresholds: locateBistabilityThresholds (the stable branches followed to
 //    their folds, Newton at each fold, no sweep) against
 //    findBistabilityThresholds with the former dense 601-load sweep; both
@@ -133,11 +135,135 @@ private:
     bool hasCubic_, hasQuartic_;
 };
 
+// The fixed-size packed kernel as it was before the N = 3 kernel (commit
+// 37b040b, EnergyPolynomial::evaluateSmall<3>, its branch for a quartic
+// without cubic terms, which the shell takes), with the dispatch of
+// EnergyPolynomial::evaluate in front. Packed from the public accessors as
+// EnergyPolynomial::pack did; N = 3 only.
+class FormerFixedSizeThree {
+public:
+    explicit FormerFixedSizeThree(const EnergyPolynomial& p)
+        : n_(p.size()), c0_(p.constant()), hasCubic_(p.hasCubicTerms()), hasQuartic_(p.hasQuarticTerms())
+    {
+        SNAPFOAM_ASSERT(n_ == N && !hasCubic_, "FormerFixedSizeThree: N = 3 without cubic terms only");
+        const int pi[P] = {0, 0, 0, 1, 1, 2}, pj[P] = {0, 1, 2, 1, 2, 2};
+        for (int i = 0; i < N; ++i) c1_[i] = p.linear(i);
+        for (int a = 0; a < P; ++a) {
+            c2_[a] = p.quadratic(pi[a], pj[a]);
+            for (int r = 0; r < P; ++r) {
+                const int k = pi[r], l = pj[r];
+                c4_[r * P + a] = k == l ? p.quartic(pi[a], pj[a], k, l)
+                                        : p.quartic(pi[a], pj[a], k, l) + p.quartic(pi[a], pj[a], l, k);
+            }
+        }
+    }
+
+    __attribute__((noinline)) void evaluate(const Eigen::Ref<const Eigen::VectorXd>& q, double& energy,
+                                            Eigen::Ref<Eigen::VectorXd> g, Eigen::Ref<Eigen::MatrixXd> H) const
+    {
+        SNAPFOAM_ASSERT(q.size() == n_ && g.size() == n_ && H.rows() == n_ && H.cols() == n_,
+                        "evaluate: argument sizes do not match the polynomial");
+        switch (n_) {
+        case 3: evaluateSmall(q.data(), energy, g.data(), H.data(), H.outerStride()); return;
+        default: break;
+        }
+    }
+
+private:
+    static constexpr int N = 3, P = N * (N + 1) / 2;
+
+    __attribute__((noinline)) void evaluateSmall(const double* q, double& energy, double* g, double* H,
+                                                 Eigen::Index hStride) const
+    {
+        constexpr double sixth = 1.0 / 6.0;
+        double qq[P], h[P], gc[P], ec[P];
+        int p = 0;
+        for (int k = 0; k < N; ++k)
+            for (int l = k; l < N; ++l) qq[p++] = q[k] * q[l];
+        const double* c2 = c2_;
+        if (hasQuartic_ && !hasCubic_) {
+            const double* c4 = c4_;
+            double y[P];
+            for (p = 0; p < P; ++p) y[p] = c4[p] * qq[0];
+            for (int r = 1; r < P; ++r)
+                for (p = 0; p < P; ++p) y[p] += c4[r * P + p] * qq[r];
+            for (p = 0; p < P; ++p) {
+                h[p] = c2[p] + 0.5 * y[p];
+                gc[p] = c2[p] + sixth * y[p];
+                ec[p] = 0.5 * c2[p] + (1.0 / 24.0) * y[p];
+            }
+        } else {
+            for (p = 0; p < P; ++p) {
+                h[p] = c2[p];
+                gc[p] = c2[p];
+                ec[p] = 0.5 * c2[p];
+            }
+            if (hasQuartic_) {
+                const double* c4 = c4_;
+                for (p = 0; p < P; ++p) {
+                    double s = 0.0;
+                    for (int r = 0; r < P; ++r) s += c4[r * P + p] * qq[r];
+                    const double h4 = 0.5 * s;
+                    h[p] += h4;
+                    gc[p] += h4 * (1.0 / 3.0);
+                    ec[p] += h4 * (1.0 / 12.0);
+                }
+            }
+        }
+        double gl[N];
+        double e = c0_;
+        for (int i = 0; i < N; ++i) {
+            gl[i] = c1_[i];
+            e += gl[i] * q[i];
+        }
+        p = 0;
+        for (int i = 0; i < N; ++i)
+            for (int j = i; j < N; ++j, ++p) {
+                H[i + j * hStride] = h[p];
+                H[j + i * hStride] = h[p];
+                if (i == j) {
+                    gl[i] += gc[p] * q[i];
+                    e += ec[p] * qq[p];
+                } else {
+                    gl[i] += gc[p] * q[j];
+                    gl[j] += gc[p] * q[i];
+                    e += 2.0 * ec[p] * qq[p];
+                }
+            }
+        for (int i = 0; i < N; ++i) g[i] = gl[i];
+        energy = e;
+    }
+
+    int n_;
+    double c0_, c1_[N], c2_[P], c4_[P * P];
+    bool hasCubic_, hasQuartic_;
+};
+
 // Seconds per evaluation of both kernels at q (q[0] varies so nothing is hoisted);
 // also the largest relative difference between them.
 struct EvalTiming {
     double packed, dense, difference;
 };
+
+// Seconds per evaluation of any kernel with evaluate(q, e, g, H) at q, as in
+// timeEvaluation.
+template <class Kernel>
+double secondsPerEvaluation(const Kernel& kernel, Eigen::VectorXd q, int evals)
+{
+    const Eigen::Index n = q.size();
+    Eigen::VectorXd g(n);
+    Eigen::MatrixXd H(n, n);
+    double e = 0, sink = 0;
+    const double t = medianSeconds([&] {
+                         for (int k = 0; k < evals; ++k) {
+                             q[0] += 1e-12;
+                             kernel.evaluate(q, e, g, H);
+                             sink += e + g[0] + H(n - 1, n - 1);
+                         }
+                     }, 7) / evals;
+    if (sink == 42.0) std::printf(" ");
+    return t;
+}
 
 EvalTiming timeEvaluation(const EnergyPolynomial& p, Eigen::VectorXd q, int evals)
 {
@@ -305,6 +431,38 @@ int main(int argc, char** argv)
     std::printf("(F1, F2 = -1: absent, the flat plate is not bistable; |dF|: largest difference between the "
                 "two threshold paths;\n eval before/after relative difference at most %.1e)\n\n",
                 std::max({cases[0].eval.difference, cases[1].eval.difference, cases[2].eval.difference}));
+
+    // N = 3 on the paper's shell: the three kernels in turn, three times, and
+    // whether this kernel and the former fixed-size one give the same bits.
+    {
+        const ShellEnergyModel m(paper, Kinematics::paperAnsatz(), 8);
+        const EnergyPolynomial& p = m.total();
+        const DenseReference dense(p);
+        const FormerFixedSizeThree former(p);
+        const Eigen::VectorXd scale = m.coordinateScale();
+        int identical = 0, states = 0;
+        for (const Eigen::Vector3d& qs : {Eigen::Vector3d(13.3, -39.3, -10.4), Eigen::Vector3d(0.1, 0.2, 0.3),
+                                          Eigen::Vector3d(-5.0, 30.0, 40.0), Eigen::Vector3d(-1e3, 2e-3, 7.0)}) {
+            for (const Eigen::VectorXd& q : {Eigen::VectorXd(qs), Eigen::VectorXd(qs.cwiseProduct(scale))}) {
+                Eigen::VectorXd g(3), g2(3);
+                Eigen::MatrixXd H(3, 3), H2(3, 3);
+                double e = 0, e2 = 0;
+                p.evaluate(q, e, g, H);
+                former.evaluate(q, e2, g2, H2);
+                identical += e == e2 && g == g2 && H == H2;
+                ++states;
+            }
+        }
+        std::printf("One evaluation at N = 3 (paper, Airy order 8), ns, each kernel in turn, three rounds:\n");
+        std::printf("%8s %12s %12s %12s\n", "round", "dense", "fixed-size", "N = 3");
+        std::printf("%8s %12s %12s %12s\n", "", "(before)", "(37b040b)", "(now)");
+        const Eigen::VectorXd q = Eigen::Vector3d(13.3, -39.3, -10.4);
+        for (int round = 1; round <= 3; ++round)
+            std::printf("%8d %12.1f %12.1f %12.1f\n", round, 1e9 * secondsPerEvaluation(dense, q, 1000000),
+                        1e9 * secondsPerEvaluation(former, q, 1000000), 1e9 * secondsPerEvaluation(p, q, 1000000));
+        std::printf("(now = EnergyPolynomial::evaluate; e, g, H bit for bit those of the former fixed-size kernel at "
+                    "%d of %d states)\n\n", identical, states);
+    }
 
     // Growth with the number of coordinates.
     std::printf("Growth with N (paper shell, Airy order 8, richer ansatz):\n");

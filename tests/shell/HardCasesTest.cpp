@@ -16,8 +16,10 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <random>
+#include <string>
 
 using namespace snapfoam::shell;
 using snapfoam::shell::testing::expectInputError;
@@ -42,23 +44,27 @@ EnergyPolynomial randomQuartic(int n, unsigned seed)
 }
 
 // E, g, H straight from the dense tensors (the definition in the header).
-void denseDefinition(const EnergyPolynomial& p, const Eigen::VectorXd& q, double& e, Eigen::VectorXd& g,
-                     Eigen::MatrixXd& H)
+// With `magnitudes`, the same sums of the terms' absolute values (every
+// coefficient and coordinate taken positive): the scale of the round-off.
+void denseDefinition(const EnergyPolynomial& p, const Eigen::VectorXd& qIn, double& e, Eigen::VectorXd& g,
+                     Eigen::MatrixXd& H, bool magnitudes = false)
 {
     const int n = p.size();
-    e = p.constant();
+    const auto term = [&](double v) { return magnitudes ? std::abs(v) : v; };
+    const Eigen::VectorXd q = magnitudes ? Eigen::VectorXd(qIn.cwiseAbs()) : qIn;
+    e = term(p.constant());
     g = Eigen::VectorXd::Zero(n);
     H = Eigen::MatrixXd::Zero(n, n);
     for (int i = 0; i < n; ++i) {
-        e += p.linear(i) * q[i];
-        g[i] += p.linear(i);
+        e += term(p.linear(i)) * q[i];
+        g[i] += term(p.linear(i));
         for (int j = 0; j < n; ++j) {
-            e += 0.5 * p.quadratic(i, j) * q[i] * q[j];
-            g[i] += p.quadratic(i, j) * q[j];
-            H(i, j) += p.quadratic(i, j);
+            e += 0.5 * term(p.quadratic(i, j)) * q[i] * q[j];
+            g[i] += term(p.quadratic(i, j)) * q[j];
+            H(i, j) += term(p.quadratic(i, j));
             for (int k = 0; k < n; ++k)
                 for (int l = 0; l < n; ++l) {
-                    const double c = p.quartic(i, j, k, l);
+                    const double c = term(p.quartic(i, j, k, l));
                     e += c * q[i] * q[j] * q[k] * q[l] / 24.0;
                     g[i] += c * q[j] * q[k] * q[l] / 6.0;
                     H(i, j) += 0.5 * c * q[k] * q[l];
@@ -143,6 +149,62 @@ TEST(HardCases, PackedEvaluationEqualsTheDenseDefinitionAtEverySize)
         EXPECT_EQ((big.block(1, 1, n, n) - H).norm(), 0.0) << "n = " << n;
         EXPECT_EQ(big(0, 0), 7.0);
         EXPECT_EQ(big(n + 2, n + 1), 7.0);
+    }
+}
+
+// N = 3 without cubic terms (the paper's shell) has its own kernel; it must
+// be the definition up to round-off, entry by entry: within (m + 32) eps of
+// the sum of the absolute values of the m terms of the dense definition (the
+// first-order bound of summing m terms, 5 roundings in each term's product,
+// and fewer than 27 along the kernel's path, whose partial sums are bounded
+// by the same magnitudes). The test above allows 1e-12 (1 + |value|), which
+// is loose for small entries and says nothing at an equilibrium, where the
+// gradient's terms cancel (the shell's unloaded state below).
+TEST(HardCases, ThreeCoordinateKernelIsTheDenseDefinitionToRoundOff)
+{
+    const ShellEnergyModel model(ShellParameters::paper(), Kinematics::paperAnsatz());
+    const Eigen::VectorXd scale = model.coordinateScale();
+    const EquilibriumFinder finder(model);
+    const BistabilityThresholds t = locateBistabilityThresholds(model, finder, shallowTipLoadDirection(model), 60.0);
+    ASSERT_TRUE(t.snapThrough.has_value()) << t.note;
+    struct Case {
+        EnergyPolynomial p;
+        Eigen::VectorXd q;
+        std::string name;
+    };
+    std::vector<Case> cases;
+    const EnergyPolynomial shellScaled = model.total().scaled(scale);
+    for (const Eigen::Vector3d& qs : {Eigen::Vector3d(13.3, -39.3, -10.4), Eigen::Vector3d(0.1, 0.2, 0.3),
+                                      Eigen::Vector3d(-5.0, 30.0, 40.0), Eigen::Vector3d(-1e3, 2e-3, 7.0)}) {
+        cases.push_back({model.total(), qs.cwiseProduct(scale), "shell"});
+        cases.push_back({shellScaled, qs, "shell, scaled"});
+    }
+    cases.push_back({model.total(), t.unloaded.q, "shell, unloaded equilibrium"});
+    cases.push_back({model.total(), t.snapThrough->q, "shell, at F2 (no load term)"});
+    for (unsigned seed : {1u, 2u, 3u}) {
+        const EnergyPolynomial p = randomQuartic(3, 200u + seed);
+        cases.push_back({p, Eigen::Vector3d(0.9, -1.7, 0.4) * std::pow(10.0, static_cast<double>(seed) - 2.0),
+                         "random quartic " + std::to_string(seed)});
+    }
+    constexpr double eps = std::numeric_limits<double>::epsilon();
+    const int n = 3;
+    const double mE = n * n * n * n + n * n + n + 1, mG = n * n * n + n + 1, mH = n * n + 1;
+    for (const Case& c : cases) {
+        ASSERT_TRUE(c.p.hasQuarticTerms() && !c.p.hasCubicTerms()) << c.name;
+        double e, eRef, eMag;
+        Eigen::VectorXd g(n), gRef, gMag;
+        Eigen::MatrixXd H(n, n), HRef, HMag;
+        c.p.evaluate(c.q, e, g, H);
+        denseDefinition(c.p, c.q, eRef, gRef, HRef);
+        denseDefinition(c.p, c.q, eMag, gMag, HMag, true);
+        EXPECT_LE(std::abs(e - eRef), (mE + 32) * eps * eMag) << c.name;
+        for (int i = 0; i < n; ++i) {
+            EXPECT_LE(std::abs(g[i] - gRef[i]), (mG + 32) * eps * gMag[i]) << c.name << ", g" << i;
+            for (int j = 0; j < n; ++j)
+                EXPECT_LE(std::abs(H(i, j) - HRef(i, j)), (mH + 32) * eps * HMag(i, j))
+                    << c.name << ", H" << i << j;
+        }
+        EXPECT_EQ((H - H.transpose()).norm(), 0.0) << c.name;
     }
 }
 

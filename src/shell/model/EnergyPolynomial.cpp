@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <iomanip>
 #include <ostream>
 
@@ -103,6 +104,16 @@ void EnergyPolynomial::pack()
                 }
         }
     if (!small) rowStart_[P] = static_cast<int>(column_.size());
+    useThree_ = n == 3 && hasQuartic_ && !hasCubic_;
+    if (useThree_) {
+        // Halving is exact, so 0.5 C4 here gives the fixed-size path's 0.5 y
+        // bit for bit.
+        for (std::size_t k = 0; k < 36; ++k) three_[k] = 0.5 * c4Packed_[k];
+        for (std::size_t k = 0; k < 6; ++k) {
+            three_[36 + k] = c2Packed_[k];
+            three_[42 + k] = 0.5 * c2Packed_[k];
+        }
+    }
 }
 
 namespace {
@@ -193,12 +204,104 @@ void EnergyPolynomial::evaluateSmall(const double* q, double& energy, double* g,
     energy = e;
 }
 
-// Any size, the non-zero entries only; work holds 2 n (n + 1)/2 + n doubles.
-void EnergyPolynomial::evaluateSparse(const double* q, double& energy, double* g, double* H, Eigen::Index hStride,
-                                      double* work) const
+namespace {
+
+// Two doubles operated on together (GCC/Clang vector extension: each
+// operation is the IEEE operation on both lanes, one SSE2 instruction on
+// x86-64, two scalar ones where there is no such unit).
+typedef double Pair __attribute__((vector_size(16)));
+
+Pair loadPair(const double* p)
+{
+    Pair v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
+}
+
+}  // namespace
+
+// N = 3, quartic, no cubic (the paper's shell): evaluateSmall<3>'s branch for
+// it, the same operations in the same order, so the same bits (h4 = 0.5 y
+// from halved coefficients; third * h4 and twelfth * h4 are sixth * y and
+// y/24 exactly, the constants differing by a factor of two). Written on
+// pairs of doubles: the six index pairs of the Hessian are three Pairs, the
+// 6 x 6 contraction 18 Pair multiply-adds. Left to itself the compiler
+// vectorised the generic code only in part (248 instructions per call under
+// callgrind, scratch arrays on the stack, a run-time division by 24 that
+// -frounding-math keeps), and this kernel written on scalars to 188-222
+// depending on its surroundings; on Pairs it is 190, plus 21 in evaluate().
+void EnergyPolynomial::evaluateThree(const double* q, double& energy, double* g, double* H,
+                                     Eigen::Index hStride) const
+{
+    constexpr double third = 1.0 / 3.0;
+    const double* c4 = three_.data();  // 6 x 6 by columns: H4 = c4 qq
+    const double* c2 = c4 + 36;
+    const double* c2half = c2 + 6;
+    const double q0 = q[0], q1 = q[1], q2 = q[2];
+    // Pairs (0,0), (0,1), (0,2), (1,1), (1,2), (2,2); Pair k holds 2k, 2k + 1.
+    const double qq[6] = {q0 * q0, q0 * q1, q0 * q2, q1 * q1, q1 * q2, q2 * q2};
+    Pair h4[3];
+    for (int k = 0; k < 3; ++k) h4[k] = loadPair(c4 + 2 * k) * qq[0];
+    for (int r = 1; r < 6; ++r)
+        for (int k = 0; k < 3; ++k) h4[k] += loadPair(c4 + 6 * r + 2 * k) * qq[r];
+    Pair h[3], gc[3], ec[3];
+    for (int k = 0; k < 3; ++k) {
+        const Pair c = loadPair(c2 + 2 * k);
+        h[k] = c + h4[k];
+        gc[k] = c + third * h4[k];
+        ec[k] = loadPair(c2half + 2 * k) + twelfth * h4[k];
+    }
+    // Everything read before the first store (g and H may alias the
+    // coefficients as far as the compiler knows). g0, g1 together:
+    // ((c1 + gc_0j q0) + gc_1j q1) + gc_2j q2 as the generic code sums.
+    const double* c1 = c1_.data();
+    const Pair g01 = ((loadPair(c1) + gc[0] * q0) + Pair{gc[0][1], gc[1][1]} * q1) + Pair{gc[1][0], gc[2][0]} * q2;
+    const double g2 = ((c1[2] + gc[1][0] * q0) + gc[2][0] * q1) + gc[2][1] * q2;
+    double e = c0_;
+    e += c1[0] * q0;
+    e += c1[1] * q1;
+    e += c1[2] * q2;
+    e += ec[0][0] * qq[0];
+    e += 2.0 * ec[0][1] * qq[1];
+    e += 2.0 * ec[1][0] * qq[2];
+    e += ec[1][1] * qq[3];
+    e += 2.0 * ec[2][0] * qq[4];
+    e += ec[2][1] * qq[5];
+    g[0] = g01[0];
+    g[1] = g01[1];
+    g[2] = g2;
+    energy = e;
+    double* H1 = H + hStride;
+    double* H2 = H1 + hStride;
+    H[0] = h[0][0];
+    H[1] = h[0][1];
+    H[2] = h[1][0];
+    H1[0] = h[0][1];
+    H1[1] = h[1][1];
+    H1[2] = h[2][0];
+    H2[0] = h[1][0];
+    H2[1] = h[2][0];
+    H2[2] = h[2][1];
+}
+
+// Any size, the non-zero entries only. Not inlined: its 8 kB of stack
+// scratch would otherwise give evaluate() a frame to set up (and 37
+// instructions) on every call, the small sizes' too.
+__attribute__((noinline)) void EnergyPolynomial::evaluateSparse(const double* q, double& energy, double* g,
+                                                                double* H, Eigen::Index hStride) const
 {
     const int n = n_;
     const int pairs = n * (n + 1) / 2;
+    // Scratch (pairs + n doubles) on the stack up to N = 32, on the heap above
+    // (where the O(N^4) work dwarfs one allocation).
+    constexpr int stackN = 32;
+    double stackWork[stackN * (stackN + 1) + stackN];
+    std::vector<double> heapWork;
+    double* work = stackWork;
+    if (n > stackN) {
+        heapWork.resize(static_cast<std::size_t>(n * (n + 1) + n));
+        work = heapWork.data();
+    }
     double* qq = work;
     double* gl = work + pairs;
     int p = 0;
@@ -248,6 +351,10 @@ void EnergyPolynomial::evaluate(const Eigen::Ref<const Eigen::VectorXd>& q, doub
     double* gd = g.data();
     double* Hd = H.data();
     const Eigen::Index s = H.outerStride();
+    if (useThree_) {
+        evaluateThree(x, energy, gd, Hd, s);
+        return;
+    }
     switch (n_) {
     case 0: energy = c0_; return;
     case 1: evaluateSmall<1>(x, energy, gd, Hd, s); return;
@@ -261,17 +368,7 @@ void EnergyPolynomial::evaluate(const Eigen::Ref<const Eigen::VectorXd>& q, doub
     default: break;
     }
     static_assert(maxSmall == 8, "one case per fixed size");
-    // Scratch on the stack up to N = 32, on the heap above (where the O(N^4)
-    // work dwarfs one allocation).
-    constexpr int stackN = 32;
-    double stackWork[stackN * (stackN + 1) + stackN];
-    std::vector<double> heapWork;
-    double* work = stackWork;
-    if (n_ > stackN) {
-        heapWork.resize(static_cast<std::size_t>(n_ * (n_ + 1) + n_));
-        work = heapWork.data();
-    }
-    evaluateSparse(x, energy, gd, Hd, s, work);
+    evaluateSparse(x, energy, gd, Hd, s);
 }
 
 double EnergyPolynomial::value(const Eigen::Ref<const Eigen::VectorXd>& q) const

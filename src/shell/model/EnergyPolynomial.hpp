@@ -12,13 +12,17 @@
 // monomials, scaling, the structure checks of the solvers read them), and a
 // compact copy is rebuilt from them by every mutating member for the hot
 // path evaluate(): the tensors' symmetry is used (only index pairs i <= j of
-// the Hessian, k <= l of the contraction) and exact zeros are skipped, so the
-// paper's energy (6 distinct quartic monomials of 15, no cubic) costs 15
-// multiply-adds for its quartic part instead of 81. Sizes up to 8 have a
-// fixed-size code path; no evaluation allocates on the heap for N <= 32.
+// the Hessian, k <= l of the contraction): for N <= 8 a dense fixed-size
+// code path (36 multiply-adds for the quartic part at N = 3 instead of 81),
+// above it the non-zero entries only. N = 3 without cubic terms (the paper's
+// shell) has its own kernel, evaluateThree: the same operations in the same
+// order (bit for bit the fixed-size path's results), written on pairs of
+// doubles, without the generic path's branches and scratch arrays. No
+// evaluation allocates on the heap for N <= 32.
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <iosfwd>
 #include <string>
 #include <vector>
@@ -98,8 +102,8 @@ private:
     void pack();
     template <int N>
     void evaluateSmall(const double* q, double& energy, double* g, double* H, Eigen::Index hStride) const;
-    void evaluateSparse(const double* q, double& energy, double* g, double* H, Eigen::Index hStride,
-                        double* work) const;
+    void evaluateSparse(const double* q, double& energy, double* g, double* H, Eigen::Index hStride) const;
+    void evaluateThree(const double* q, double& energy, double* g, double* H, Eigen::Index hStride) const;
 
     int n_;
     double c0_ = 0.0;
@@ -117,6 +121,13 @@ private:
     std::vector<double> c2Packed_, c3Packed_, c4Packed_;
     std::vector<int> rowStart_, cubicEnd_, column_;
     std::vector<double> value_;
+    // N = 3, quartic, no cubic terms (useThree_): one block for
+    // evaluateThree, 0.5 c4Packed_ (the quartic's Hessian coefficients,
+    // columns r), then c2Packed_, then 0.5 c2Packed_. In the object, not
+    // behind a vector's pointer, which cost the kernel about 20 of its 210
+    // instructions.
+    bool useThree_ = false;
+    std::array<double, 48> three_{};
 };
 
 }  // namespace snapfoam::shell
