@@ -97,6 +97,9 @@ Usage
                                 // maxColumns (IQN-ILS secant pairs)
     couplingInterval 20;        // flow iterations between shell updates
     firstCoupling    20;        // iterations before the first update
+                                // from a uniform start flow
+    firstCouplingWarmStart 5;   // from a start flow that is a solution
+                                // (optional; default firstCoupling)
     maxCouplings     30;        // shell updates, at most
     maxIterations    1500;      // flow iterations, at most
     \endverbatim
@@ -137,7 +140,8 @@ namespace
 struct couplingSettings : Foam::shellCoupling::fixedPointSettings
 {
     Foam::label couplingInterval = 20;
-    Foam::label firstCoupling = 40;
+    Foam::label firstCoupling = 40;          // a uniform start flow
+    Foam::label firstCouplingWarmStart = 40; // a start flow that is a solution
     Foam::label maxCouplings = 30;
     Foam::label maxIterations = 1500;
 };
@@ -150,17 +154,24 @@ couplingSettings readCouplingSettings(const Foam::dictionary& dict)
     static_cast<fixedPointSettings&>(s) = readFixedPointSettings(dict);
     s.couplingInterval = readPositiveLabel(dict, "couplingInterval");
     s.firstCoupling = readPositiveLabel(dict, "firstCoupling");
+    // Optional: a case that does not say keeps one value for both starts
+    s.firstCouplingWarmStart = dict.found("firstCouplingWarmStart")
+        ? readPositiveLabel(dict, "firstCouplingWarmStart") : s.firstCoupling;
     s.maxCouplings = readPositiveLabel(dict, "maxCouplings");
     s.maxIterations = readPositiveLabel(dict, "maxIterations");
     // The first update comes at iteration firstCoupling + 1 (the first sets
     // the coupling up): at or beyond maxIterations the solve would end
     // without a single shell update
-    if (s.firstCoupling >= s.maxIterations)
+    for (const auto& entry : {std::make_pair("firstCoupling", s.firstCoupling),
+                              std::make_pair("firstCouplingWarmStart", s.firstCouplingWarmStart)})
     {
-        FatalIOErrorInFunction(dict)
-            << "Entry 'firstCoupling' " << s.firstCoupling << " in dictionary " << dict.name()
-            << " is not below 'maxIterations' " << s.maxIterations
-            << ": the solve would end without a shell update" << nl << exit(FatalIOError);
+        if (entry.second >= s.maxIterations)
+        {
+            FatalIOErrorInFunction(dict)
+                << "Entry '" << entry.first << "' " << entry.second << " in dictionary " << dict.name()
+                << " is not below 'maxIterations' " << s.maxIterations
+                << ": the solve would end without a shell update" << nl << exit(FatalIOError);
+        }
     }
     return s;
 }
@@ -253,6 +264,16 @@ std::unique_ptr<sh::ForceSettling> makeSettling
     return nullptr;
 }
 
+// A start flow of one value in every cell (0.orig's uniform field, no
+// solution mapped in), over all processors
+bool uniformStart(const Foam::volVectorField& U)
+{
+    using namespace Foam;
+    const vector lo = gMin(U.primitiveField());
+    const vector hi = gMax(U.primitiveField());
+    return mag(hi - lo) <= SMALL*max(mag(hi), scalar(1));
+}
+
 } // End anonymous namespace
 
 
@@ -327,6 +348,15 @@ int main(int argc, char *argv[])
         FatalErrorInFunction << "Invalid input: " << e.what() << exit(FatalError);
     }
 
+    // The first update: a start flow that is a solution (the previous
+    // velocity's rescaled, or the last one's mapped onto a fresh mesh) gives
+    // the forces at the start shape at once, a uniform one only after the
+    // flow has developed
+    const bool warmStart = !uniformStart(U);
+    const label firstCoupling = warmStart ? settings.firstCouplingWarmStart : settings.firstCoupling;
+    Info<< "shellSimpleFoam: the start flow is " << (warmStart ? "a solution" : "uniform")
+        << ": the first shell update after " << firstCoupling << " iterations" << endl;
+
     // The iteration cap of the coupled solve (not controlDict's endTime,
     // which caps one flow solve of the fixed-point scheme)
     runTime.setEndTime(runTime.startTime().value() + settings.maxIterations*runTime.deltaTValue());
@@ -349,6 +379,9 @@ int main(int argc, char *argv[])
         {"minimiser", settings.minimiser},
         {"couplingInterval", settings.couplingInterval},
         {"firstCoupling", settings.firstCoupling},
+        {"firstCouplingWarmStart", settings.firstCouplingWarmStart},
+        {"startFlow", warmStart ? "solution" : "uniform"},
+        {"firstUpdateAfter", firstCoupling},
         {"maxCouplings", settings.maxCouplings},
         {"maxIterations", settings.maxIterations}
     };
@@ -491,7 +524,7 @@ int main(int argc, char *argv[])
                 settling->add(latest.force.x(), toEigen(latest.generalised));
             }
             ++sinceMove;
-            const label wanted = couplings == 0 ? settings.firstCoupling : settings.couplingInterval;
+            const label wanted = couplings == 0 ? firstCoupling : settings.couplingInterval;
             const bool windowSettled = forces->settled();
             const bool scaledSettled = settling->settled();
             if (sinceMove >= wanted || (waiting && (windowSettled || scaledSettled)))

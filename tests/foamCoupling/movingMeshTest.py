@@ -251,6 +251,47 @@ def do_remesh(args):
     check(result.converged, f"not converged after the remesh: {ends}")
 
 
+# firstCouplingWarmStart of the warmStart check: distinct from snapCase's
+# firstCoupling (20), so that the record shows which one the solver took
+WARM_FIRST = 7
+
+
+def do_warm_start(args):
+    """The first update comes after firstCoupling iterations from a uniform
+    start flow and after firstCouplingWarmStart from a start flow that is a
+    solution: the first velocity (a fresh mesh, 0.orig's uniform fields)
+    against the next (the previous velocity's mesh and its fields, rescaled),
+    each told by the solver's record and checked on its first update."""
+    s = Setup(args, "warmStart")
+    path = os.path.join(s.case, "system", "shellCoupling")
+    with open(path) as f:
+        text = f.read()
+    m = re.search(r"^firstCoupling\s+(\d+)\s*;", text, re.M)
+    check(m and "firstCouplingWarmStart" not in text, f"{path}: firstCoupling, and no firstCouplingWarmStart yet")
+    first = int(m.group(1))
+    check(first != WARM_FIRST, f"firstCoupling {first} must differ from the warm start's {WARM_FIRST}")
+    with open(path, "w") as f:
+        f.write(text + f"\nfirstCouplingWarmStart {WARM_FIRST};\n")
+    cold = s.ctx.coupled_flow(s.q0, U_TEST, "cold")
+    warm = s.ctx.coupled_flow(cold.q, 1.2 * U_TEST, "warm")
+    for what, result, start, after in (("first velocity", cold, "uniform", first),
+                                       ("next velocity", warm, "solution", WARM_FIRST)):
+        run = result.runs[0]
+        rec = run["record"]
+        settings = rec.get("settings", {})
+        print(f"warmStart: {what}: {run['mesh']} mesh, start flow {settings.get('startFlow')}, first update "
+              f"after {settings.get('firstUpdateAfter')} iterations, at iteration "
+              f"{rec['updates'][0]['iteration'] if rec.get('updates') else None}")
+        check(settings.get("startFlow") == start, f"{what}: start flow {settings.get('startFlow')}, not {start}")
+        check(settings.get("firstUpdateAfter") == after,
+              f"{what}: first update after {settings.get('firstUpdateAfter')} iterations, not {after}")
+        check(rec.get("updates") and rec["updates"][0]["iteration"] == after,
+              f"{what}: the first update came at iteration {rec['updates'][0]['iteration'] if rec.get('updates') else None}, "
+              f"not {after}")
+        check(result.converged, f"{what}: not converged ({result.end})")
+    check(warm.runs[0]["mesh"] == "reused", f"the next velocity did not move the previous mesh: {warm.runs[0]['mesh']}")
+
+
 # (what is broken, file, regex, replacement, what the error must say)
 BAD_INPUTS = [
     ("accelerator typo", "system/velocityLoop", r"^accelerator\s+\w+;", "accelerator aitkn;",
@@ -259,6 +300,9 @@ BAD_INPUTS = [
      r"couplingInterval.*'0' is not positive"),
     ("missing maxIterations", "system/shellCoupling", r"^maxIterations\s+\w+;", "",
      r"maxIterations"),
+    ("warm-start first update at the cap", "system/shellCoupling", r"^maxIterations\s+\w+;",
+     "maxIterations 50;\nfirstCouplingWarmStart 50;",
+     r"firstCouplingWarmStart' 50 .* is not below 'maxIterations' 50"),
     ("no displacement motion solver", "constant/dynamicMeshDict", r"^dynamicFvMesh\s+\w+;",
      "dynamicFvMesh staticFvMesh;", r"does not move with a displacement motion solver"),
     ("sheet not fixedValue", "0/pointDisplacement", r'^\s*"shell\.\*".*$',
@@ -532,7 +576,7 @@ sys.exit(status)
     print("diverged: the loop stopped at 1 m/s naming the residuals; the 0.5 m/s step kept")
 
 
-CHECKS = {"agree": do_agree, "parallel": do_parallel, "remesh": do_remesh, "inputs": do_inputs,
+CHECKS = {"warmStart": do_warm_start, "agree": do_agree, "parallel": do_parallel, "remesh": do_remesh, "inputs": do_inputs,
           "quality": do_quality, "capped": do_capped, "diverged": do_diverged,
           "manyCoordinates": do_many_coordinates}
 
