@@ -14,11 +14,14 @@ of --loop, the upward branch; the unloaded state for U_prev = 0): a warm-up step
 (untimed: it gives the scheme the previous velocity's solution its loop step
 would start from: fields to map for the fixed point, a mesh to move for the
 moving mesh), then the timed step at U from the warm-up's state. Measured per
-timed step: wall time, flow solves (meshes), flow iterations, remeshes, the
-final coupled residual, converged or not, drag, lift, generalised forces.
+timed step: wall time, the CPU time of every process it ran (user + system,
+getrusage of the driver and its children: all ranks, meshing and mapping tools; a cost that a
+busy machine stretches far less than the wall time), the load average before
+and after, flow solves (meshes), flow iterations, remeshes, the final coupled
+residual, converged or not, drag, lift, generalised forces.
 Writes DIR/couplingSchemes.json (every step, resumable: a finished pair is
 not run again) and DIR/couplingSchemes.csv, and prints the table with the
-wall-time ratio and the drag difference. CASE is not modified (the steps run
+wall-time and CPU-time ratios and the drag difference. CASE is not modified (the steps run
 in DIR/work, where their logs and coupling records stay).
 
 The start of each timed step is the warm-up's solution rescaled from U_prev
@@ -28,6 +31,7 @@ import argparse
 import csv
 import json
 import os
+import resource
 import shutil
 import sys
 import time
@@ -58,9 +62,30 @@ def loop_states(path):
     return out
 
 
-def summary(out, wall):
+def children_cpu():
+    """User + system seconds of this driver and every finished child process
+    (and theirs)."""
+    return sum(r.ru_utime + r.ru_stime for r in (resource.getrusage(resource.RUSAGE_SELF),
+                                                 resource.getrusage(resource.RUSAGE_CHILDREN)))
+
+
+class Timer:
+    """Wall time, children's CPU time and the load average of one step."""
+    def __init__(self):
+        self.wall0, self.cpu0, self.load0 = time.time(), children_cpu(), os.getloadavg()[0]
+
+    def done(self):
+        return {"wall": time.time() - self.wall0, "cpu": children_cpu() - self.cpu0,
+                "load": [round(self.load0, 2), round(os.getloadavg()[0], 2)]}
+
+
+def summary(out, wall, cpu=None, load=None):
+    """One step's record; cpu (children's CPU seconds) and load when measured."""
     its = sum(s["iterations"] for s in out.solves)
-    return {"wall_s": round(wall, 2), "flowSolves": len(out.solves), "flowIterations": its,
+    timing = {"wall_s": round(wall, 2)}
+    if cpu is not None:
+        timing.update(cpu_s=round(cpu, 2), loadAverage=load)
+    return {**timing, "flowSolves": len(out.solves), "flowIterations": its,
             "remeshes": out.remeshes if out.remeshes is not None else max(0, len(out.solves) - 1),
             "freshMeshes": sum(1 for s in out.solves if s.get("mesh", "fresh") == "fresh"),
             "residual": out.residual, "converged": out.converged, "end": out.coupled_end or out.end,
@@ -114,15 +139,16 @@ def main(argv=None):
             if q_n is None:
                 raise SystemExit(f"no consistent state at {U_prev} m/s in {case}/postProcessing/loop/loop.csv")
             log(f"== {name} {key}: warm-up at {U_prev:g} m/s")
-            t0 = time.time()
+            t = Timer()
             warm = scheme.advance(U_prev, q_n, "warm")
-            warm_s = summary(warm, time.time() - t0)
+            warm_s = summary(warm, **t.done())
             log(f"== {name} {key}: timed step at {U:g} m/s")
-            t0 = time.time()
+            t = Timer()
             out = scheme.advance(U, warm.q, "step")
-            s = summary(out, time.time() - t0)
+            s = summary(out, **t.done())
             s.update(pair=key, scheme=name, U=U, warmUp=warm_s, np=cfg.np, scaledStart=not a.unscaledStart)
-            log(f"== {name} {key}: {s['wall_s']} s, {s['flowSolves']} solves, {s['flowIterations']} iterations, "
+            log(f"== {name} {key}: {s['wall_s']} s ({s['cpu_s']} s CPU, load {s['loadAverage']}), "
+                f"{s['flowSolves']} solves, {s['flowIterations']} iterations, "
                 f"residual {s['residual']}, {s['end']}, drag {s['drag']:.4g} N")
             results["steps"].append(s)
             tmp = result_path + ".tmp"
@@ -138,14 +164,15 @@ def main(argv=None):
         fp, mm = by.get((key, "fixedPoint")), by.get((key, "movingMesh"))
         for s in (fp, mm):
             if s:
-                rows.append({k: s[k] for k in ("U", "scheme", "wall_s", "flowSolves", "flowIterations", "remeshes",
-                                               "residual", "converged", "end", "drag", "lift")})
+                rows.append({k: s.get(k) for k in ("U", "scheme", "wall_s", "cpu_s", "flowSolves", "flowIterations",
+                                                   "remeshes", "residual", "converged", "end", "drag", "lift")})
         if fp and mm:
             rows.append({"U": U, "scheme": "ratio fixedPoint/movingMesh",
                          "wall_s": round(fp["wall_s"] / mm["wall_s"], 2),
+                         "cpu_s": round(fp["cpu_s"] / mm["cpu_s"], 2) if fp.get("cpu_s") and mm.get("cpu_s") else None,
                          "drag": f"{100 * (mm['drag'] - fp['drag']) / fp['drag']:+.2f}%"})
     with open(os.path.join(out_dir, "couplingSchemes.csv"), "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=["U", "scheme", "wall_s", "flowSolves", "flowIterations", "remeshes",
+        w = csv.DictWriter(f, fieldnames=["U", "scheme", "wall_s", "cpu_s", "flowSolves", "flowIterations", "remeshes",
                                           "residual", "converged", "end", "drag", "lift"])
         w.writeheader()
         w.writerows(rows)
