@@ -148,7 +148,9 @@ class Tables:
         is above the formal order: the larger). Otherwise (p < 1, oscillatory, divergent:
         an extrapolation would not be trustworthy) each level's difference from the
         finest plus the finest two's difference (the finest's own error taken as that).
-        Two levels only: the coarser one's difference from the finer."""
+        Two levels only: the coarser one's difference from the finer. A level
+        coarser than the three of the analysis (coarse, where xfine was run) is
+        judged the same way against them."""
         value = {(s["level"], s["U"]): s for s in mesh["solves"]
                  if s.get("variant", "kEpsilon") == "kEpsilon" and s.get("converged")}
         errors = {lv: {q: None for q in QUANTITIES} for lv in LEVELS}
@@ -164,9 +166,12 @@ class Tables:
                 continue
             levels = a["levels"].split("/")  # finest first
             U = a["U"]
-            vals = {lv: _force(value.get((lv, U)), a["quantity"]) for lv in levels}
+            # every solved level, also one coarser than the three the analysis used
+            # (xfine at a velocity makes coarse the fourth)
+            solved = levels + [lv for lv in LEVELS if lv not in levels and (lv, U) in value]
+            vals = {lv: _force(value.get((lv, U)), a["quantity"]) for lv in solved}
             if len(levels) >= 3 and a.get("kind") == "monotone" and (a.get("p") or 0) >= 1.0:
-                for lv in levels:
+                for lv in solved:
                     if vals[lv] is None:
                         continue
                     e = abs(vals[lv] / a["extrapolated"] - 1.0)
@@ -175,7 +180,7 @@ class Tables:
                     put(lv, q, e, f"{U:g} m/s: {e:.2%} against the extrapolation (p {a['p']:.2f})")
             elif len(levels) >= 3 and a.get("relDiffFinestTwo") is not None:
                 finest, d = vals[levels[0]], abs(a["relDiffFinestTwo"])
-                for lv in levels:
+                for lv in solved:
                     if vals[lv] is None or finest is None:
                         continue
                     e = abs(vals[lv] / finest - 1.0) + d
