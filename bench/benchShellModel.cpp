@@ -271,27 +271,14 @@ EvalTiming timeEvaluation(const EnergyPolynomial& p, Eigen::VectorXd q, int eval
     const DenseReference dense(p);
     Eigen::VectorXd g(n), g2(n);
     Eigen::MatrixXd H(n, n), H2(n, n);
-    double e = 0, e2 = 0, sink = 0;
+    double e = 0, e2 = 0;
     p.evaluate(q, e, g, H);
     dense.evaluate(q, e2, g2, H2);
     EvalTiming t{0, 0, 0};
     t.difference = std::max({std::abs(e - e2) / std::max(std::abs(e2), 1e-300), (g - g2).norm() / g2.norm(),
                              (H - H2).norm() / H2.norm()});
-    t.packed = medianSeconds([&] {
-                   for (int k = 0; k < evals; ++k) {
-                       q[0] += 1e-12;
-                       p.evaluate(q, e, g, H);
-                       sink += e + g[0] + H(n - 1, n - 1);
-                   }
-               }, 7) / evals;
-    t.dense = medianSeconds([&] {
-                  for (int k = 0; k < evals; ++k) {
-                      q[0] += 1e-12;
-                      dense.evaluate(q, e, g, H);
-                      sink += e + g[0] + H(n - 1, n - 1);
-                  }
-              }, 7) / evals;
-    if (sink == 42.0) std::printf(" ");
+    t.packed = secondsPerEvaluation(p, q, evals);
+    t.dense = secondsPerEvaluation(dense, q, evals);
     return t;
 }
 

@@ -62,7 +62,7 @@ def loop_states(path):
     return out
 
 
-def children_cpu():
+def cpu_seconds():
     """User + system seconds of this driver and every finished child process
     (and theirs)."""
     return sum(r.ru_utime + r.ru_stime for r in (resource.getrusage(resource.RUSAGE_SELF),
@@ -72,10 +72,10 @@ def children_cpu():
 class Timer:
     """Wall time, children's CPU time and the load average of one step."""
     def __init__(self):
-        self.wall0, self.cpu0, self.load0 = time.time(), children_cpu(), os.getloadavg()[0]
+        self.wall0, self.cpu0, self.load0 = time.time(), cpu_seconds(), os.getloadavg()[0]
 
     def done(self):
-        return {"wall": time.time() - self.wall0, "cpu": children_cpu() - self.cpu0,
+        return {"wall": time.time() - self.wall0, "cpu": cpu_seconds() - self.cpu0,
                 "load": [round(self.load0, 2), round(os.getloadavg()[0], 2)]}
 
 
