@@ -12,10 +12,11 @@ machine, 2 cores; docs/benchmarks.md names the runs):
   CPU per consistent solve against coarse, mean over the velocities.
 - coupling (scheme and fixedPointTolerance): the reproducibility of one
   consistent state. movingMesh: couplingTolerance.json (bench/couplingTolerance.py:
-  two histories of the same state at 15/25/35 m/s for each tolerance), at 0.05
-  also the loop-record comparison (meshStudy.json coarseAgainstLoopRecord: fresh
-  mesh and uniform start against the loop's moved mesh and mapped start), the
-  larger; without couplingTolerance.json, 1e-3 has only the drag spread at the
+  two histories of the same state at 15/25/35 m/s for each tolerance), and at
+  every tolerance the loop-record comparison (meshStudy.json coarseAgainstLoopRecord:
+  fresh mesh and uniform start against the loop's moved mesh and mapped start,
+  measured at 0.05; a spread between meshes, which tightening does not shrink),
+  the larger; without couplingTolerance.json, 1e-3 has only the drag spread at the
   residual floor (docs/benchmarks.md, "The residual floor of the moving mesh")
   and lift and forces unknown. The spread is the mesh's (it does not shrink
   with the tolerance), so a level with its own measurement ("medium:0.05")
@@ -218,7 +219,10 @@ class Tables:
         }
         if tolerance:
             # two histories of each state at each tolerance (bench/couplingTolerance.py): the larger of
-            # that and, at 0.05, the loop-record comparison
+            # that and the loop-record comparison. The loop record was run at 0.05 only, but what it
+            # measures (the loop's moved mesh and mapped start against a fresh mesh) is a spread
+            # between meshes, which the two-histories study shows does not shrink with the tolerance
+            # (2.4% in drag at 0.05, 2.2% at 1e-3): so it bounds every tolerance, not 0.05 alone.
             summary = tolerance["summary"]
             base = summary.get("0.05", {}).get("meanIterations")
             for key, sm in summary.items():
@@ -226,8 +230,7 @@ class Tables:
                     continue  # another level's (level_noise)
                 tol = float(key)
                 errors = {q: sm[f"{FORCE_KEY[q]}_reproMax"] for q in QUANTITIES}
-                if tol == 0.05:
-                    errors = {q: max(errors[q], diff[q]) for q in QUANTITIES}
+                errors = {q: max(errors[q], diff[q]) for q in QUANTITIES}
                 cost = sm["meanIterations"] / base if base else None
                 out[("movingMesh", tol)] = {"errors": errors, "cost": 1.0 if tol == 0.05 else cost}
         mm = out[("movingMesh", 0.05)]["errors"]

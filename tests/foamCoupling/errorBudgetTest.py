@@ -95,10 +95,24 @@ def main():
         key_before = aerostore.mesh_key(case, "coarse")
         base = errorbudget.case_settings(case)
 
-        budgets = [dict(drag=0.12, lift=0.30, generalisedForces=0.15, snapVelocity=2.5, thresholds=1e-4),
-                   dict(drag=0.10, lift=0.30, generalisedForces=0.12, snapVelocity=2.5, thresholds=1e-4),
-                   dict(drag=0.07, lift=0.15, generalisedForces=0.08, snapVelocity=1.5, thresholds=1e-4),
-                   dict(drag=0.06, lift=0.10, generalisedForces=0.05, snapVelocity=1.0, thresholds=2e-5)]
+        # the default case: its own system/accuracy is met by its own settings, so the error bars it
+        # states are those of the settings it runs with (new tables that move the choice fail here)
+        default = os.path.join(a.work, "aileronDefault")
+        shutil.rmtree(default, ignore_errors=True)
+        os.makedirs(default)
+        for d in ("system", "constant", "0.orig"):
+            shutil.copytree(os.path.join(ROOT, "cases", "aileron", d), os.path.join(default, d))
+        code, out = tool(default)
+        check(code == 0 and "changes: none" in out,
+              f"cases/aileron's settings are not the cheapest that meet its system/accuracy: exit {code}\n{out}")
+        print("the default case meets its own budget with its own settings")
+
+        # lift is the weakest quantity: the mesh study's lift at 15 m/s is still 9% from fine to xfine,
+        # so no level reaches much below 25%
+        budgets = [dict(drag=0.12, lift=0.35, generalisedForces=0.15, snapVelocity=2.5, thresholds=1e-4),
+                   dict(drag=0.10, lift=0.35, generalisedForces=0.12, snapVelocity=2.5, thresholds=1e-4),
+                   dict(drag=0.07, lift=0.30, generalisedForces=0.08, snapVelocity=1.5, thresholds=1e-4),
+                   dict(drag=0.06, lift=0.25, generalisedForces=0.07, snapVelocity=1.25, thresholds=2e-5)]
         walls = []
         for b in budgets:
             s, p, unmet = errorbudget.choose(t, b, base)
