@@ -481,7 +481,8 @@ def run(a, case, work, apps, cfg, rec, out_dir, log):
     what = f"{planned} velocities" if cfg.schedule_kind == "uniform" else \
         f"adaptive schedule (about {planned} velocities at the nominal steps, snaps bisected to " \
         f"{cfg.snapResolution:g} m/s)"
-    log(f"velocityLoop: {what}, scheme {cfg.scheme}, mesh {cfg.meshLevel}, np {cfg.np}; "
+    lag = f" (lagSnaps {cfg.lagSnaps})" if cfg.scheme == "lagged" else ""
+    log(f"velocityLoop: {what}, scheme {cfg.scheme}{lag}, mesh {cfg.meshLevel}, np {cfg.np}; "
         f"unloaded q = ({', '.join(fmt(v) for v in q0)})")
 
     session_walls = []

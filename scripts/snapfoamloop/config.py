@@ -28,7 +28,7 @@ ACCELERATORS = ("constant", "aitken", "IQN-ILS")
 
 KEYS = ("Umax", "step", "fineStep", "fineUp", "fineDown", "schedule", "snapResolution", "foldGuidance", "scheme", "accelerator", "maxColumns", "initialRelaxation",
         "fixedPointTolerance", "maxFixedPointIterations", "stallWindow", "loadIncrements",
-        "minimiser", "np", "meshLevel", "maxRemeshes")
+        "minimiser", "np", "meshLevel", "maxRemeshes", "lagSnaps")
 
 REMOVED = {
     "snapDistance": "it was removed: shellStep decides a snap by following the equilibrium path "
@@ -103,6 +103,14 @@ class LoopConfig:
                                              "(the uniform schedule's snaps are bracketed by its steps); delete it")
             self.snapResolution = self.foldGuidance = None
         self.scheme = e.word("scheme", ("lagged", "fixedPoint", "movingMesh"))
+        # lagged only, optional: what a lagged step that snaps does. resolve (the default): that
+        # velocity is solved again on the new shape to the consistent state (a snap then stands
+        # only if the consistent state is on the other branch); follow: the paper's staggered
+        # scheme left to itself, the snapped shape is the state and the next velocity's flow is
+        # solved around it (so a snap the flow of the new shape cannot hold shows as a snap back)
+        if e.has("lagSnaps") and self.scheme != "lagged":
+            raise foamdict.DictError(f"{path}: entry 'lagSnaps' is used only by 'scheme lagged'; delete it")
+        self.lagSnaps = e.word("lagSnaps", ("resolve", "follow")) if e.has("lagSnaps") else "resolve"
         self.accelerator = e.word("accelerator", ACCELERATORS)
         self.maxColumns = e.integer("maxColumns", minimum=1, maximum=MAX_COLUMNS)
         self.relaxation = e.number("initialRelaxation", positive=True, maximum=1.0)

@@ -9,7 +9,10 @@ FixedPoint   at every velocity, iterate shape -> flow -> shape to the
 LaggedStep   the paper's scheme: the flow at U around the previous shape q_n
              gives forces F(q_n, U), held over the step; one shell step. At a
              snap (the step jumps to another branch) that velocity is solved
-             again on the new shape with the fixed point until consistent.
+             again on the new shape with the fixed point until consistent
+             (lagSnaps resolve, the default), or the snapped shape is kept
+             and the loop steps on from it (lagSnaps follow: the paper's
+             staggered iteration left to itself).
 
 The fixed point's shell update is shellSimpleFoam's (movingMesh): one
 implementation, src/shell/coupling/ShellCouplingIteration, which this
@@ -276,6 +279,13 @@ class LaggedStep(Scheme):
         solve.update(snapped=bool(step["snapped"]), residual=norm)
         if not step["snapped"]:
             out.q, out.flow, out.q_flow, out.residual = step["q"], r, list(q_n), norm
+            return out
+        if self.cfg.lagSnaps == "follow":
+            # The paper's scheme left to itself: the snapped shape stands with the old shape's
+            # forces (not consistent); the next velocity's flow is solved around it.
+            self.ctx.log(f"    lagged step snapped at U = {U} m/s: followed (lagSnaps follow), not re-solved")
+            out.q, out.flow, out.q_flow, out.residual = step["q"], r, list(q_n), norm
+            out.snapped, out.snap_pass = True, 0
             return out
         # A snap: the forces of the old shape are no longer those of the new
         # one. Solve again on the new shape to the consistent state; the snap

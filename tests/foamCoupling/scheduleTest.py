@@ -16,7 +16,9 @@ Checks:
 - resumable: the action taken at each point equals the one recomputed from
   the record as it stood then (a fresh process sees only the record);
 - a predictor that says "fold just ahead" at every state still ends, with
-  steps no shorter than snapResolution.
+  steps no shorter than snapResolution;
+- the lagged scheme's lagSnaps entry: resolve by default, follow read, refused
+  (naming it) with another scheme or another value.
 
 Usage: scheduleTest.py --work DIR"""
 import argparse
@@ -30,6 +32,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "..", "scripts"))
 from snapfoamloop import schedule  # noqa: E402
 from snapfoamloop.config import LoopConfig  # noqa: E402
+from snapfoamloop import foamdict  # noqa: E402
 
 U_UP, U_DOWN = 2.83, 1.37  # m/s: where the scripted shell's branches end
 
@@ -170,6 +173,21 @@ def main():
                       "foldGuidance 0 does not ignore the fold estimate")
             print(f"adaptive/{name}: {solves} solves ({len(probes)} probes) against {n_fine} uniform at "
                   f"{ada.snapResolution} m/s; snaps {br}")
+
+        # the lagged scheme's snap handling (lagSnaps): optional, resolve by default, only for lagged
+        check(make_case(a.work, "lagDefault", dict(base, scheme="lagged")).lagSnaps == "resolve",
+              "scheme lagged without lagSnaps: not 'resolve'")
+        check(make_case(a.work, "lagFollow", dict(base, scheme="lagged", lagSnaps="follow")).lagSnaps == "follow",
+              "lagSnaps follow not read")
+        for name, entries in (("lagOther", dict(base, scheme="fixedPoint", lagSnaps="follow")),
+                              ("lagBad", dict(base, scheme="lagged", lagSnaps="ignore"))):
+            try:
+                make_case(a.work, name, entries)
+            except foamdict.DictError as e:
+                check("'lagSnaps'" in str(e), f"{name}: the error does not name lagSnaps: {e}")
+                print(f"{name}: refused: {e}")
+            else:
+                raise Failure(f"{name}: {entries} accepted")
     except Failure as e:
         print(f"scheduleTest: FAILED: {e}")
         return 1

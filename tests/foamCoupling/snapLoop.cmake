@@ -10,20 +10,26 @@
 #
 #   snapLoop.fixedPoint          the consistent fixed point (a fresh mesh per solve)
 #   snapLoop.lagged              the paper's scheme (a snap re-solved to the consistent state)
+#   snapLoop.laggedFollow        the paper's scheme left to itself (lagSnaps follow: the snapped
+#                                shape kept, the next velocity solved around it; about 2 min)
 #   snapLoop.movingMesh          one coupled solve per velocity, the mesh moving with the
 #                                shell (shellSimpleFoam)
 #   snapLoop.movingMeshAdaptive  the default of cases/aileron: movingMesh with the adaptive
 #                                schedule (each snap bisected to 0.25 m/s)
 
-foreach(variant fixedPoint lagged movingMesh movingMeshAdaptive)
-  string(REGEX REPLACE "Adaptive$" "" scheme ${variant})
+foreach(variant fixedPoint lagged laggedFollow movingMesh movingMeshAdaptive)
+  string(REGEX REPLACE "(Adaptive|Follow)$" "" scheme ${variant})
   set(schedule uniform)
-  if(NOT variant STREQUAL scheme)
+  if(variant MATCHES "Adaptive$")
     set(schedule adaptive)
+  endif()
+  set(lagSnaps resolve)
+  if(variant MATCHES "Follow$")
+    set(lagSnaps follow)
   endif()
   add_test(NAME foamCoupling.snapLoop.${variant}
     COMMAND ${SNAPFOAM_LOOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/snapLoopTest.py ${scheme}
-            --schedule ${schedule}
+            --schedule ${schedule} --lag-snaps ${lagSnaps}
             --work ${CMAKE_CURRENT_BINARY_DIR}/snapLoop
             --apps $<TARGET_FILE_DIR:shellStep>
             --lib $<TARGET_FILE_DIR:snapfoamFoamCoupling>)

@@ -9,6 +9,8 @@ Usage: snapLoopTest.py <scheme> --work DIR --apps BUILD/apps --lib BUILD/src/foa
        [--schedule uniform|adaptive]   (adaptive: the default of cases/aileron,
                                         each snap bisected to 0.25 m/s)
        [--finished CASE]   (check a finished loop in CASE instead of running one)
+       [--lag-snaps resolve|follow]   (lagged only: follow = the paper's staggered
+                                       scheme left to itself after a snap)
 
 Checks (each failure names what it compared):
   records      the loop finished; loop.json has exactly one snap-through (up)
@@ -27,7 +29,9 @@ Checks (each failure names what it compared):
                load lags the shape, at most one velocity step beyond it
   landings     each landing state, under its own measured forces frozen in
                direction, is one of the stable equilibria of the exhaustive
-               search at its load, and on the other branch: the landing of the
+               search at its load (for a consistent landing one of at least two;
+               a followed lagged snap, --lag-snaps follow, carries the curled
+               shape's load, past its fold), and on the other branch: the landing of the
                snap-through, unloaded along its direction, meets a fold (at a
                load-minimum fold of the exhaustive study), so it is not
                connected to the unloaded state; the landing of the snap-back
@@ -89,7 +93,8 @@ def read_png_text(path):
 class Case:
     def __init__(self, args):
         self.scheme = args.scheme
-        self.name = args.scheme + ("" if args.schedule == "uniform" else "-" + args.schedule)
+        self.name = args.scheme + ("" if args.schedule == "uniform" else "-" + args.schedule) \
+            + ("" if args.lag_snaps == "resolve" else "-" + args.lag_snaps)
         self.root = os.path.join(os.path.abspath(args.work), self.name)
         self.case = os.path.join(self.root, "snapCase")
         self.apps = os.path.abspath(args.apps)
@@ -102,6 +107,9 @@ class Case:
             text = f.read()
         text, n = re.subn(r"\nscheme(\s+)\w+;", rf"\nscheme\g<1>{args.scheme};", text)
         check(n == 1, f"{path}: no scheme entry to set")
+        if args.lag_snaps != "resolve":
+            check(args.scheme == "lagged", "--lag-snaps is for the lagged scheme")
+            text += f"\nlagSnaps {args.lag_snaps};\n"
         if args.schedule == "adaptive":
             # The aileron's schedule: a snap found by a step is bisected from
             # the last accepted state to snapResolution; no fold guidance.
@@ -191,6 +199,7 @@ def main():
     ap.add_argument("--lib", required=True)
     ap.add_argument("--schedule", choices=("uniform", "adaptive"), default="uniform")
     ap.add_argument("--finished", help="a case whose loop has finished: check it, run nothing")
+    ap.add_argument("--lag-snaps", choices=("resolve", "follow"), default="resolve")
     args = ap.parse_args()
     c = Case(args)
     if args.finished:
@@ -292,8 +301,12 @@ def main():
                                      f"search under its forces (nearest at relative distance {near:.3g})")
             back = c.unload(s["q"])
             if opened:
-                check(len(stable) >= 2, f"step {s['step']}: {len(stable)} stable equilibria at its load, "
-                                        "expected the curled and the opened one")
+                # A consistent landing carries the opened shape's own (smaller) load, under which the
+                # curled state exists too; a followed lagged snap carries the load of the curled shape
+                # before it, past the curled branch's fold, so the opened state may be the only one.
+                if args.lag_snaps == "resolve":
+                    check(len(stable) >= 2, f"step {s['step']}: {len(stable)} stable equilibria at its load, "
+                                            "expected the curled and the opened one")
                 check(back["snapped"], f"step {s['step']} unloads to the unloaded state without a fold: "
                                        "it is on the curled branch, not the other one")
                 t = back["snapLoadFraction"]
