@@ -50,10 +50,15 @@ Snaps: each of loop.json's snap brackets against the continuation's fold of
 the same kind (snapThrough up, snapBack down): the fold's distance to the
 bracket (0 inside it), whether that is within 0.5 m/s, and whether the
 fold's error bar reaches the bracket. The frozen-load limit of the stretch
-that ends at the fold: the velocity at which its state stops being a
-strict minimum of the shell under the load frozen at that state
-(frozenLoadBarrier_J falls to 0 or below), the limit of any scheme that
-solves the shell under a frozen load. Landing: the stretch of the loop's
+that ends at the fold: the velocity at which its states stop being minima
+of the shell under the load frozen at each (Hess E loses positive
+definiteness), the limit of any scheme that solves the shell under a frozen
+load. shellContinuation computes it (folds.json frozenLoadLimit_m_s,
+src/shell/aero/FrozenLoadLimit.hpp) and that is what is reported; it is
+checked against branches.csv (the branch points between which
+frozenLoadSmallestEigenvalue falls to 0 or below must bracket it). Only a
+record made before that field is read from branches.csv alone (the points
+between which frozenLoadBarrier_J falls to 0 or below). Landing: the stretch of the loop's
 state at its snap velocity against the stretch of the fold's landing state
 (folds.json `landing`).
 """
@@ -128,7 +133,8 @@ class Continuation:
             p = {"branch": int(r["branch"]), "point": int(r["point"]), "U": _f(r["U"]),
                  "q": [_f(r[n]) for n in self.names], "drag": _f(r["drag"]), "lift": _f(r["lift"]),
                  "stable": r["stable"].strip() in ("1", "true"),
-                 "barrier": _f(r.get("frozenLoadBarrier_J"))}
+                 "barrier": _f(r.get("frozenLoadBarrier_J")),
+                 "frozenEigenvalue": _f(r.get("frozenLoadSmallestEigenvalue"))}
             if not all(math.isfinite(v) for v in [p["U"]] + p["q"]):
                 raise InputError(f"{self.branches_csv}: branch {p['branch']} point {p['point']} is not finite")
             points.append(p)
@@ -228,9 +234,24 @@ class Continuation:
         return best[1]
 
     def frozen_load_limit(self, fold):
-        """On the stable stretch that ends at this fold: the bracket [U, U'] of
-        branch points between which frozenLoadBarrier_J falls to 0 or below
-        walking towards the fold (None with a reason when it never does or the
+        """The frozen-load limit of the stable stretch that ends at this fold:
+        ([U, U], None) from folds.json's frozenLoadLimit_m_s (the library's),
+        or (None, why) where folds.json says there is none; for a record older
+        than that field, the bracket of branch points from branches.csv
+        (frozen_load_bracket)."""
+        if "frozenLoadLimitStatus" in fold:
+            U = fold.get("frozenLoadLimit_m_s")
+            if U is None:
+                return None, f"folds.json: {fold['frozenLoadLimitStatus']} (no frozen-load limit before the fold)"
+            return [U, U], None
+        return self.frozen_load_bracket(fold, "barrier")
+
+    def frozen_load_bracket(self, fold, column):
+        """On the stable stretch that ends at this fold, walked from its far
+        end towards the fold: the bracket [U, U'] of branch points between
+        which `column` ("frozenEigenvalue": frozenLoadSmallestEigenvalue, the
+        library's criterion; "barrier": frozenLoadBarrier_J, records without
+        it) falls to 0 or below (None with a reason when it never does or the
         column is empty)."""
         s, _ = self.nearest_stretch(fold["q"]) if isinstance(fold.get("q"), list) else (None, None)
         if s is None:
@@ -239,14 +260,41 @@ class Continuation:
         # walk towards the fold: the end of the stretch nearer the fold's state
         if self.distance(pts[0]["q"], fold["q"]) < self.distance(pts[-1]["q"], fold["q"]):
             pts = pts[::-1]
-        if not any(math.isfinite(p["barrier"]) for p in pts):
-            return None, "no frozenLoadBarrier_J on this stretch (not computed for this kinematics)"
+        name = {"barrier": "frozenLoadBarrier_J", "frozenEigenvalue": "frozenLoadSmallestEigenvalue"}[column]
+        if not any(math.isfinite(p[column]) for p in pts):
+            return None, f"no {name} on this stretch (not computed for this kinematics, or an older record)"
         prev = None
         for p in pts:
-            if math.isfinite(p["barrier"]) and p["barrier"] <= BARRIER_ZERO:
+            if math.isfinite(p[column]) and p[column] <= BARRIER_ZERO:
                 return ([prev["U"], p["U"]] if prev else [p["U"], p["U"]]), None
             prev = p
-        return None, "the barrier stays positive up to the fold"
+        return None, f"{name} stays positive up to the fold's last branch point"
+
+    def check_frozen_load_limit(self, fold):
+        """Does folds.json's frozenLoadLimit_m_s agree with branches.csv? The
+        limit lies between the branch points where frozenLoadSmallestEigenvalue
+        changes sign (or between the last of them and the fold, which
+        branches.csv does not hold); no limit where it stays positive.
+        (agrees, what) with agrees None when either side is missing."""
+        if "frozenLoadLimitStatus" not in fold:
+            return None, "folds.json has no frozenLoadLimit_m_s (an older record)"
+        bracket, why = self.frozen_load_bracket(fold, "frozenEigenvalue")
+        U = fold.get("frozenLoadLimit_m_s")
+        if bracket is None and "stays positive" not in why:
+            return None, why
+        if bracket is None:
+            # positive at every branch point: a limit can only lie between the last one and the fold
+            s, _ = self.nearest_stretch(fold["q"])
+            ends = [s["points"][0], s["points"][-1]]
+            last = min(ends, key=lambda p: self.distance(p["q"], fold["q"]))
+            if U is None:
+                return True, "no limit; frozenLoadSmallestEigenvalue positive at every branch point of the stretch"
+            lo, hi = sorted((last["U"], fold["U"]))
+            return lo - 1e-9 <= U <= hi + 1e-9, f"limit {U} between the last branch point {last['U']} and the fold"
+        if U is None:
+            return False, f"folds.json has no limit, branches.csv a sign change in {bracket}"
+        lo, hi = sorted(bracket)
+        return lo - 1e-9 <= U <= hi + 1e-9, f"limit {U} against the branch points' sign change in {bracket}"
 
 
 def fold_bar(fold):
@@ -394,6 +442,7 @@ def compare(loop, cont, references):
             bar = fold_bar(fold)
             dist = bracket_distance(fold["U"], bracket)
             limit, why = cont.frozen_load_limit(fold)
+            agrees, agreement = cont.check_frozen_load_limit(fold)
             land = fold.get("landing")
             land_s = cont.nearest_stretch(land)[0] if isinstance(land, list) and len(land) == len(cont.names) else None
             entry.update({
@@ -401,6 +450,7 @@ def compare(loop, cont, references):
                 "foldToLoopBracket_m_s": dist, "withinAcceptance": dist <= ACCEPT_M_S,
                 "withinErrorBar": (dist <= bar) if bar is not None else None,
                 "frozenLoadLimit_m_s": limit, "frozenLoadLimitNote": why,
+                "frozenLoadLimitAgreesWithBranches": agrees, "frozenLoadLimitCheck": agreement,
                 "frozenLoadLimitToLoopBracket_m_s":
                     None if limit is None else bracket_distance(0.5 * (limit[0] + limit[1]), bracket),
                 "continuationLandingStretch": land_s["id"] if land_s else None,

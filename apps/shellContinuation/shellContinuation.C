@@ -12,7 +12,9 @@ Description
     grad E(q) = lambda c(q) with lambda = 1/2 rho U^2, traced through its
     folds on a Gaussian-process model of c(q) learned from the flow solves
     stored in the case (src/shell/aero/AeroelasticStudy.hpp): stability,
-    fold velocities with error bars, the bistable interval, the verification
+    fold velocities with error bars, beside each fold the frozen-load limit
+    of its stretch (where a velocity loop snaps instead: FrozenLoadLimit.hpp)
+    and the gap to it, the bistable interval, the verification
     of folds and branch points by direct flow solves, and the flow solves the
     diagram still needs. scripts/continuationStudy.py runs it in a loop with
     the flow solves it asks for; run alone, it reports on what is stored.
@@ -327,6 +329,12 @@ void writeThicknessSweep(const fileName& dir, const sh::ShellEnergyModel& base, 
         e["thicknessFactor"] = f;
         e["snapThrough_m_s"] = through ? sh::json::number(through->point.velocity) : sh::json::Json(nullptr);
         e["snapBack_m_s"] = back ? sh::json::number(back->point.velocity) : sh::json::Json(nullptr);
+        // beside each snap, where a loop would snap instead (null: at the fold)
+        auto limit = [](const sh::AeroFold* x) {
+            return x && x->frozenLoad.velocity ? sh::json::number(*x->frozenLoad.velocity) : sh::json::Json(nullptr);
+        };
+        e["snapThroughFrozenLoadLimit_m_s"] = limit(through);
+        e["snapBackFrozenLoadLimit_m_s"] = limit(back);
         e["covered"] = r.covered;
         e["complete"] = r.complete;
         e["incomplete"] = r.incomplete;

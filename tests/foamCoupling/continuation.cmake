@@ -24,10 +24,15 @@
 #   continuation.loopVsContinuation.recorded   (no tools, ~5 s) the same on snapCase's committed lagged
 #                          loop and continuation (tests/foamCoupling/loopVsContinuation/)
 #   continuation.foldAccuracy  (no tools, < 1 s) the committed snapCase folds against the fine velocity
-#                          loop's brackets (0.5 m/s; whether the error bar covers it is reported)
+#                          loop's brackets (0.5 m/s; whether the error bar covers it is reported), the
+#                          snap-through's frozen-load limit in 2.6-2.8 m/s, the snap-back's none or at its fold
+#   continuation.snapStore (no CFD, seconds) shellContinuation on a snapCase study's stored solves
+#                          (tests/foamCoupling/snapStore/solves.json): complete, and the checks of
+#                          foldAccuracy on folds.json's own frozen-load limits
 #   continuation.study     snapCase with build/apps/shellContinuation, to the end: the snap-through
 #                          and snap-back folds within 0.5 m/s of the fine velocity loop's brackets
-#                          (whether their error bars reach them printed, as foldAccuracy), a second run
+#                          (whether their error bars reach them printed, as foldAccuracy), the
+#                          frozen-load limits as foldAccuracy's, from folds.json, a second run
 #                          without CFD, continuation.png (only once the shellContinuation target
 #                          exists; up to 25 flow solves of 14k cells)
 
@@ -70,6 +75,7 @@ add_test(NAME foamCoupling.continuation.shellContinuation
 set_tests_properties(foamCoupling.continuation.shellContinuation PROPERTIES
   FIXTURES_SETUP continuationTool)
 continuation_test(study 3600 "velocityLoopTools;continuationTool")
+continuation_test(snapStore 120 continuationTool)
 
 # The aileron's measured solves (tests/foamCoupling/aileronStore/solves.json, the study of
 # docs/results.md section 5): shellContinuation on them, no CFD, a few seconds.

@@ -43,11 +43,20 @@ Usage: continuationTest.py <check> --work DIR [--apps BUILD/apps --lib BUILD/src
             within 0.5 m/s of the fine velocity loop's bracket (FINE_LOOP, with
             where it comes from), and whether each fold's error bar reaches
             that bracket is printed, with the frozen-load limit beside a fold
-            it does not (fold_accuracy says why); a second run does no new CFD
+            it does not (fold_accuracy says why); the snap-through's frozen-load
+            limit (folds.json frozenLoadLimit_m_s, checked against branches.csv)
+            in FROZEN_LIMIT_REGION, the snap-back's null or at the fold within
+            its error bar; a second run does no new CFD
             (the store's solves counted before and after); continuation.png exists
   foldAccuracy  (no tools) the same fold check on the committed snapCase
             continuation (tests/foamCoupling/loopVsContinuation/continuation),
-            and FINE_LOOP against its row of docs/benchmarks/velocitySchedule.csv
+            its frozen-load limits as in `study` (that record is older than
+            folds.json's frozenLoadLimit_m_s: read from branches.csv), and
+            FINE_LOOP against its row of docs/benchmarks/velocitySchedule.csv
+  snapStore  (no CFD, seconds) shellContinuation on the stored solves of a
+            snapCase study (SNAP_STORE, with where they come from): complete,
+            no solve asked, and the fold and frozen-load checks of `study` on
+            folds.json's own frozenLoadLimit_m_s (not an older record's)
 
 Each check works in fresh copies in WORK/<check>; exit 0 on success, 1 with
 the reason on failure.
@@ -97,8 +106,22 @@ SCALING = {"scaling": ("loopCase", (1.0, 2.0), 0.10),
 FINE_LOOP = {"snapThrough": (2.625, 2.65625), "snapBack": (1.6875, 1.71875)}
 FINE_LOOP_ROW = ("adaptive-1-0.03125-g0", os.path.join(HERE, "..", "..", "docs", "benchmarks", "velocitySchedule.csv"))
 ACCEPT_M_S = 0.5
+# The frozen-load limit of each fold (folds.json frozenLoadLimit_m_s; branches.csv for a
+# record older than it): a loop snaps there, not at the coupled fold (docs/results.md
+# section 5). The snap-through's must lie in this region about the fine loop's bracket
+# (2.625-2.656 m/s; measured 2.69-2.75 and 2.63-2.68 m/s on two fresh studies, the remeshing
+# noise moving it); the snap-back's stretch is a frozen-load minimum up to its fold, so its
+# limit is null, or at the fold within the fold's error bar.
+FROZEN_LIMIT_REGION = {"snapThrough": (2.6, 2.8)}
 # the snapCase continuation committed with the loop comparison (tests/foamCoupling/loopVsContinuation)
+# (older than folds.json's frozenLoadLimit_m_s)
 RECORDED_FOLDS = os.path.join(HERE, "loopVsContinuation", "continuation", "folds.json")
+# The store of a snapCase study (24 flow solves, coarse, np 1, 2026-12-17): made by
+#     continuationTest.py study --work W --apps APPS --lib LIB
+# with a snapshot of build/apps and libsnapfoamFoamCoupling.so of the commit that added it
+# (postProcessing/aeroStore/solves.json of W/study/snapCase); the `study` check's folds:
+# snap-through 2.946 +- 0.038 m/s (frozen-load limit 2.703), snap-back 1.695 +- 0.042 (1.703).
+SNAP_STORE = os.path.join(HERE, "snapStore", "solves.json")
 
 
 class Failure(Exception):
@@ -676,8 +699,48 @@ def fold_accuracy(folds, path):
                          f"{bracket_distance(0.5 * (limit[0] + limit[1]), bracket):.3f} m/s from the fine loop"
                          if limit else f"; {note}")
         report.append(line)
+    if cont is not None:
+        report += frozen_load_limits(folds, cont, path)
     for line in report:
         print(f"fold accuracy: {line}")
+    return report
+
+
+def frozen_load_limits(folds, cont, path):
+    """FROZEN_LIMIT_REGION and the snap-back's null limit, on the fold nearest the
+    fine loop's bracket of each kind; folds.json's field (the library's) where it
+    has one, checked against branches.csv (compareLoopContinuation's check), else
+    the bracket of branch points from branches.csv (an older record)."""
+    report = []
+    for kind, bracket in FINE_LOOP.items():
+        fold = min((f for f in folds.get("folds") or [] if f.get("kind") == kind),
+                   key=lambda f: bracket_distance(f["U"], bracket))
+        limit, note = cont.frozen_load_limit(fold)
+        source = "folds.json" if "frozenLoadLimitStatus" in fold else "branches.csv frozenLoadBarrier_J (older record)"
+        if "frozenLoadLimitStatus" in fold:
+            agrees, what = cont.check_frozen_load_limit(fold)
+            check(agrees is not False, f"{path}: {kind}: folds.json's frozen-load limit disagrees with branches.csv: {what}")
+            check(fold.get("errorBarContainsFrozenLoadGap") in (False, None),
+                  f"{path}: {kind}: errorBarContainsFrozenLoadGap must be false (or null without a gap)")
+            top = folds.get(f"{kind}FrozenLoadLimit_m_s")
+            check(top == fold.get("frozenLoadLimit_m_s") or fold["U"] != folds.get(f"{kind}_m_s"),
+                  f"{path}: {kind}FrozenLoadLimit_m_s {top} is not its fold's {fold.get('frozenLoadLimit_m_s')}")
+        bar = (fold.get("errorBar_m_s") or {}).get("total") or 0.0
+        if kind in FROZEN_LIMIT_REGION:
+            lo, hi = FROZEN_LIMIT_REGION[kind]
+            check(limit is not None, f"{path}: {kind}: no frozen-load limit ({note}); expected one in {lo}-{hi} m/s")
+            check(lo <= limit[0] and limit[1] <= hi,
+                  f"{path}: {kind}: frozen-load limit {limit} m/s ({source}) outside {lo}-{hi} m/s")
+            report.append(f"{kind}: frozen-load limit {limit[0]:.3f}-{limit[1]:.3f} m/s ({source}), in {lo}-{hi}; "
+                          f"gap to the fold {fold['U'] - 0.5 * (limit[0] + limit[1]):.3f} m/s, its error bar "
+                          f"{bar:.3f}; {bracket_distance(0.5 * (limit[0] + limit[1]), bracket):.3f} m/s from the fine loop")
+        else:
+            check(limit is None or max(abs(limit[0] - fold["U"]), abs(limit[1] - fold["U"])) <= bar,
+                  f"{path}: {kind}: frozen-load limit {limit} m/s ({source}), expected none or the fold "
+                  f"{fold['U']:.3f} +- {bar:.3f} m/s")
+            where = (f"none ({note})" if limit is None else
+                     f"{limit[0]:.3f}-{limit[1]:.3f} m/s, at the fold {fold['U']:.3f} +- {bar:.3f}")
+            report.append(f"{kind}: frozen-load limit {where} ({source}): a loop snaps at the fold")
     return report
 
 
@@ -698,6 +761,42 @@ def do_fold_accuracy(args):
     check_fine_loop_row()
     with open(RECORDED_FOLDS) as f:
         fold_accuracy(json.load(f), RECORDED_FOLDS)
+
+
+def do_snap_store(args):
+    """shellContinuation on SNAP_STORE in a copy of snapCase: no CFD."""
+    sys.path.insert(0, SCRIPTS)
+    case = fresh_copy(args, SNAP_CASE, "snapStore/snapCase")
+    with open(os.path.join(SNAP_CASE, "system", "continuation")) as f:
+        level = next(l.split()[1].rstrip(";") for l in f if l.split()[:1] == ["meshLevel"])
+    key = aerostore.mesh_key(SNAP_CASE, level)
+    with open(SNAP_STORE) as f:
+        samples = json.load(f)["samples"]
+    keys = {smp["meshKey"] for smp in samples}
+    check(keys == {key}, f"{SNAP_STORE}: the stored solves' mesh keys {sorted(keys)} are not snapCase's {key}: the "
+                         "case changed what a flow solve gives since they were made (make the store again: see SNAP_STORE)")
+    os.makedirs(os.path.join(case, "postProcessing", "aeroStore"))
+    shutil.copy2(SNAP_STORE, os.path.join(case, "postProcessing", "aeroStore", "solves.json"))
+    env = tool_environment(args.lib)
+    env["PWD"] = case
+    tool = os.path.join(args.apps, "shellContinuation")
+    t0 = time.time()
+    p = subprocess.run([tool, "-case", case, "-meshKey", key], cwd=case, env=env, capture_output=True, text=True)
+    check(p.returncode == 0, f"shellContinuation failed ({p.returncode})", p.stdout[-3000:] + p.stderr[-2000:])
+    out_dir = os.path.join(case, "postProcessing", "continuation")
+    with open(os.path.join(out_dir, "folds.json")) as f:
+        folds = json.load(f)
+    check(folds["flowSolves"] == len(samples), f"{folds['flowSolves']} solves read, the store has {len(samples)}")
+    check(folds["complete"] and folds["pendingRequests"] == 0,
+          f"the stored solves no longer finish the diagram: incomplete {folds['incomplete']}, "
+          f"{folds['pendingRequests']} requests")
+    for fold in folds["folds"]:
+        check("frozenLoadLimitStatus" in fold, f"folds.json: fold at {fold['U']} m/s has no frozen-load limit fields")
+    fold_accuracy(folds, os.path.join(out_dir, "folds.json"))
+    print(f"snapStore: {len(samples)} stored solves, shellContinuation {time.time() - t0:.1f} s; "
+          f"snap-through {folds['snapThrough_m_s']:.3f} m/s (frozen-load limit "
+          f"{folds['snapThroughFrozenLoadLimit_m_s']}), snap-back {folds['snapBack_m_s']:.3f} m/s "
+          f"(frozen-load limit {folds['snapBackFrozenLoadLimit_m_s']})")
 
 
 def do_study(args):
@@ -738,7 +837,8 @@ def do_study(args):
 
 
 CHECKS = {"store": do_store, "plot": do_plot, "inputs": do_inputs, "driver": do_driver, "scaling": do_scaling,
-          "scalingSnap": do_scaling, "study": do_study, "foldAccuracy": do_fold_accuracy}
+          "scalingSnap": do_scaling, "study": do_study, "foldAccuracy": do_fold_accuracy,
+          "snapStore": do_snap_store}
 
 
 def main():

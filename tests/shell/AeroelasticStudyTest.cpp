@@ -8,6 +8,7 @@
 #include "core/Error.hpp"
 #include "equilibria/Continuation.hpp"
 #include "equilibria/Equilibria.hpp"
+#include "equilibria/FoldLocator.hpp"
 #include "loads/LoadModel.hpp"
 
 #include <gtest/gtest.h>
@@ -40,9 +41,42 @@ private:
     double area_;
 };
 
+// c(q) = area s(q) g: the paper's dead tip load g = -dw(Lx,0)/dq, fixed in
+// direction, whose size s(q) = 1 + k theta_tip(q) falls as the shell opens
+// (theta_tip, the shallow tip rotation, linear in q), as the flow's does on
+// the snap test case. Under the load frozen at any state the shell is under a
+// dead tip load of F = lambda area s(q), so the frozen-load limit is the dead
+// load's own fold (F2, Hess E singular) at lambda = F2 / (area s(q_F2)), while
+// the coupled branch goes on past it, held by -lambda dc/dq, to a later fold.
+class WeakeningDeadLoad final : public LoadModel {
+public:
+    WeakeningDeadLoad(const ShellEnergyModel& model, double area, double k)
+        : g_(ShallowTipLoad(model.kinematics(), model.parameters().planform).forces(Eigen::VectorXd::Zero(model.size()))),
+          theta_(CentrelineQuadrature(model.kinematics(), model.parameters().planform).thetaAtTip), area_(area), k_(k)
+    {
+    }
+    double size(const Eigen::Ref<const Eigen::VectorXd>& q) const { return area_ * (1 + k_ * theta_.dot(q)); }
+    Eigen::VectorXd forces(const Eigen::Ref<const Eigen::VectorXd>& q) const override { return size(q) * g_; }
+    Eigen::MatrixXd forceJacobian(const Eigen::Ref<const Eigen::VectorXd>&) const override
+    {
+        return area_ * k_ * g_ * theta_.transpose();
+    }
+    std::string name() const override { return "weakeningDeadLoad"; }
+    const Eigen::VectorXd& direction() const { return g_; }
+
+private:
+    Eigen::VectorXd g_, theta_;
+    double area_, k_;
+};
+
+// k of the weakening oracle (per radian of tip rotation): large enough that the
+// coupled folds lie 0.2 and 0.1 m/s beyond the frozen-load limits (0.3 gives 0.03)
+constexpr double kWeakening = 1.0;
+
 struct OracleStudy : ::testing::Test {
     ShellEnergyModel model{ShellParameters::paper(), Kinematics::paperAnsatz()};
     OracleFlow flow{model, 0.05};
+    const LoadModel* load = &flow;  ///< the oracle the study is run against
     AeroelasticStudyOptions options = [] {
         AeroelasticStudyOptions o;
         o.velocityMax = 45;
@@ -62,7 +96,7 @@ struct OracleStudy : ::testing::Test {
         s.velocity = r.velocity;
         s.lambda = 0.5 * options.density * r.velocity * r.velocity;
         std::normal_distribution<double> n(0.0, 1.0);
-        s.forces = s.lambda * flow.forces(r.q);
+        s.forces = s.lambda * load->forces(r.q);
         for (Eigen::Index j = 0; j < s.forces.size(); ++j) s.forces[j] *= 1 + noise * n(random);
         s.drag = s.lambda * 0.02 * (1 + 0.3 * std::cos(r.q[0] / 20));
         s.lift = -s.lambda * 0.01;
@@ -74,13 +108,15 @@ struct OracleStudy : ::testing::Test {
     AeroelasticStudyResult run(double noise, int budget, std::vector<AerodynamicSample>& samples) const
     {
         std::mt19937 random(12345);
+        AeroelasticStudyResult r;
         for (int round = 0; round < 60; ++round) {
-            AeroelasticStudyResult r = runAeroelasticStudy(model, samples, options);
-            if (r.complete || static_cast<int>(samples.size()) >= budget) return r;
+            r = runAeroelasticStudy(model, samples, options);
+            // complete, out of budget, or finished without being complete (nothing more asked)
+            if (r.complete || static_cast<int>(samples.size()) >= budget || r.requests.empty()) return r;
             for (const auto& q : r.requests) samples.push_back(solve(q, static_cast<int>(samples.size()), noise, random));
         }
-        ADD_FAILURE() << "the study did not finish in 60 rounds";
-        return {};
+        ADD_FAILURE() << "the study did not finish in 60 rounds; the last:\n" << summariseAeroelasticStudy(r);
+        return r;
     }
 
     // The exact answer: continuation of the oracle's own load from the unloaded state.
@@ -91,7 +127,7 @@ struct OracleStudy : ::testing::Test {
         o.lambdaMin = -1e-9;
         o.lambdaMax = 0.5 * options.density * options.velocityMax * options.velocityMax;
         o.lambdaScale = o.lambdaMax / 4;
-        return continueEquilibria(model, flow, q0, 0.0, o);
+        return continueEquilibria(model, *load, q0, 0.0, o);
     }
     double velocity(double lambda) const { return std::sqrt(2 * lambda / options.density); }
 };
@@ -174,6 +210,129 @@ TEST_F(OracleStudy, FoldsOfTheModelAreTheExactFoldsWithoutNoise)
     std::cout << "[ oracle   ] " << samples.size() << " solves:";
     for (const auto& [k, n] : kinds) std::cout << ' ' << n << ' ' << k;
     std::cout << "\n" << summariseAeroelasticStudy(r);
+}
+
+// The frozen-load limit of each fold against the oracle's exact branch: there
+// the smallest eigenvalue of Hess E (physical coordinates: a diagonal scaling
+// does not change where it crosses zero) is evaluated along the exact
+// continuation of the oracle's own load, and the limit is its first crossing
+// from the stretch's far end towards the fold (linear in lambda between the
+// exact trace's points), none where it stays positive up to the fold.
+TEST_F(OracleStudy, FrozenLoadLimitsAreThoseOfTheExactBranch)
+{
+    const ContinuationResult truth = exact();
+    ASSERT_GE(truth.folds.size(), 2u) << "the oracle has a snap-through and a snap-back";
+    const auto smallest = [&](const Eigen::VectorXd& q) {
+        return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(model.total().hessian(q)).eigenvalues()[0];
+    };
+    // exact[k]: the limit of truth fold k, or nothing (walking from the branch
+    // point after the previous fold, or the start, to the fold)
+    std::vector<std::optional<double>> expected;
+    for (std::size_t k = 0; k < 2; ++k) {
+        const int from = k == 0 ? 0 : truth.foldAfterPoint[k - 1] + 1;
+        const int to = truth.foldAfterPoint[k];
+        // fold k ends a stable stretch on its near side for the snap-through
+        // (walk from the unloaded state up); the snap-back's stable stretch
+        // lies after it (walk from the end of the trace down to it)
+        std::vector<std::pair<double, double>> walk;  // (lambda, eigenvalue) from the far end
+        if (k == 0)
+            for (int i = from; i <= to; ++i) walk.push_back({truth.points[i].lambda, smallest(truth.points[i].q)});
+        else
+            for (int i = static_cast<int>(truth.points.size()) - 1; i > to; --i)
+                walk.push_back({truth.points[i].lambda, smallest(truth.points[i].q)});
+        walk.push_back({truth.folds[k].lambda, smallest(truth.folds[k].q)});
+        std::optional<double> limit;
+        for (std::size_t i = 1; i < walk.size() && !limit; ++i)
+            if (walk[i - 1].second > 0 && walk[i].second <= 0) {
+                const double t = walk[i - 1].second / (walk[i - 1].second - walk[i].second);
+                limit = velocity(walk[i - 1].first + t * (walk[i].first - walk[i - 1].first));
+            }
+        expected.push_back(limit);
+    }
+    std::vector<AerodynamicSample> samples;
+    const auto r = run(0.0, 60, samples);
+    ASSERT_TRUE(r.complete) << summariseAeroelasticStudy(r);
+    for (std::size_t k = 0; k < 2; ++k) {
+        const double U = velocity(truth.folds[k].lambda);
+        const AeroFold* match = nullptr;
+        for (const auto& f : r.folds)
+            if (!match || std::abs(f.point.velocity - U) < std::abs(match->point.velocity - U)) match = &f;
+        ASSERT_NE(match, nullptr);
+        const FrozenLoadLimit& l = match->frozenLoad;
+        std::cout << "[ frozen   ] " << match->kind << " fold " << match->point.velocity << " m/s (exact " << U
+                  << "): frozen-load limit " << (l.velocity ? std::to_string(*l.velocity) : "none") << " (exact "
+                  << (expected[k] ? std::to_string(*expected[k]) : "none") << "), " << l.status << ", " << l.method
+                  << "\n";
+        ASSERT_EQ(l.velocity.has_value(), expected[k].has_value()) << match->kind << ": " << l.status;
+        if (!expected[k]) {
+            EXPECT_EQ(l.status, "minimumUpToFold");
+            continue;
+        }
+        EXPECT_EQ(l.status, "limitBeforeFold");
+        EXPECT_NEAR(*l.velocity, *expected[k], 0.1);
+        EXPECT_NEAR(*l.gap, match->point.velocity - *l.velocity, 1e-12);
+    }
+}
+
+// The weakening dead load, where the answer is known by hand: the frozen-load
+// limit of the snap-through is the dead tip load's fold F2 (located exactly by
+// Moore-Spence, FoldLocator, from the dead-load path's fold), reached at
+// lambda = F2 / (area s(q_F2)); the coupled fold lies above it (the gap), and
+// the study's limit must be the hand answer, not its fold. On the opened
+// stretch the same holds with the dead load's other fold F1, where the exact
+// snap-back state is not a frozen-load minimum; none where it is.
+TEST_F(OracleStudy, FrozenLoadLimitOfAWeakeningLoadIsTheDeadLoadFold)
+{
+    const WeakeningDeadLoad weakening(model, 0.05, kWeakening);
+    load = &weakening;
+    const ContinuationResult truth = exact();
+    ASSERT_GE(truth.folds.size(), 2u) << "the weakening oracle has a snap-through and a snap-back in range";
+    // the dead load's folds: its path from the unloaded state, each fold polished by Moore-Spence
+    const ShallowTipLoad dead(model.kinematics(), model.parameters().planform);
+    ContinuationOptions o;
+    o.lambdaMin = -1e-9;
+    o.lambdaMax = 60;  // N
+    o.lambdaScale = 15;
+    const Eigen::VectorXd q0 = EquilibriumFinder(model).solve(Eigen::VectorXd::Zero(3)).equilibria[0].q;
+    const ContinuationResult deadPath = continueEquilibria(model, dead, q0, 0.0, o);
+    ASSERT_GE(deadPath.folds.size(), 2u) << "the paper's shell has F2 and F1 under a dead tip load";
+    const FoldLocator locator(model, weakening.direction());
+    const FoldPoint F2 = locator.locate(deadPath.folds[0].q, deadPath.folds[0].lambda);
+    const FoldPoint F1 = locator.locate(deadPath.folds[1].q, deadPath.folds[1].lambda);
+    const double throughLimit = velocity(F2.load / weakening.size(F2.q));
+    const double backLimit = velocity(F1.load / weakening.size(F1.q));
+    const auto frozenMinimum = [&](const Eigen::VectorXd& q) {
+        return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(model.total().hessian(q)).eigenvalues()[0] > 0;
+    };
+    std::vector<AerodynamicSample> samples;
+    const auto r = run(0.0, 60, samples);
+    // finished: every exploring solve spent, every fold verified; frozen-direction
+    // seeds of this load far off the branch may stay unexplored (not complete)
+    ASSERT_TRUE(r.requests.empty()) << summariseAeroelasticStudy(r);
+    for (std::size_t k = 0; k < 2; ++k) {
+        const double U = velocity(truth.folds[k].lambda);
+        const AeroFold* match = nullptr;
+        for (const auto& f : r.folds)
+            if (!match || std::abs(f.point.velocity - U) < std::abs(match->point.velocity - U)) match = &f;
+        ASSERT_NE(match, nullptr);
+        const FrozenLoadLimit& l = match->frozenLoad;
+        const bool hasLimit = !frozenMinimum(truth.folds[k].q);
+        const double expected = k == 0 ? throughLimit : backLimit;
+        std::cout << "[ weakening] " << match->kind << " fold " << match->point.velocity << " +- " << match->error.total
+                  << " m/s (exact " << U << "), dead-load fold " << (k == 0 ? F2.load : F1.load) << " N at U = "
+                  << expected << " m/s; study's frozen-load limit "
+                  << (l.velocity ? std::to_string(*l.velocity) : "none") << " (" << l.status << ", " << l.method
+                  << "); exact fold a frozen-load minimum: " << (hasLimit ? "no" : "yes") << "\n";
+        EXPECT_EQ(match->kind, k == 0 ? "snapThrough" : "snapBack");
+        EXPECT_NEAR(match->point.velocity, U, 0.05);
+        EXPECT_TRUE(match->verified);
+        ASSERT_EQ(l.velocity.has_value(), hasLimit) << match->kind << ": " << l.status;
+        if (!hasLimit) continue;
+        EXPECT_NEAR(*l.velocity, expected, 0.02) << match->kind;
+        // the gap is real here: the fold itself (or a limit at it) would fail the line above
+        EXPECT_GT(std::abs(U - expected), 0.1) << "kWeakening too small for the test to tell limit from fold";
+        EXPECT_NEAR(*l.gap, match->point.velocity - *l.velocity, 1e-12);
+    }
 }
 
 TEST_F(OracleStudy, NoisySolvesGiveFoldsWithinTheirErrorBars)

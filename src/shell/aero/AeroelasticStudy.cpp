@@ -136,8 +136,27 @@ public:
         p.stable = p.smallestRealPart > 0;
         p.smallestSymmetric = smallestEigenvalue(0.5 * (K + K.transpose()), "aeroelastic study: symmetric stiffness");
         p.modelError = modelError(q);
+        p.frozenLoadSmallestEigenvalue = frozenLoadSmallestEigenvalue(q);
         frozenLoadBarrier(p);
         return p;
+    }
+
+    // Hess E alone: the stiffness of the shell under a dead (frozen) load.
+    double frozenLoadSmallestEigenvalue(const Eigen::VectorXd& q) const
+    {
+        return smallestEigenvalue(energy_.hessian(q.cwiseQuotient(scale_)), "aeroelastic study: frozen-load Hessian");
+    }
+
+    // The branch's state at lambda near a guess between two of its points, for
+    // the bisection of the frozen-load limit; nothing when Newton fails or
+    // lands farther than a trace step from the guess (another branch).
+    FrozenLoadProbe frozenLoadProbe() const
+    {
+        return [this](double lambda, const Eigen::VectorXd& guess) -> std::optional<std::pair<Eigen::VectorXd, double>> {
+            const auto q = equilibriumAt(guess, lambda);
+            if (!q || (*q - guess).cwiseQuotient(scale_).norm() > 0.1) return std::nullopt;
+            return std::make_pair(*q, frozenLoadSmallestEigenvalue(*q));
+        };
     }
 
     // Every equilibrium of the shell under lambda c(q) frozen (exhaustive): the
@@ -441,6 +460,47 @@ std::vector<StableStretch> stableStretches(const AeroelasticStudyResult& r)
     return out;
 }
 
+// The first stable branch point beside a fold, within a few points of it
+// (stability can go first through a complex pair of the non-symmetric K, just
+// before the limit point): the side (-1: points up to segment, +1: after it),
+// its index and how many points lie between it and the fold.
+struct StableSide { int side, index, between; };
+std::optional<StableSide> stableSideOfFold(const AeroBranch& br, int segment)
+{
+    const int n = static_cast<int>(br.points.size());
+    constexpr int window = 4;
+    for (int side : {-1, +1})
+        for (int k = 0; k < window; ++k) {
+            const int i = side < 0 ? segment - k : segment + 1 + k;
+            if (i < 0 || i >= n) break;
+            if (br.points[static_cast<std::size_t>(i)].stable) return StableSide{side, i, k};
+        }
+    return std::nullopt;
+}
+
+// The frozen-load limit of each fold that ends a stable branch: the stretch
+// walked from its far end (where its stability begins) to the fold.
+void locateFrozenLoadLimits(AeroelasticStudyResult& r, const Study& study)
+{
+    for (auto& f : r.folds) {
+        f.frozenLoad = FrozenLoadLimit{};
+        if (!f.stableBranchEnds) continue;
+        const AeroBranch& br = r.branches[static_cast<std::size_t>(f.branch)];
+        const auto side = stableSideOfFold(br, f.segment);
+        if (!side) continue;
+        std::vector<FrozenLoadState> stretch;
+        const int n = static_cast<int>(br.points.size());
+        for (int i = side->index; i >= 0 && i < n && br.points[static_cast<std::size_t>(i)].stable; i += side->side) {
+            const AeroBranchPoint& p = br.points[static_cast<std::size_t>(i)];
+            stretch.push_back({p.q, p.lambda, p.velocity, p.frozenLoadSmallestEigenvalue});
+        }
+        std::reverse(stretch.begin(), stretch.end());
+        stretch.push_back({f.point.q, f.point.lambda, f.point.velocity, f.point.frozenLoadSmallestEigenvalue});
+        f.frozenLoad = frozenLoadLimitAlong(stretch, study.frozenLoadProbe(),
+                                            [&](double lambda) { return study.velocityOf(lambda); });
+    }
+}
+
 // A fold is a physical snap only where a stable branch ends: the branch
 // points next to it (one on each side) tell. The landing state is a stable
 // state of another stretch at the fold's velocity; the bistable intervals are
@@ -451,29 +511,20 @@ void classifyFolds(AeroelasticStudyResult& r, const Study& study, const Aeroelas
     for (auto& f : r.folds) {
         const AeroBranch& br = r.branches[static_cast<std::size_t>(f.branch)];
         // A stable branch ends here when one side of the fold is stable up to
-        // it, or up to within a few points of it (stability can go first through
-        // a complex pair of the non-symmetric K, just before the limit point).
-        const int at = f.segment, n = static_cast<int>(br.points.size());
-        constexpr int window = 4;
-        for (int side : {-1, +1}) {
-            for (int k = 0; k < window; ++k) {
-                const int i = side < 0 ? at - k : at + 1 + k;
-                if (i < 0 || i >= n) break;
-                const AeroBranchPoint& p = br.points[static_cast<std::size_t>(i)];
-                if (p.stable) {
-                    f.stableBranchEnds = true;
-                    f.stableUntil = p.velocity;
-                    // the points between it and the fold lost stability without a fold
-                    for (int m = 1; m <= k; ++m) {
-                        const int j = side < 0 ? i + m : i - m;
-                        if (j >= 0 && j < n && br.points[static_cast<std::size_t>(j)].complexPair)
-                            f.complexPairBeforeFold = true;
-                    }
-                    if (p.complexPair) f.complexPairBeforeFold = true;
-                    break;
-                }
+        // it, or up to within a few points of it.
+        const int n = static_cast<int>(br.points.size());
+        if (const auto side = stableSideOfFold(br, f.segment)) {
+            const int i = side->index;
+            const AeroBranchPoint& p = br.points[static_cast<std::size_t>(i)];
+            f.stableBranchEnds = true;
+            f.stableUntil = p.velocity;
+            // the points between it and the fold lost stability without a fold
+            for (int m = 1; m <= side->between; ++m) {
+                const int j = side->side < 0 ? i + m : i - m;
+                if (j >= 0 && j < n && br.points[static_cast<std::size_t>(j)].complexPair)
+                    f.complexPairBeforeFold = true;
             }
-            if (f.stableBranchEnds) break;
+            if (p.complexPair) f.complexPairBeforeFold = true;
         }
         f.kind = !f.stableBranchEnds ? "unstableFold" : f.loadMaximum ? "snapThrough" : "snapBack";
         if (!f.stableBranchEnds) continue;
@@ -808,6 +859,7 @@ AeroelasticStudyResult runAeroelasticStudy(const ShellEnergyModel& model, const 
     }
 
     classifyFolds(out, study, options);
+    locateFrozenLoadLimits(out, study);
     lap("verification");
     bool onlyVerify = true;
     for (const auto& q : out.requests) onlyVerify = onlyVerify && q.kind == "verify";
@@ -830,7 +882,7 @@ void writeAeroBranchesCsv(const std::string& path, const ShellEnergyModel& model
     os << "branch,point,lambda,U";
     for (const auto& t : model.kinematics().terms()) os << ',' << t.name;
     os << ",drag,lift,dragSd,liftSd,tipRotation_deg,stable,smallestRealPart,complexPair,modelError,"
-          "frozenLoadBarrier_J,frozenLoadStableStates,marginToFold_m_s\n";
+          "frozenLoadBarrier_J,frozenLoadStableStates,frozenLoadSmallestEigenvalue,marginToFold_m_s\n";
     os << std::setprecision(10);
     for (const auto& b : r.branches) {
         // How close a snap is along the branch: for each point of a stable stretch
@@ -856,6 +908,8 @@ void writeAeroBranchesCsv(const std::string& path, const ShellEnergyModel& model
                << p.modelError << ',';
             if (std::isfinite(p.frozenLoadBarrier)) os << p.frozenLoadBarrier;
             os << ',' << p.frozenLoadStableStates << ',';
+            if (std::isfinite(p.frozenLoadSmallestEigenvalue)) os << p.frozenLoadSmallestEigenvalue;
+            os << ',';
             if (std::isfinite(margin[i])) os << margin[i];
             os << '\n';
         }
@@ -880,7 +934,26 @@ json::Json pointJson(const AeroBranchPoint& p)
     j["modelError"] = json::number(p.modelError);
     j["frozenLoadBarrier_J"] = json::number(p.frozenLoadBarrier);
     j["frozenLoadStableStates"] = p.frozenLoadStableStates;
+    j["frozenLoadSmallestEigenvalue"] = json::number(p.frozenLoadSmallestEigenvalue);
     return j;
+}
+
+json::Json optionalNumber(const std::optional<double>& v) { return v ? json::number(*v) : json::Json(nullptr); }
+
+// The frozen-load fields of one fold (FrozenLoadLimit.hpp; the meaning is
+// written once, as folds.json frozenLoadLimitMeaning).
+void addFrozenLoadLimit(json::Json& k, const AeroFold& f)
+{
+    const FrozenLoadLimit& l = f.frozenLoad;
+    k["frozenLoadLimit_m_s"] = optionalNumber(l.velocity);
+    k["frozenLoadGap_m_s"] = optionalNumber(l.gap);
+    k["frozenLoadLimitStatus"] = l.status;
+    k["frozenLoadLimitMethod"] = l.method;
+    // errorBar_m_s never contains the gap (a model question, not an error of
+    // the fold): false wherever there is a gap; and whether it is larger
+    // than the bar, i.e. whether the two answers differ beyond the bar
+    k["errorBarContainsFrozenLoadGap"] = l.gap ? json::Json(false) : json::Json(nullptr);
+    k["frozenLoadGapExceedsErrorBar"] = l.gap ? json::Json(std::abs(*l.gap) > f.error.total) : json::Json(nullptr);
 }
 
 json::Json requestJson(const AeroRequest& q)
@@ -923,9 +996,10 @@ void writeAeroFoldsJson(const std::string& path, const ShellEnergyModel& model, 
         k["verified"] = f.verified;
         k["residual"] = f.residual ? json::number(*f.residual) : json::Json(nullptr);
         k["verificationSample"] = f.verificationSample;
+        addFrozenLoadLimit(k, f);
         j["folds"].push_back(k);
     }
-    auto firstOf = [&](const std::string& kind) -> json::Json {
+    auto firstOf = [&](const std::string& kind) -> const AeroFold* {
         const AeroFold* best = nullptr;
         for (const auto& f : r.folds) {
             if (f.kind != kind) continue;
@@ -934,10 +1008,16 @@ void writeAeroFoldsJson(const std::string& path, const ShellEnergyModel& model, 
                                                 : f.point.velocity > best->point.velocity))
                 best = &f;
         }
-        return best ? json::number(best->point.velocity) : json::Json(nullptr);
+        return best;
     };
-    j["snapThrough_m_s"] = firstOf("snapThrough");
-    j["snapBack_m_s"] = firstOf("snapBack");
+    for (const std::string kind : {"snapThrough", "snapBack"}) {
+        const AeroFold* f = firstOf(kind);
+        j[kind + "_m_s"] = f ? json::number(f->point.velocity) : json::Json(nullptr);
+        // beside each snap, the limit of the loops and the gap to it
+        j[kind + "FrozenLoadLimit_m_s"] = f ? optionalNumber(f->frozenLoad.velocity) : json::Json(nullptr);
+        j[kind + "FrozenLoadGap_m_s"] = f ? optionalNumber(f->frozenLoad.gap) : json::Json(nullptr);
+    }
+    j["frozenLoadLimitMeaning"] = frozenLoadLimitMeaning;
     j["bistableInterval_m_s"] = r.bistableInterval
                                     ? json::Json::array({r.bistableInterval->first, r.bistableInterval->second})
                                     : json::Json(nullptr);
@@ -948,16 +1028,25 @@ void writeAeroFoldsJson(const std::string& path, const ShellEnergyModel& model, 
         double lo = 1e300, hi = -1e300;
         for (const auto& p : b.points) { lo = std::min(lo, p.velocity); hi = std::max(hi, p.velocity); }
         // this branch's own events: null where it has none
-        auto onBranch = [&](const std::string& kind) -> json::Json {
+        // (what: the fold's velocity, or its frozen-load limit or gap, one entry per fold)
+        auto onBranch = [&](const std::string& kind, const char* what = "U") -> json::Json {
             json::Json out = json::Json::array();
-            for (const auto& f : r.folds)
-                if (f.branch == b.id && f.kind == kind) out.push_back(json::number(f.point.velocity));
+            for (const auto& f : r.folds) {
+                if (f.branch != b.id || f.kind != kind) continue;
+                const std::string w = what;
+                out.push_back(w == "U" ? json::number(f.point.velocity)
+                              : w == "limit" ? optionalNumber(f.frozenLoad.velocity) : optionalNumber(f.frozenLoad.gap));
+            }
             return out.empty() ? json::Json(nullptr) : out;
         };
         j["branches"].push_back({{"id", b.id}, {"origin", b.origin}, {"points", b.points.size()},
                                  {"U_range", {json::number(lo), json::number(hi)}}, {"stopReason", b.stopReason},
                                  {"needsSamples", b.needsSamples}, {"snapThrough_m_s", onBranch("snapThrough")},
-                                 {"snapBack_m_s", onBranch("snapBack")}});
+                                 {"snapBack_m_s", onBranch("snapBack")},
+                                 {"snapThroughFrozenLoadLimit_m_s", onBranch("snapThrough", "limit")},
+                                 {"snapThroughFrozenLoadGap_m_s", onBranch("snapThrough", "gap")},
+                                 {"snapBackFrozenLoadLimit_m_s", onBranch("snapBack", "limit")},
+                                 {"snapBackFrozenLoadGap_m_s", onBranch("snapBack", "gap")}});
     }
     j["verifications"] = json::Json::array();
     for (const auto& v : r.verifications)
@@ -1022,6 +1111,9 @@ std::string summariseAeroelasticStudy(const AeroelasticStudyResult& r)
            << (f.landingBranch >= 0 ? ", lands on branch " + std::to_string(f.landingBranch) : std::string())
            << (f.complexPairBeforeFold ? ", stable only up to " + fmt(f.stableUntil) + " m/s (a complex pair of K)"
                                        : std::string())
+           << (f.frozenLoad.velocity ? "; frozen-load limit " + fmt(*f.frozenLoad.velocity) + " m/s (a loop snaps there; "
+                                           "gap " + fmt(*f.frozenLoad.gap, 3) + " m/s, not in the error bar)"
+               : f.frozenLoad.status == "minimumUpToFold" ? "; a frozen-load minimum up to the fold" : "")
            << "\n";
     for (const auto& [a, b] : r.bistableIntervals) os << "  bistable between " << a << " and " << b << " m/s\n";
     for (const auto& n : r.notes) os << "  note: " << n << "\n";

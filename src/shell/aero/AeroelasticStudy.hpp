@@ -24,6 +24,7 @@
 
 #include "aero/AeroShellStates.hpp"
 #include "aero/AerodynamicModel.hpp"
+#include "aero/FrozenLoadLimit.hpp"
 #include "model/ShellEnergyModel.hpp"
 
 #include <limits>
@@ -83,6 +84,12 @@ struct AeroBranchPoint {
     /// (AeroelasticStudyResult::barrierMethod says which points have it).
     double frozenLoadBarrier = std::numeric_limits<double>::quiet_NaN();
     int frozenLoadStableStates = 0;       ///< stable equilibria of that frozen load found (1: monostable)
+    /// Smallest eigenvalue of Hess E at q (scaled coordinates): the stiffness of
+    /// the shell under the load frozen at this state (a dead load adds none).
+    /// Positive: a minimum of that frozen load, a state a velocity loop can
+    /// hold; not positive on a stable point: a saddle held only by -lambda dc/dq
+    /// (FrozenLoadLimit.hpp). At every point, any kinematics.
+    double frozenLoadSmallestEigenvalue = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct AeroBranch {
@@ -120,6 +127,10 @@ struct AeroFold {
     int landingBranch = -1;
     Eigen::VectorXd landing;
     FoldErrorBar error;
+    /// Where the stable stretch ending here stops being a frozen-load minimum
+    /// (the limit of every velocity loop), and the gap to the fold: not part of
+    /// `error` (FrozenLoadLimit.hpp says why).
+    FrozenLoadLimit frozenLoad;
     double velocityMeshCorrected = 0;  ///< m/s, with the forces raised by meshForceBias
     bool verified = false;
     std::optional<double> residual;  ///< of the matching verification solve
@@ -215,7 +226,8 @@ AeroelasticStudyResult runAeroelasticStudy(const ShellEnergyModel& model, const 
 
 /// branches.csv: branch,point,lambda,U,<coordinates>,drag,lift,dragSd,liftSd,
 /// tipRotation_deg,stable,smallestRealPart,complexPair,modelError,
-/// frozenLoadBarrier_J (empty where none), frozenLoadStableStates.
+/// frozenLoadBarrier_J (empty where none), frozenLoadStableStates,
+/// frozenLoadSmallestEigenvalue, marginToFold_m_s.
 void writeAeroBranchesCsv(const std::string& path, const ShellEnergyModel& model, const AeroelasticStudyResult& r);
 /// folds.json (folds, bistable interval, verification, model, notes).
 void writeAeroFoldsJson(const std::string& path, const ShellEnergyModel& model, const AeroelasticStudyOptions& options,
