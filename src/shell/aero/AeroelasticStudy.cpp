@@ -188,6 +188,15 @@ public:
     {
         // unloaded (lambda = 0): no load to freeze, no barrier of it
         if (!p.stable || !(p.lambda > 0)) return std::nullopt;
+        // A state that is itself a saddle of its frozen load (held only by
+        // -lambda dc/dq: past the frozen-load limit) has no barrier to climb:
+        // 0, as the exhaustive search gives (it finds the state among the
+        // unstable equilibria); the path from it would count it as stable.
+        if (!(p.frozenLoadSmallestEigenvalue > 0)) {
+            p.frozenLoadBarrier = 0;
+            p.frozenLoadStableStates = 0;
+            return std::nullopt;
+        }
         const Eigen::VectorXd Q = p.lambda * aero_.forces(p.q);
         const Eigen::VectorXd Qs = Q.cwiseProduct(scale_);
         const FrozenShape load(Q);
