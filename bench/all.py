@@ -33,6 +33,7 @@ Studies (the quick variant in brackets):
   couplingTolerance reproducibility of a consistent state against the coupling tolerance (an input of
                    the error budget) [tolerance 0.05 at 25 m/s]
   turbulenceModel  kOmegaSST against kEpsilon on the same fixed shapes [25 m/s, 300 iterations]
+  wallTreatment    y+ on the shell per mesh level and velocity, the wall functions' window [coarse at 25 m/s]
   wholeLoop        the whole loop with fixedPoint and movingMesh, side by side [0 -> 5 -> 0 m/s]
   parallelModel    speed-up, memory per rank and the fine loop on n ranks, a model from the stored
                    measurements (docs/benchmarks/parallelTiming.json, meshStudy.json) [same; no solve]
@@ -76,6 +77,8 @@ def studies(a):
                               "--apps", a.apps] + np,
         "turbulenceModel": [PY, os.path.join(HERE, "turbulenceModel.py"), CASE, "--out", s("turbulenceModel"),
                             "--apps", a.apps] + np,
+        "wallTreatment": [PY, os.path.join(HERE, "wallTreatment.py"), CASE, "--out", s("wallTreatment"),
+                          "--apps", a.apps] + np,
         "wholeLoop": [PY, os.path.join(HERE, "wholeLoop.py"), CASE, "--out", s("wholeLoop"), "--apps", a.apps] + np,
         "parallelModel": [PY, os.path.join(HERE, "parallelModel.py"), "--out", s("parallelModel")],
     }
@@ -89,6 +92,7 @@ def studies(a):
         "velocitySchedule": ["--variants", "uniform-1"],
         "couplingTolerance": ["--tolerances", "0.05", "--velocities", "25"],
         "turbulenceModel": ["--velocities", "25", "--iterations", "300"],
+        "wallTreatment": ["--levels", "coarse", "--velocities", "25"],
         "wholeLoop": ["--umax", "5"],
     }
     if a.quick:

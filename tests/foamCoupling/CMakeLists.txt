@@ -133,3 +133,9 @@ add_test(NAME foamCoupling.turbulenceVariant
           --work ${CMAKE_CURRENT_BINARY_DIR}/turbulenceVariant)
 set_tests_properties(foamCoupling.turbulenceVariant PROPERTIES
   ENVIRONMENT "${SNAPFOAM_FOAM_TEST_ENVIRONMENT};PWD=${CMAKE_CURRENT_BINARY_DIR}" TIMEOUT 120)
+
+# bench/wallTreatment.py's y+ reading and statistics on a fabricated ascii case (about a second).
+add_test(NAME foamCoupling.wallTreatment
+  COMMAND ${SNAPFOAM_LOOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/wallTreatmentTest.py
+          --work ${CMAKE_CURRENT_BINARY_DIR}/wallTreatment)
+set_tests_properties(foamCoupling.wallTreatment PROPERTIES TIMEOUT 60)
