@@ -13,6 +13,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <sstream>
+
 #include <Eigen/Dense>
 #include <cmath>
 #include <fstream>
@@ -383,6 +386,8 @@ TEST(AeroBranchesCsv, MarginToTheFoldOnTheStableStretch)
             p.q = Eigen::Vector3d(i, 0, 0);
             p.velocity = 10.0 + i;
             p.stable = id == 1 || i <= 2;
+            p.staggeredGain = 0.5 * i;               // the last column pair, written as given
+            p.staggeredGainDominantReal = -0.5 * i;
             b.points.push_back(p);
         }
         r.branches.push_back(b);
@@ -397,10 +402,35 @@ TEST(AeroBranchesCsv, MarginToTheFoldOnTheStableStretch)
     writeAeroBranchesCsv(path, model, r);
     std::ifstream is(path);
     std::string line;
+    const auto fields = [](const std::string& l) {
+        std::vector<std::string> out;
+        std::stringstream ss(l);
+        std::string f;
+        while (std::getline(ss, f, ',')) out.push_back(f);
+        if (!l.empty() && l.back() == ',') out.push_back("");
+        return out;
+    };
     std::getline(is, line);
-    ASSERT_EQ(line.substr(line.rfind(',') + 1), "marginToFold_m_s");
+    const auto header = fields(line);
+    const auto column = [&](const std::string& name) {
+        const auto it = std::find(header.begin(), header.end(), name);
+        return it == header.end() ? -1 : static_cast<int>(it - header.begin());
+    };
+    const int margin = column("marginToFold_m_s"), gain = column("staggeredGain"),
+              dominant = column("staggeredGainDominantReal");
+    ASSERT_GE(margin, 0);
+    ASSERT_GE(gain, 0);
+    ASSERT_GE(dominant, 0);
     std::vector<std::string> margins;
-    while (std::getline(is, line)) margins.push_back(line.substr(line.rfind(',') + 1));
+    int row = 0;
+    while (std::getline(is, line)) {
+        const auto f = fields(line);
+        ASSERT_EQ(f.size(), header.size()) << line;
+        margins.push_back(f[margin]);
+        EXPECT_NEAR(std::stod(f[gain]), 0.5 * (row % 5), 1e-12) << line;
+        EXPECT_NEAR(std::stod(f[dominant]), -0.5 * (row % 5), 1e-12) << line;
+        ++row;
+    }
     ASSERT_EQ(margins.size(), 10u);
     const std::vector<double> expected{2.75, 1.75, 0.75};
     for (int i = 0; i < 3; ++i) EXPECT_NEAR(std::stod(margins[i]), expected[i], 1e-12) << i;

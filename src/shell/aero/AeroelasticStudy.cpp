@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "aero/AeroelasticStudy.hpp"
+#include "aero/StaggeredGain.hpp"
 
 #include "core/Error.hpp"
 #include "core/Json.hpp"
@@ -137,6 +138,10 @@ public:
         p.smallestSymmetric = smallestEigenvalue(0.5 * (K + K.transpose()), "aeroelastic study: symmetric stiffness");
         p.modelError = modelError(q);
         p.frozenLoadSmallestEigenvalue = frozenLoadSmallestEigenvalue(q);
+        const StaggeredGain gain = staggeredGain(energy_.hessian(q.cwiseQuotient(scale_)),
+                                                 lambda * scale_.asDiagonal() * aero_.forceJacobian(q) * scale_.asDiagonal());
+        p.staggeredGain = gain.radius;
+        p.staggeredGainDominantReal = gain.dominant.real();
         frozenLoadBarrier(p);
         return p;
     }
@@ -891,7 +896,8 @@ void writeAeroBranchesCsv(const std::string& path, const ShellEnergyModel& model
     os << "branch,point,lambda,U";
     for (const auto& t : model.kinematics().terms()) os << ',' << t.name;
     os << ",drag,lift,dragSd,liftSd,tipRotation_deg,stable,smallestRealPart,complexPair,modelError,"
-          "frozenLoadBarrier_J,frozenLoadStableStates,frozenLoadSmallestEigenvalue,marginToFold_m_s\n";
+          "frozenLoadBarrier_J,frozenLoadStableStates,frozenLoadSmallestEigenvalue,marginToFold_m_s,"
+          "staggeredGain,staggeredGainDominantReal\n";
     os << std::setprecision(10);
     for (const auto& b : r.branches) {
         // How close a snap is along the branch: for each point of a stable stretch
@@ -920,6 +926,10 @@ void writeAeroBranchesCsv(const std::string& path, const ShellEnergyModel& model
             if (std::isfinite(p.frozenLoadSmallestEigenvalue)) os << p.frozenLoadSmallestEigenvalue;
             os << ',';
             if (std::isfinite(margin[i])) os << margin[i];
+            os << ',';
+            if (!std::isnan(p.staggeredGain)) os << p.staggeredGain;  // inf at a frozen-load limit
+            os << ',';
+            if (std::isfinite(p.staggeredGainDominantReal)) os << p.staggeredGainDominantReal;
             os << '\n';
         }
     }
@@ -944,6 +954,8 @@ json::Json pointJson(const AeroBranchPoint& p)
     j["frozenLoadBarrier_J"] = json::number(p.frozenLoadBarrier);
     j["frozenLoadStableStates"] = p.frozenLoadStableStates;
     j["frozenLoadSmallestEigenvalue"] = json::number(p.frozenLoadSmallestEigenvalue);
+    j["staggeredGain"] = json::number(p.staggeredGain);
+    j["staggeredGainDominantReal"] = json::number(p.staggeredGainDominantReal);
     return j;
 }
 

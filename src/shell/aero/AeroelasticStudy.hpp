@@ -90,6 +90,12 @@ struct AeroBranchPoint {
     /// hold; not positive on a stable point: a saddle held only by -lambda dc/dq
     /// (FrozenLoadLimit.hpp). At every point, any kinematics.
     double frozenLoadSmallestEigenvalue = std::numeric_limits<double>::quiet_NaN();
+    /// The staggered iteration's gain at this state (StaggeredGain.hpp): the
+    /// spectral radius of lambda (Hess E)^-1 dc/dq (above 1: a lagged or
+    /// unrelaxed fixed-point iteration cannot converge to this state) and the
+    /// real part of its dominant eigenvalue (negative: the iterates alternate).
+    double staggeredGain = std::numeric_limits<double>::quiet_NaN();
+    double staggeredGainDominantReal = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct AeroBranch {
@@ -227,7 +233,7 @@ AeroelasticStudyResult runAeroelasticStudy(const ShellEnergyModel& model, const 
 /// branches.csv: branch,point,lambda,U,<coordinates>,drag,lift,dragSd,liftSd,
 /// tipRotation_deg,stable,smallestRealPart,complexPair,modelError,
 /// frozenLoadBarrier_J (empty where none), frozenLoadStableStates,
-/// frozenLoadSmallestEigenvalue, marginToFold_m_s.
+/// frozenLoadSmallestEigenvalue, marginToFold_m_s, staggeredGain, staggeredGainDominantReal.
 void writeAeroBranchesCsv(const std::string& path, const ShellEnergyModel& model, const AeroelasticStudyResult& r);
 /// folds.json (folds, bistable interval, verification, model, notes).
 void writeAeroFoldsJson(const std::string& path, const ShellEnergyModel& model, const AeroelasticStudyOptions& options,
