@@ -793,6 +793,19 @@ def do_snap_store(args):
     for fold in folds["folds"]:
         check("frozenLoadLimitStatus" in fold, f"folds.json: fold at {fold['U']} m/s has no frozen-load limit fields")
     fold_accuracy(folds, os.path.join(out_dir, "folds.json"))
+    # the staggered (lagged) iteration's flip on the curled stretch: before its frozen-load limit,
+    # alternating (the weakening load), and where every lagged loop of docs/results.md snaps after it
+    from staggeredGainCheck import check_pole_at_frozen_load_limit, flip_points
+    with open(os.path.join(out_dir, "branches.csv")) as f:
+        rows = list(csv.DictReader(f))
+    check_pole_at_frozen_load_limit(rows, lambda msg: check(False, msg))
+    flips = flip_points(rows)
+    limit = folds["snapThroughFrozenLoadLimit_m_s"]
+    first = min((x for x in flips if x["U"] < limit), key=lambda x: x["U"], default=None)
+    check(first is not None and first["dominantSign"] < 0,
+          f"no alternating flip of the staggered iteration below the snap-through's frozen-load limit {limit}: {flips}")
+    print(f"snapStore: the staggered iteration flips at {first['U']:.3f} m/s on the curled stretch (gain 1, "
+          f"alternating), below the frozen-load limit {limit:.3f} m/s")
     print(f"snapStore: {len(samples)} stored solves, shellContinuation {time.time() - t0:.1f} s; "
           f"snap-through {folds['snapThrough_m_s']:.3f} m/s (frozen-load limit "
           f"{folds['snapThroughFrozenLoadLimit_m_s']}), snap-back {folds['snapBack_m_s']:.3f} m/s "

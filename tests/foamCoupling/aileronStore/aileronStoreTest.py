@@ -15,7 +15,9 @@ UNEXPLORED_SEEDS frozen-direction equilibria of stored solves are left
 verification (coupled residual of the direct solves below verifyTolerance);
 find the opened tip-load states not held by the flow (misalignment above
 0.3 at the best velocity); answer -probe at a stored state; and run the
-thickness sweep in seconds, the nominal shell needing no new solve. The velocity loop's consistent states
+thickness sweep in seconds, the nominal shell needing no new solve; and its
+staggered-iteration gain passes 1 once, alternating, at 28-36 m/s (where the
+paper's lagged scheme jumps). The velocity loop's consistent states
 (docs/results.md section 2) are not re-run here.
 
 Usage: aileronStoreTest.py --work DIR --apps DIR --lib DIR
@@ -118,6 +120,14 @@ def main():
     with open(os.path.join(out, "branches.csv")) as f:
         rows = list(csv.DictReader(f))
     check(all(r["stable"] == "1" and float(r["smallestRealPart"]) > 0 for r in rows), "an unstable point")
+    # No fold, but the staggered (the paper's lagged) iteration flips: its gain passes 1 once, alternating,
+    # in the paper's 29-30 m/s jump's neighbourhood (31.8 m/s on the coarse mesh, docs/results.md section 5)
+    sys.path.insert(0, os.path.join(HERE, ".."))
+    from staggeredGainCheck import flip_points
+    flips = flip_points(rows)
+    check(len(flips) == 1 and flips[0]["dominantSign"] < 0 and 28 < flips[0]["U"] < 36,
+          f"the staggered iteration's flips along the branch: {flips} (expected one, alternating, at 28-36 m/s)")
+    print(f"aileronStoreTest: the staggered iteration flips at {flips[0]['U']:.2f} m/s (no fold to {umax:g} m/s)")
     check(len(folds["verifications"]) == 3 and all(v["passed"] for v in folds["verifications"]),
           f"verifications: {folds['verifications']}")
     opened = [s for s in folds["solves"] if s["kind"] == "explore"]
