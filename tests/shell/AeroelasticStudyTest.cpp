@@ -215,6 +215,19 @@ TEST_F(OracleStudy, FoldsOfTheModelAreTheExactFoldsWithoutNoise)
     std::cout << "\n" << summariseAeroelasticStudy(r);
 }
 
+namespace {
+
+// The study's fold nearest a velocity (null without folds).
+const AeroFold* nearestFold(const std::vector<AeroFold>& folds, double U)
+{
+    const AeroFold* match = nullptr;
+    for (const auto& f : folds)
+        if (!match || std::abs(f.point.velocity - U) < std::abs(match->point.velocity - U)) match = &f;
+    return match;
+}
+
+}  // namespace
+
 // The frozen-load limit of each fold against the oracle's exact branch: there
 // the smallest eigenvalue of Hess E (physical coordinates: a diagonal scaling
 // does not change where it crosses zero) is evaluated along the exact
@@ -257,9 +270,7 @@ TEST_F(OracleStudy, FrozenLoadLimitsAreThoseOfTheExactBranch)
     ASSERT_TRUE(r.complete) << summariseAeroelasticStudy(r);
     for (std::size_t k = 0; k < 2; ++k) {
         const double U = velocity(truth.folds[k].lambda);
-        const AeroFold* match = nullptr;
-        for (const auto& f : r.folds)
-            if (!match || std::abs(f.point.velocity - U) < std::abs(match->point.velocity - U)) match = &f;
+        const AeroFold* match = nearestFold(r.folds, U);
         ASSERT_NE(match, nullptr);
         const FrozenLoadLimit& l = match->frozenLoad;
         std::cout << "[ frozen   ] " << match->kind << " fold " << match->point.velocity << " m/s (exact " << U
@@ -314,9 +325,7 @@ TEST_F(OracleStudy, FrozenLoadLimitOfAWeakeningLoadIsTheDeadLoadFold)
     ASSERT_TRUE(r.requests.empty()) << summariseAeroelasticStudy(r);
     for (std::size_t k = 0; k < 2; ++k) {
         const double U = velocity(truth.folds[k].lambda);
-        const AeroFold* match = nullptr;
-        for (const auto& f : r.folds)
-            if (!match || std::abs(f.point.velocity - U) < std::abs(match->point.velocity - U)) match = &f;
+        const AeroFold* match = nearestFold(r.folds, U);
         ASSERT_NE(match, nullptr);
         const FrozenLoadLimit& l = match->frozenLoad;
         const bool hasLimit = !frozenMinimum(truth.folds[k].q);
