@@ -43,7 +43,9 @@ friction y+. The solve's cost: iterations, the solver's CPU (rank 0's
 ExecutionTime) and the CPU of every process of the solve (meshing
 included: the children's rusage). The yPlus function object's own
 min/max per patch (postProcessing/yPlus/<time>/yPlus.dat) is checked against
-the values read back here.
+the values read back here. Drag, lift and F_q of each solve (shellForces'
+result.json, pressure forces); for a variant, their change against the
+kEpsilon solve of the same level and U.
 
 --variant kOmegaSST: bench/turbulenceModel.py's variant of CASE (its
 make_variant), the same near wall (omegaWallFunction, nutkWallFunction).
@@ -52,6 +54,7 @@ make_variant), the same near wall (omegaWallFunction, nutkWallFunction).
 expansion ratio 1.2, final layer 0.4 of the surface cell; the case itself
 has addLayers false); the same wall functions."""
 import csv
+import json
 import math
 import os
 import re
@@ -375,6 +378,15 @@ class YPlusSolver(fk.StudySolver):
         return os.path.join(case, latest)
 
 
+def read_generalised_forces(folder):
+    """F_q (kinematics order) of shellForces' result.json in a solve folder; None when it is gone."""
+    try:
+        with open(os.path.join(folder, "postProcessing", "shellForces", "result.json")) as f:
+            return fk.foamrun.generalised_forces(json.load(f))
+    except (OSError, ValueError):
+        return None
+
+
 def layer_report(folder):
     """What snappyHexMesh's layer addition reports in the folder's log (None
     when it added none): per patch faces, mean layers, overall thickness (m,
@@ -432,7 +444,7 @@ def run_one(case, out_dir, apps, np_, variant, level, U, q):
            "solverCPU_rank0_s": last.get("cpu"), "solverClock_s": last.get("clock"),
            "allProcessesCPU_s": round(c_solve, 1), "wall_s": round(t_solve, 1),
            "postProcessWall_s": round(time.time() - t0 - t_solve, 1),
-           "drag": res.drag, "lift": res.lift, "functionObjectCheck": mismatch or "agrees",
+           "drag": res.drag, "lift": res.lift, "F_q": res.forces, "functionObjectCheck": mismatch or "agrees",
            "load1": os.getloadavg()[0], "date": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
            **fk.stage_seconds(folder)}
     fk.prune_fields(folder)
@@ -451,6 +463,8 @@ def analyse(results, out_dir):
         entry["yPlusTau"] = {name: statistics(s, "yPlusTau") for name, s in sets.items()}
         height = statistics(rows, "yP")   # the wall distance of the cell centres: no bands
         entry["firstCellHeight_m"] = {k: height[k] for k in ("min", "mean", "max")}
+        if "F_q" not in entry:   # the generalised forces, from the solve's own result (kept with the logs)
+            entry["F_q"] = read_generalised_forces(os.path.dirname(path))
         layers = layer_report(os.path.dirname(path))
         if layers:
             entry["prismLayers"] = layers
@@ -459,10 +473,11 @@ def analyse(results, out_dir):
         for key in ("yPlus", "yPlusTau"):
             for name, s in entry[key].items():
                 table.append({"variant": run["variant"], "level": run["level"], "U": run["U"],
-                              "cells": run["cells"], "quantity": key, "faces": name,
+                              "cells": run["cells"], "quantity": key, "faceSet": name,
                               "converged": run["converged"], "iterations": run["iterations"],
                               "solverCPU_rank0_s": run["solverCPU_rank0_s"],
-                              "allProcessesCPU_s": run["allProcessesCPU_s"],
+                              "allProcessesCPU_s": run["allProcessesCPU_s"], "drag": run["drag"], "lift": run["lift"],
+                              **{f"F_{n}": v for n, v in zip(("q1", "q3", "q4"), entry["F_q"] or [])},
                               **{k: v for k, v in s.items()}})
     return table, runs_out
 
@@ -480,6 +495,8 @@ def against_case(runs_out):
         if r["variant"] == "kEpsilon" or b is None:
             continue
         r["againstKEpsilon"] = {q: r[q] / b[q] - 1 for q in ("drag", "lift")}
+        if r.get("F_q") and b.get("F_q"):
+            r["againstKEpsilon"]["F_q"] = [x / y - 1 for x, y in zip(r["F_q"], b["F_q"])]
         r["againstKEpsilon"]["bothConverged"] = bool(r["converged"] and b["converged"])
 
 
@@ -496,64 +513,62 @@ def write(out_dir, table, runs_out):
     plot(out_dir, runs_out)
 
 
+def short_name(r):
+    """The tick label of a solve: level, variant (not for kEpsilon), not converged."""
+    name = r["level"] + ("" if r["variant"] == "kEpsilon" else "\n" + r["variant"])
+    return name + ("" if r["converged"] else "\nNOT conv.")
+
+
 def plot(out_dir, runs):
+    """Top: the area distribution of the wall function's y+ per velocity, one
+    line per level (line style: variant); middle and bottom: the area in
+    each band of the wall function's y+ and of the friction y+."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     velocities = sorted({r["U"] for r in runs})
-    fig, axs = plt.subplots(2, len(velocities), figsize=(5.2 * len(velocities), 9), squeeze=False)
-    styles = {"coarse": ("tab:blue", "-"), "medium": ("tab:orange", "-"), "fine": ("tab:green", "-"),
-              "xfine": ("tab:red", "-")}
+    fig, axs = plt.subplots(3, len(velocities), figsize=(5.6 * len(velocities), 13), squeeze=False)
+    colours_level = {"coarse": "tab:blue", "medium": "tab:orange", "fine": "tab:green", "xfine": "tab:red"}
     for j, U in enumerate(velocities):
+        rs = [r for r in runs if r["U"] == U]
         ax = axs[0, j]
-        for r in (r for r in runs if r["U"] == U):
+        for r in rs:
             h = r["histogram"]["yPlus"]
             edges = [10 ** (h["log10_lo"] + i * h["step"]) for i in range(len(h["areaFraction"]) + 1)]
-            col, _ = styles.get(r["level"], ("k", "-"))
-            ls = VARIANT_LINES.get(r["variant"], ":")
-            lab = f"{r['level']} ({r['cells'] / 1e3:.0f}k cells)" + ("" if r["variant"] == "kEpsilon" else
-                                                                     f", {r['variant']}")
-            if not r["converged"]:
-                lab += ", NOT converged"
-            ax.stairs([100 * x for x in h["areaFraction"]], edges, color=col, ls=ls, lw=1.6, label=lab)
-            ht = r["histogram"]["yPlusTau"]
-            ax.stairs([100 * x for x in ht["areaFraction"]], edges, color=col, ls=ls, lw=0.8, alpha=0.5,
-                      label=f"  friction y+ (u_tau y / nu), {r['level']}" +
-                      ("" if r["variant"] == "kEpsilon" else f", {r['variant']}"))
+            lab = f"{r['level']} ({r['cells'] / 1e3:.0f}k)" + ("" if r["variant"] == "kEpsilon" else
+                                                             f", {r['variant']}")
+            ax.stairs([100 * x for x in h["areaFraction"]], edges, color=colours_level.get(r["level"], "k"),
+                      ls=VARIANT_LINES.get(r["variant"], ":"), lw=1.6,
+                      label=lab + ("" if r["converged"] else ", NOT converged"))
         for x in (11, 30, 300):
             ax.axvline(x, color="k", lw=0.9, ls=":")
         ax.set_xscale("log")
         ax.set_xlim(1, 3e3)
-        ax.set_xlabel("y+ of the wall cells, both faces of the shell")
+        ax.set_xlabel("y+ of the wall function, C_mu^1/4 sqrt(k) y / nu (both faces)")
         ax.set_ylabel("% of shell area per 0.1 decade")
         ax.set_title(f"U = {U:g} m/s")
-        ax.legend(fontsize=8)
+        ax.legend(fontsize=8, loc="upper left")
         ax.grid(alpha=0.3, which="both")
-        ax = axs[1, j]
-        rs = [r for r in runs if r["U"] == U]
-        bars = [(r, key) for r in rs for key in ("yPlus", "yPlusTau")]
-        names = [f"{r['level']}" + ("" if r["variant"] == "kEpsilon" else f" {r['variant']}")
-                 + ("\nwall fn" if key == "yPlus" else "\nu_tau") + ("" if r["converged"] else "\nNOT conv.")
-                 for r, key in bars]
-        bottom = [0.0] * len(bars)
-        colours = ("tab:red", "tab:orange", "tab:green", "tab:purple")
-        labels = ("y+ < 11", "11-30", "30-300 (log law)", "> 300")
-        for (lo, hi, band), col, lab in zip(BANDS, colours, labels):
-            vals = [100 * r[key]["both"]["frac_" + band] for r, key in bars]
-            ax.bar(range(len(bars)), vals, bottom=bottom, color=col, label=lab)
-            bottom = [b + v for b, v in zip(bottom, vals)]
-        ax.set_xticks(range(len(bars)))
-        ax.set_xticklabels(names, fontsize=7)
-        ax.set_ylabel("% of shell area (both faces)")
-        ax.set_ylim(0, 100)
-        ax.set_title(f"U = {U:g} m/s: area in each y+ band")
-        ax.legend(fontsize=8, loc="lower right")
-    fig.suptitle("y+ on the shell (cases/aileron, simpleFoam, wall functions, fixed consistent shapes q(U) "
-                 "of loop-movingMesh, the case's stopping rule, np 2)\nthick: C_mu^1/4 sqrt(k) y / nu (what "
-                 "nutkWallFunction and the yPlus function object use); thin: u_tau y / nu, u_tau = sqrt|tau_w|; "
-                 "dotted: y+ = 11, 30, 300")
-    fig.tight_layout()
-    fig.savefig(os.path.join(out_dir, "wallTreatment.png"), dpi=90)
+        for row, key, what in ((1, "yPlus", "wall function's y+"), (2, "yPlusTau", "friction y+ (u_tau y / nu)")):
+            ax = axs[row, j]
+            bottom = [0.0] * len(rs)
+            for (lo, hi, band), col, lab in zip(BANDS, ("tab:red", "tab:orange", "tab:green", "tab:purple"),
+                                                ("< 11", "11-30", "30-300 (log law)", "> 300")):
+                vals = [100 * r[key]["both"]["frac_" + band] for r in rs]
+                ax.bar(range(len(rs)), vals, bottom=bottom, color=col, label=lab)
+                bottom = [b + v for b, v in zip(bottom, vals)]
+            ax.set_xticks(range(len(rs)))
+            ax.set_xticklabels([short_name(r) for r in rs], fontsize=8)
+            ax.set_ylabel("% of shell area (both faces)")
+            ax.set_ylim(0, 100)
+            ax.set_title(f"U = {U:g} m/s: {what} in each band", fontsize=10)
+            ax.legend(fontsize=7, loc="lower right")
+    fig.suptitle("y+ on the shell: cases/aileron, simpleFoam with wall functions (nutk, epsilon, kqR), fixed "
+                 "consistent shapes q(U) of loop-movingMesh, the case's stopping rule, np 2;\n"
+                 "line style / label: the case (solid), kOmegaSST (dashed), prism layers on the baffle "
+                 "(dash-dot); dotted: y+ = 11, 30, 300")
+    fig.tight_layout(rect=(0, 0, 1, 0.95))
+    fig.savefig(os.path.join(out_dir, "wallTreatment.png"), dpi=80)
     plt.close(fig)
 
 
@@ -573,7 +588,9 @@ def print_table(runs_out):
         if "againstKEpsilon" in r:
             c = r["againstKEpsilon"]
             print(f"{r['variant']} {r['level']} {r['U']:g} m/s against kEpsilon: drag {100 * c['drag']:+.1f}%, "
-                  f"lift {100 * c['lift']:+.1f}%" + ("" if c["bothConverged"] else " (one of the two NOT converged)"))
+                  f"lift {100 * c['lift']:+.1f}%"
+                  + (", F_q " + " ".join(f"{100 * x:+.1f}%" for x in c["F_q"]) if c.get("F_q") else "")
+                  + ("" if c["bothConverged"] else " (one of the two NOT converged)"))
 
 
 def main(argv=None):
