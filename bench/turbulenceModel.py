@@ -22,9 +22,9 @@ Usage: bench/turbulenceModel.py [CASE] --out DIR [--apps DIR] [--np 1]
    same U (default docs/benchmarks/stoppingRule.json, the same shapes and
    iterations): DIR/turbulenceModel.{json,csv,png}.
 
-Prism layers (the other near-wall alternative) are not generated: the shell
-is a zero-thickness baffle, on which snappyHexMesh's layer addition is not
-used by this case (docs/benchmarks.md)."""
+Prism layers (the other near-wall alternative) are bench/wallTreatment.py's
+layers variant (snappyHexMesh addLayers on the baffle; the case itself has
+none: docs/benchmarks.md, "Near wall")."""
 import argparse
 import csv
 import json

@@ -82,6 +82,7 @@ def main():
     print("  not covered by these bars (errors of the model, not of its solution; measured where stated):")
     print(f"    shape model (kinematics): {model['shapeModel']['text']}")
     print(f"    turbulence model: {model['turbulenceModel']['text']}")
+    print(f"    near-wall treatment: {model['nearWall']['text']}")
     print(f"    not measured: {'; '.join(model['notMeasured'])}")
     if budget is None:
         print(f"  no {os.path.join(case, 'system', 'accuracy')}: nothing to choose (see --help for its entries)")

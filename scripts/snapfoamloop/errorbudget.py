@@ -617,19 +617,61 @@ def turbulence_model_error():
             "text": "kOmegaSST against kEpsilon with wall functions on the same fixed shapes (coarse "
                     f"mesh, {', '.join(common)} m/s; docs/benchmarks/turbulenceModel-kOmegaSST.json): drag "
                     f"{100 * errors['drag']:.2g}%, lift {100 * errors['lift']:.2g}%, generalised forces "
-                    f"{100 * errors['generalisedForces']:.2g}%, {direction}; prism layers not tried"}
+                    f"{100 * errors['generalisedForces']:.2g}%, {direction}"}
+
+
+def near_wall_error(level):
+    """The largest relative change of drag, lift and the largest generalised force
+    at the same fixed shapes when prism layers are added on the shell (the same
+    wall functions, the first cell nearer the wall: bench/wallTreatment.py,
+    docs/benchmarks/wallTreatment.json), at `level` where measured, else at the
+    coarsest level measured (the largest change: it shrinks with refinement)."""
+    try:
+        runs = [r for r in _load("wallTreatment.json")["runs"] if r.get("converged") and "F_q" in r]
+    except (BudgetError, KeyError) as e:
+        return {"errors": None, "text": f"unknown: {e}"}
+    base = {(r["level"], r["U"]): r for r in runs if r["variant"] == "kEpsilon"}
+    pairs = {}
+    for r in runs:
+        b = base.get((r["level"], r["U"]))
+        if r["variant"] == "layers" and b:
+            pairs.setdefault(r["level"], []).append((r, b))
+    if not pairs:
+        return {"errors": None, "text": "unknown: no pair of solves with and without prism layers"}
+    used = level if level in pairs else next(lv for lv in ("coarse", "medium", "fine", "xfine") if lv in pairs)
+
+    def change(r, b, q):
+        if q == "generalisedForces":
+            j = max(range(len(b["F_q"])), key=lambda k: abs(b["F_q"][k]))
+            return r["F_q"][j] / b["F_q"][j] - 1
+        return r[q] / b[q] - 1
+    changes = {q: [change(r, b, q) for r, b in pairs[used]] for q in QUANTITIES}
+    errors = {q: max(abs(c) for c in changes[q]) for q in QUANTITIES}
+    direction = ("always more load with layers" if all(c > 0 for q in ("drag", "generalisedForces")
+                                                       for c in changes[q]) else "of either sign")
+    velocities = sorted(r["U"] for r, _ in pairs[used])
+    return {"errors": errors, "level": used, "velocities": velocities,
+            "text": f"prism layers on the shell (the same wall functions, the first cell nearer the wall: "
+                    f"y+ mostly above 300 on coarse, 30-300 with layers) against the case's mesh, {used} level, "
+                    f"{', '.join(f'{U:g}' for U in velocities)} m/s (docs/benchmarks/wallTreatment.json): drag "
+                    f"{100 * errors['drag']:.2g}%, lift {100 * errors['lift']:.2g}%, generalised forces "
+                    f"{100 * errors['generalisedForces']:.2g}%, {direction}"
+                    + ("" if used == level else f" (not measured on {level})")}
 
 
 def model_errors(case):
     """What the numerical bars do not cover, measured where it was: the shape
     model's truncation and the turbulence model; the rest named."""
     turbulence = turbulence_model_error()
+    near_wall = near_wall_error(case_settings(case).get("meshLevel", "coarse"))
     applies, differ = tables_apply(case)
     if not applies:  # measured on cases/aileron: a hint for this case, not its error
         turbulence = {"errors": None, "aileron": turbulence.get("errors"),
                       "text": f"not measured for this case (its set-up differs from cases/aileron's in {differ}); "
                               f"on cases/aileron: {turbulence['text']}"}
-    return {"shapeModel": shape_model_error(case), "turbulenceModel": turbulence,
+        near_wall = {"errors": None, "aileron": near_wall.get("errors"),
+                     "text": f"not measured for this case; on cases/aileron: {near_wall['text']}"}
+    return {"shapeModel": shape_model_error(case), "turbulenceModel": turbulence, "nearWall": near_wall,
             "notMeasured": ["the membrane boundary conditions at the free edges (docs/model.md)",
                             "unsteadiness of the wake (a steady RANS; the kOmegaSST solve at 25 m/s oscillates)",
                             "velocities outside 15-35 m/s (the tables' range)"]}

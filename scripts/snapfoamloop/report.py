@@ -274,6 +274,9 @@ def key_numbers(d, mesh, versions, extra):
                       "docs/model/ansatz-legendre.csv"))
             K.append(("not in the bars: turbulence model", esc(me["turbulenceModel"]["text"]),
                       "docs/benchmarks/turbulenceModel-kOmegaSST.json"))
+            if me.get("nearWall"):  # records made before the near-wall study have none
+                K.append(("not in the bars: near-wall treatment", esc(me["nearWall"]["text"]),
+                          "docs/benchmarks/wallTreatment.json"))
             K.append(("not in the bars, not measured", esc("; ".join(me["notMeasured"])), "docs/benchmarks.md"))
     for k, v in versions.items():
         K.append((f"software: {k}", esc(v), ""))

@@ -198,9 +198,19 @@ def main():
         with open(os.path.join(ROOT, "docs", "benchmarks", "turbulenceModel-kOmegaSST.json")) as f:
             sst = json.load(f)["settled"]["25"]["drag"]
         check(tm["errors"]["drag"] >= abs(sst / ke - 1) - 1e-12, f"turbulence-model drag error {tm['errors']}")
+        # the near-wall treatment: prism layers against the case's mesh, the same coarse shapes
+        nw = errorbudget.model_errors(case)["nearWall"]
+        level = errorbudget.case_settings(case)["meshLevel"]  # the level --write chose above; layers were run on it
+        with open(os.path.join(ROOT, "docs", "benchmarks", "wallTreatment.json")) as f:
+            runs = [r for r in json.load(f)["runs"] if r["level"] == level and r.get("converged")]
+        by = {(r["variant"], r["U"]): r["drag"] for r in runs}
+        pairs = [(by[("layers", U)], by[("kEpsilon", U)]) for (v, U) in by if v == "layers" and ("kEpsilon", U) in by]
+        check(pairs and nw["errors"] is not None and nw["level"] == level
+              and abs(nw["errors"]["drag"] - max(abs(a / b - 1) for a, b in pairs)) <= 1e-12,
+              f"near-wall drag error {nw} against the pairs {pairs}")
         os.remove(os.path.join(case, "system", "accuracy"))  # the last bad one above
         code, out = tool(case)
-        check("not covered" in out and "kOmegaSST" in out and "F2" in out,
+        check("not covered" in out and "kOmegaSST" in out and "F2" in out and "prism layers" in out,
               f"chooseSettings does not print what its bars do not cover:\n{out}")
         print(f"model errors: shape model {100 * expected:.3g}% in F2, turbulence model "
               f"{100 * tm['errors']['drag']:.2g}% in drag")
