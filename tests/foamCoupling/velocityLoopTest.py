@@ -960,6 +960,7 @@ def do_coupling(args):
 
     class Cfg:
         relaxation, tolerance, maxFixedPoint, stallWindow = 0.5, 1e-6, 40, 3
+        lagSnaps = "resolve"  # the lagged snap re-solved (LoopConfig's default)
 
     class Flow:
         def __init__(self, f):
@@ -1070,6 +1071,14 @@ def do_coupling(args):
     ctx, out = run(2.0, 0.45, ToyLagged)
     check(out.snapped and out.snap_pass == 0 and out.converged and abs(out.q[0] - 4.0 / 1.2) < 1e-5,
           f"lagged snap: snapped {out.snapped}, snapPass {out.snap_pass}, q {out.q}")
+    # lagSnaps follow (the paper's scheme left to itself): the snapped step stands, one solve, not consistent
+    ctx = Ctx(aero(2.0))
+    follow = type("FollowCfg", (Cfg,), {"lagSnaps": "follow"})()
+    out = ToyLagged(ctx, follow).advance(5.0, [0.45], "t")
+    check(out.snapped and out.snap_pass == 0 and len(out.solves) == 1 and not out.consistent
+          and out.q[0] > 1.5 and out.q_flow == [0.45],
+          f"lagged snap followed: snapped {out.snapped}, {len(out.solves)} solves, consistent {out.consistent}, "
+          f"q {out.q}, flow at {out.q_flow}")
     # a noise floor on the curled branch: stalled, best pass reported with the spread
     ctx, out = run(0.5, 0.3)
     noisy = Ctx(lambda x, n: 0.5 * (1 - 0.1 * x) + 0.02 * (-1) ** n)
