@@ -8,8 +8,8 @@
 //    fixed-size code up to 8 coordinates, its own kernel at N = 3) against a
 //    copy of the former dense kernel (all N^4 entries of the quartic,
 //    run-time loops) on the same coefficients; at N = 3 on the paper's shell
-//    also against a copy of the former fixed-size kernel (before the N = 3
-//    kernel), the three in turn in three rounds;
+//    also against the generic fixed-size kernel the N = 3 kernel replaced
+//    (EnergyPolynomial::evaluateFixedSize), the three in turn in three rounds;
 //  * thresholds: locateBistabilityThresholds (the stable branches followed to
 //    their folds, Newton at each fold, no sweep) against
 //    findBistabilityThresholds with the former dense 601-load sweep; both
@@ -135,108 +135,16 @@ private:
     bool hasCubic_, hasQuartic_;
 };
 
-// The fixed-size packed kernel as it was before the N = 3 kernel (commit
-// 37b040b, EnergyPolynomial::evaluateSmall<3>, its branch for a quartic
-// without cubic terms, which the shell takes), with the dispatch of
-// EnergyPolynomial::evaluate in front. Packed from the public accessors as
-// EnergyPolynomial::pack did; N = 3 only.
-class FormerFixedSizeThree {
-public:
-    explicit FormerFixedSizeThree(const EnergyPolynomial& p)
-        : n_(p.size()), c0_(p.constant()), hasCubic_(p.hasCubicTerms()), hasQuartic_(p.hasQuarticTerms())
+// The fixed-size packed kernel the N = 3 kernel replaced for the paper's
+// shell (EnergyPolynomial::evaluateSmall<3>, unchanged since 37b040b), through
+// the library's own entry to it.
+struct FixedSizePath {
+    const EnergyPolynomial& p;
+    void evaluate(const Eigen::Ref<const Eigen::VectorXd>& q, double& energy, Eigen::Ref<Eigen::VectorXd> g,
+                  Eigen::Ref<Eigen::MatrixXd> H) const
     {
-        SNAPFOAM_ASSERT(n_ == N && !hasCubic_, "FormerFixedSizeThree: N = 3 without cubic terms only");
-        const int pi[P] = {0, 0, 0, 1, 1, 2}, pj[P] = {0, 1, 2, 1, 2, 2};
-        for (int i = 0; i < N; ++i) c1_[i] = p.linear(i);
-        for (int a = 0; a < P; ++a) {
-            c2_[a] = p.quadratic(pi[a], pj[a]);
-            for (int r = 0; r < P; ++r) {
-                const int k = pi[r], l = pj[r];
-                c4_[r * P + a] = k == l ? p.quartic(pi[a], pj[a], k, l)
-                                        : p.quartic(pi[a], pj[a], k, l) + p.quartic(pi[a], pj[a], l, k);
-            }
-        }
+        p.evaluateFixedSize(q, energy, g, H);
     }
-
-    __attribute__((noinline)) void evaluate(const Eigen::Ref<const Eigen::VectorXd>& q, double& energy,
-                                            Eigen::Ref<Eigen::VectorXd> g, Eigen::Ref<Eigen::MatrixXd> H) const
-    {
-        SNAPFOAM_ASSERT(q.size() == n_ && g.size() == n_ && H.rows() == n_ && H.cols() == n_,
-                        "evaluate: argument sizes do not match the polynomial");
-        switch (n_) {
-        case 3: evaluateSmall(q.data(), energy, g.data(), H.data(), H.outerStride()); return;
-        default: break;
-        }
-    }
-
-private:
-    static constexpr int N = 3, P = N * (N + 1) / 2;
-
-    __attribute__((noinline)) void evaluateSmall(const double* q, double& energy, double* g, double* H,
-                                                 Eigen::Index hStride) const
-    {
-        constexpr double sixth = 1.0 / 6.0;
-        double qq[P], h[P], gc[P], ec[P];
-        int p = 0;
-        for (int k = 0; k < N; ++k)
-            for (int l = k; l < N; ++l) qq[p++] = q[k] * q[l];
-        const double* c2 = c2_;
-        if (hasQuartic_ && !hasCubic_) {
-            const double* c4 = c4_;
-            double y[P];
-            for (p = 0; p < P; ++p) y[p] = c4[p] * qq[0];
-            for (int r = 1; r < P; ++r)
-                for (p = 0; p < P; ++p) y[p] += c4[r * P + p] * qq[r];
-            for (p = 0; p < P; ++p) {
-                h[p] = c2[p] + 0.5 * y[p];
-                gc[p] = c2[p] + sixth * y[p];
-                ec[p] = 0.5 * c2[p] + (1.0 / 24.0) * y[p];
-            }
-        } else {
-            for (p = 0; p < P; ++p) {
-                h[p] = c2[p];
-                gc[p] = c2[p];
-                ec[p] = 0.5 * c2[p];
-            }
-            if (hasQuartic_) {
-                const double* c4 = c4_;
-                for (p = 0; p < P; ++p) {
-                    double s = 0.0;
-                    for (int r = 0; r < P; ++r) s += c4[r * P + p] * qq[r];
-                    const double h4 = 0.5 * s;
-                    h[p] += h4;
-                    gc[p] += h4 * (1.0 / 3.0);
-                    ec[p] += h4 * (1.0 / 12.0);
-                }
-            }
-        }
-        double gl[N];
-        double e = c0_;
-        for (int i = 0; i < N; ++i) {
-            gl[i] = c1_[i];
-            e += gl[i] * q[i];
-        }
-        p = 0;
-        for (int i = 0; i < N; ++i)
-            for (int j = i; j < N; ++j, ++p) {
-                H[i + j * hStride] = h[p];
-                H[j + i * hStride] = h[p];
-                if (i == j) {
-                    gl[i] += gc[p] * q[i];
-                    e += ec[p] * qq[p];
-                } else {
-                    gl[i] += gc[p] * q[j];
-                    gl[j] += gc[p] * q[i];
-                    e += 2.0 * ec[p] * qq[p];
-                }
-            }
-        for (int i = 0; i < N; ++i) g[i] = gl[i];
-        energy = e;
-    }
-
-    int n_;
-    double c0_, c1_[N], c2_[P], c4_[P * P];
-    bool hasCubic_, hasQuartic_;
 };
 
 // Seconds per evaluation of both kernels at q (q[0] varies so nothing is hoisted);
@@ -425,7 +333,7 @@ int main(int argc, char** argv)
         const ShellEnergyModel m(paper, Kinematics::paperAnsatz(), 8);
         const EnergyPolynomial& p = m.total();
         const DenseReference dense(p);
-        const FormerFixedSizeThree former(p);
+        const FixedSizePath former{p};
         const Eigen::VectorXd scale = m.coordinateScale();
         int identical = 0, states = 0;
         for (const Eigen::Vector3d& qs : {Eigen::Vector3d(13.3, -39.3, -10.4), Eigen::Vector3d(0.1, 0.2, 0.3),

@@ -205,6 +205,14 @@ TEST(HardCases, ThreeCoordinateKernelIsTheDenseDefinitionToRoundOff)
                     << c.name << ", H" << i << j;
         }
         EXPECT_EQ((H - H.transpose()).norm(), 0.0) << c.name;
+        // the N = 3 kernel does the generic fixed-size kernel's operations in its order: the same bits
+        double eFixed;
+        Eigen::VectorXd gFixed(n);
+        Eigen::MatrixXd HFixed(n, n);
+        c.p.evaluateFixedSize(c.q, eFixed, gFixed, HFixed);
+        EXPECT_EQ(e, eFixed) << c.name;
+        EXPECT_TRUE(g == gFixed) << c.name << ": " << (g - gFixed).transpose();
+        EXPECT_TRUE(H == HFixed) << c.name;
     }
 }
 

@@ -355,20 +355,35 @@ void EnergyPolynomial::evaluate(const Eigen::Ref<const Eigen::VectorXd>& q, doub
         evaluateThree(x, energy, gd, Hd, s);
         return;
     }
+    if (evaluateFixedSizeKernel(x, energy, gd, Hd, s)) return;
+    evaluateSparse(x, energy, gd, Hd, s);
+}
+
+bool EnergyPolynomial::evaluateFixedSizeKernel(const double* x, double& energy, double* gd, double* Hd,
+                                               Eigen::Index s) const
+{
     switch (n_) {
-    case 0: energy = c0_; return;
-    case 1: evaluateSmall<1>(x, energy, gd, Hd, s); return;
-    case 2: evaluateSmall<2>(x, energy, gd, Hd, s); return;
-    case 3: evaluateSmall<3>(x, energy, gd, Hd, s); return;
-    case 4: evaluateSmall<4>(x, energy, gd, Hd, s); return;
-    case 5: evaluateSmall<5>(x, energy, gd, Hd, s); return;
-    case 6: evaluateSmall<6>(x, energy, gd, Hd, s); return;
-    case 7: evaluateSmall<7>(x, energy, gd, Hd, s); return;
-    case 8: evaluateSmall<8>(x, energy, gd, Hd, s); return;
-    default: break;
+    case 0: energy = c0_; return true;
+    case 1: evaluateSmall<1>(x, energy, gd, Hd, s); return true;
+    case 2: evaluateSmall<2>(x, energy, gd, Hd, s); return true;
+    case 3: evaluateSmall<3>(x, energy, gd, Hd, s); return true;
+    case 4: evaluateSmall<4>(x, energy, gd, Hd, s); return true;
+    case 5: evaluateSmall<5>(x, energy, gd, Hd, s); return true;
+    case 6: evaluateSmall<6>(x, energy, gd, Hd, s); return true;
+    case 7: evaluateSmall<7>(x, energy, gd, Hd, s); return true;
+    case 8: evaluateSmall<8>(x, energy, gd, Hd, s); return true;
+    default: return false;
     }
     static_assert(maxSmall == 8, "one case per fixed size");
-    evaluateSparse(x, energy, gd, Hd, s);
+}
+
+void EnergyPolynomial::evaluateFixedSize(const Eigen::Ref<const Eigen::VectorXd>& q, double& energy,
+                                         Eigen::Ref<Eigen::VectorXd> g, Eigen::Ref<Eigen::MatrixXd> H) const
+{
+    SNAPFOAM_ASSERT(q.size() == n_ && g.size() == n_ && H.rows() == n_ && H.cols() == n_,
+                    "evaluateFixedSize: argument sizes do not match the polynomial");
+    SNAPFOAM_ASSERT(n_ <= maxSmall, "evaluateFixedSize: only for at most 8 coordinates");
+    evaluateFixedSizeKernel(q.data(), energy, g.data(), H.data(), H.outerStride());
 }
 
 double EnergyPolynomial::value(const Eigen::Ref<const Eigen::VectorXd>& q) const

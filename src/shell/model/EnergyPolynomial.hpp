@@ -63,6 +63,12 @@ public:
     /// Energy, gradient and Hessian in one pass (the hot path of every solver).
     void evaluate(const Eigen::Ref<const Eigen::VectorXd>& q, double& energy,
                   Eigen::Ref<Eigen::VectorXd> gradient, Eigen::Ref<Eigen::MatrixXd> hessian) const;
+    /// The same through the generic fixed-size kernel (N <= 8), also where
+    /// evaluate() takes a special one (N = 3 without cubic terms): the
+    /// reference that kernel must match bit for bit, and its "before" in
+    /// bench/benchShellModel.
+    void evaluateFixedSize(const Eigen::Ref<const Eigen::VectorXd>& q, double& energy,
+                           Eigen::Ref<Eigen::VectorXd> gradient, Eigen::Ref<Eigen::MatrixXd> hessian) const;
     Eigen::VectorXd gradient(const Eigen::Ref<const Eigen::VectorXd>& q) const;
     Eigen::MatrixXd hessian(const Eigen::Ref<const Eigen::VectorXd>& q) const;
     /// T(q, v)_{ik} = d/dq_k (H(q) v)_i: the third derivative contracted with v.
@@ -102,6 +108,8 @@ private:
     void pack();
     template <int N>
     void evaluateSmall(const double* q, double& energy, double* g, double* H, Eigen::Index hStride) const;
+    /// evaluateSmall<n_> for n_ <= maxSmall; false (nothing done) above.
+    bool evaluateFixedSizeKernel(const double* q, double& energy, double* g, double* H, Eigen::Index hStride) const;
     void evaluateSparse(const double* q, double& energy, double* g, double* H, Eigen::Index hStride) const;
     void evaluateThree(const double* q, double& energy, double* g, double* H, Eigen::Index hStride) const;
 
