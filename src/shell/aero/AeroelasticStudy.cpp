@@ -108,11 +108,15 @@ public:
         return e <= options_.modelTolerance && 0.5 * velocityOf(lambda) * e <= options_.velocityTolerance;
     }
 
-    // K = Hess E - lambda dc/dq in scaled coordinates.
+    // Hess E and lambda dc/dq in scaled coordinates: K = Hess E - lambda dc/dq.
+    Eigen::MatrixXd shellStiffness(const Eigen::VectorXd& q) const { return energy_.hessian(q.cwiseQuotient(scale_)); }
+    Eigen::MatrixXd aeroStiffness(const Eigen::VectorXd& q, double lambda) const
+    {
+        return lambda * scale_.asDiagonal() * aero_.forceJacobian(q) * scale_.asDiagonal();
+    }
     Eigen::MatrixXd stiffness(const Eigen::VectorXd& q, double lambda) const
     {
-        const Eigen::MatrixXd H = energy_.hessian(q.cwiseQuotient(scale_));
-        return H - lambda * scale_.asDiagonal() * aero_.forceJacobian(q) * scale_.asDiagonal();
+        return shellStiffness(q) - aeroStiffness(q, lambda);
     }
 
     AeroBranchPoint point(const Eigen::VectorXd& q, double lambda) const
@@ -127,7 +131,8 @@ public:
         p.dragSd = std::abs(lambda) * sd[0];
         p.liftSd = std::abs(lambda) * sd[1];
         p.tipRotationDeg = tipRotation(q) * 180.0 / M_PI;
-        const Eigen::MatrixXd K = stiffness(q, lambda);
+        const Eigen::MatrixXd H = shellStiffness(q), A = aeroStiffness(q, lambda);
+        const Eigen::MatrixXd K = H - A;
         const Eigen::EigenSolver<Eigen::MatrixXd> eig(K, false);
         if (eig.info() != Eigen::Success)
             throw ConvergenceError("aeroelastic study: eigenvalues of the stiffness at U = "
@@ -137,9 +142,8 @@ public:
         p.stable = p.smallestRealPart > 0;
         p.smallestSymmetric = smallestEigenvalue(0.5 * (K + K.transpose()), "aeroelastic study: symmetric stiffness");
         p.modelError = modelError(q);
-        p.frozenLoadSmallestEigenvalue = frozenLoadSmallestEigenvalue(q);
-        const StaggeredGain gain = staggeredGain(energy_.hessian(q.cwiseQuotient(scale_)),
-                                                 lambda * scale_.asDiagonal() * aero_.forceJacobian(q) * scale_.asDiagonal());
+        p.frozenLoadSmallestEigenvalue = smallestEigenvalue(H, "aeroelastic study: frozen-load Hessian");
+        const StaggeredGain gain = staggeredGain(H, A);
         p.staggeredGain = gain.radius;
         p.staggeredGainDominantReal = gain.dominant.real();
         frozenLoadBarrier(p);
@@ -149,7 +153,7 @@ public:
     // Hess E alone: the stiffness of the shell under a dead (frozen) load.
     double frozenLoadSmallestEigenvalue(const Eigen::VectorXd& q) const
     {
-        return smallestEigenvalue(energy_.hessian(q.cwiseQuotient(scale_)), "aeroelastic study: frozen-load Hessian");
+        return smallestEigenvalue(shellStiffness(q), "aeroelastic study: frozen-load Hessian");
     }
 
     // The branch's state at lambda near a guess between two of its points, for
