@@ -26,7 +26,13 @@ Description
     solveVelocityMin         10;     // m/s, slower samples are solved at this U
     modelTolerance           0.2;    // relative error of c(q) allowed along a branch
     velocityTolerance        0.5;    // m/s: its effect 1/2 U |dc|/|c| allowed
-    trustRadius              0.5;    // scaled distance from a solve beyond which c(q) is not trusted
+    shapeMetric              surfaceSlope; // distance between shapes of the model of c(q):
+                                     // surfaceSlope (RMS slope change, any kinematics)
+                                     // or coordinateScale (q / scale)
+    fitWeights               load;   // the outputs' weights in the fit of the model's
+                                     // hyperparameters: uniform, or load (by their share
+                                     // of the scaled load)
+    trustRadius              0.5;    // distance from a solve beyond which c(q) is not trusted
     verifyTolerance          0.05;   // coupled residual of a verification solve
     verifyPointsPerBranch    3;
     maxExploreSamples        4;      // solves spent looking for other branches
@@ -104,6 +110,8 @@ sh::AeroelasticStudyOptions readOptions(const dictionary& dict)
     o.modelTolerance = shellCoupling::readPositiveScalar(dict, "modelTolerance");
     o.velocityTolerance = shellCoupling::readPositiveScalar(dict, "velocityTolerance");
     o.trustRadius = shellCoupling::readPositiveScalar(dict, "trustRadius");
+    o.shapeMetric = shellCoupling::readWord(dict, "shapeMetric", wordList({"coordinateScale", "surfaceSlope"}));
+    o.fitWeights = shellCoupling::readWord(dict, "fitWeights", wordList({"uniform", "load"}));
     o.verifyTolerance = shellCoupling::readPositiveScalar(dict, "verifyTolerance");
     o.verifyPointsPerBranch = int(shellCoupling::readNonNegativeLabel(dict, "verifyPointsPerBranch"));
     o.maxExploreSamples = int(shellCoupling::readNonNegativeLabel(dict, "maxExploreSamples"));
@@ -431,7 +439,7 @@ int main(int argc, char* argv[])
                 FatalErrorInFunction << "-probeU " << U << " must be a velocity > 0 (m/s)" << exit(FatalError);
             }
             const double lambda = 0.5 * options.density * U * U;
-            const sh::AerodynamicModel aero(samples, model.coordinateScale(), options.process);
+            const sh::AerodynamicModel aero = sh::makeAerodynamicModel(samples, model, options);
             const Eigen::VectorXd F = lambda * aero.forces(q);
             const Eigen::VectorXd sd = lambda * aero.forcesStandardDeviation(q);
             const Eigen::VectorXd g = model.total().gradient(q);

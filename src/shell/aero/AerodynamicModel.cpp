@@ -22,12 +22,15 @@ void requireFiniteVector(const Eigen::VectorXd& v, const std::string& what)
             throw InputError(what + " " + std::to_string(j) + " is not finite (" + std::to_string(v[j]) + ")");
 }
 
-void validate(const std::vector<AerodynamicSample>& samples, const Eigen::VectorXd& scale)
+void validate(const std::vector<AerodynamicSample>& samples, const Eigen::VectorXd& scale, const ShapeMetric& metric)
 {
     if (scale.size() == 0)
         throw InputError("aerodynamic model: the coordinate scale is empty");
     for (Eigen::Index j = 0; j < scale.size(); ++j)
         requirePositive(scale[j], "aerodynamic model: coordinateScale[" + std::to_string(j) + "]");
+    if (metric.size() != scale.size())
+        throw InputError("aerodynamic model: the shape metric has " + std::to_string(metric.size())
+                         + " coordinates, the scale " + std::to_string(scale.size()));
     if (samples.empty())
         throw InputError("aerodynamic model: no samples (at least one flow solve is needed)");
     const std::string n = std::to_string(scale.size());
@@ -49,16 +52,16 @@ void validate(const std::vector<AerodynamicSample>& samples, const Eigen::Vector
 }
 
 // Validates first (so a bad sample is named before any fit), then the
-// samples as GP data: inputs q / scale, outputs [F / lambda, drag / lambda, lift / lambda].
+// samples as GP data: inputs x = T q, outputs [F / lambda, drag / lambda, lift / lambda].
 GaussianProcess fitProcess(const std::vector<AerodynamicSample>& samples, const Eigen::VectorXd& scale,
-                           const GaussianProcessOptions& options)
+                           const ShapeMetric& metric, const GaussianProcessOptions& options)
 {
-    validate(samples, scale);
+    validate(samples, scale, metric);
     const Eigen::Index n = scale.size(), m = static_cast<Eigen::Index>(samples.size());
     Eigen::MatrixXd inputs(m, n), outputs(m, n + 2);
     for (Eigen::Index i = 0; i < m; ++i) {
         const AerodynamicSample& s = samples[static_cast<std::size_t>(i)];
-        inputs.row(i) = s.q.cwiseQuotient(scale).transpose();
+        inputs.row(i) = metric.map(s.q).transpose();
         outputs.row(i).head(n) = s.forces.transpose() / s.lambda;
         outputs(i, n) = s.drag / s.lambda;
         outputs(i, n + 1) = s.lift / s.lambda;
@@ -71,46 +74,60 @@ GaussianProcess fitProcess(const std::vector<AerodynamicSample>& samples, const 
 AerodynamicModel::AerodynamicModel(std::vector<AerodynamicSample> samples,
                                    const Eigen::Ref<const Eigen::VectorXd>& coordinateScale,
                                    const GaussianProcessOptions& options)
-    : samples_(std::move(samples)), scale_(coordinateScale), process_(fitProcess(samples_, scale_, options))
+    : AerodynamicModel(std::move(samples), coordinateScale, ShapeMetric::coordinateScale(coordinateScale), options)
 {
+}
+
+AerodynamicModel::AerodynamicModel(std::vector<AerodynamicSample> samples,
+                                   const Eigen::Ref<const Eigen::VectorXd>& coordinateScale, const ShapeMetric& metric,
+                                   const GaussianProcessOptions& options)
+    : samples_(std::move(samples)), scale_(coordinateScale), metric_(metric),
+      process_(fitProcess(samples_, scale_, metric_, options))
+{
+}
+
+double AerodynamicModel::distanceToNearestSample(const Eigen::Ref<const Eigen::VectorXd>& q) const
+{
+    SNAPFOAM_ASSERT(q.size() == scale_.size(), "aerodynamic model: state has the wrong size");
+    return process_.distanceToNearestSample(metric_.map(q));
 }
 
 Eigen::VectorXd AerodynamicModel::forces(const Eigen::Ref<const Eigen::VectorXd>& q) const
 {
     SNAPFOAM_ASSERT(q.size() == scale_.size(), "aerodynamic model: state has the wrong size");
-    return process_.mean(q.cwiseQuotient(scale_)).head(scale_.size());
+    return process_.mean(metric_.map(q)).head(scale_.size());
 }
 
 Eigen::MatrixXd AerodynamicModel::forceJacobian(const Eigen::Ref<const Eigen::VectorXd>& q) const
 {
     SNAPFOAM_ASSERT(q.size() == scale_.size(), "aerodynamic model: state has the wrong size");
     const Eigen::Index n = scale_.size();
-    // x = q / scale: dc/dq = dc/dx diag(1 / scale)
-    return process_.meanJacobian(q.cwiseQuotient(scale_)).topRows(n) * scale_.cwiseInverse().asDiagonal();
+    // x = T q: dc/dq = dc/dx T
+    return process_.meanJacobian(metric_.map(q)).topRows(n) * metric_.matrix();
 }
 
 Eigen::VectorXd AerodynamicModel::forcesStandardDeviation(const Eigen::Ref<const Eigen::VectorXd>& q) const
 {
     SNAPFOAM_ASSERT(q.size() == scale_.size(), "aerodynamic model: state has the wrong size");
-    return process_.standardDeviation(q.cwiseQuotient(scale_)).head(scale_.size());
+    return process_.standardDeviation(metric_.map(q)).head(scale_.size());
 }
 
 double AerodynamicModel::dragPerLambda(const Eigen::Ref<const Eigen::VectorXd>& q) const
 {
     SNAPFOAM_ASSERT(q.size() == scale_.size(), "aerodynamic model: state has the wrong size");
-    return process_.mean(q.cwiseQuotient(scale_))[scale_.size()];
+    return process_.mean(metric_.map(q))[scale_.size()];
 }
 
 double AerodynamicModel::liftPerLambda(const Eigen::Ref<const Eigen::VectorXd>& q) const
 {
     SNAPFOAM_ASSERT(q.size() == scale_.size(), "aerodynamic model: state has the wrong size");
-    return process_.mean(q.cwiseQuotient(scale_))[scale_.size() + 1];
+    return process_.mean(metric_.map(q))[scale_.size() + 1];
 }
 
 Eigen::Vector2d AerodynamicModel::dragLiftStandardDeviation(const Eigen::Ref<const Eigen::VectorXd>& q) const
 {
     SNAPFOAM_ASSERT(q.size() == scale_.size(), "aerodynamic model: state has the wrong size");
-    return process_.standardDeviation(q.cwiseQuotient(scale_)).tail<2>();
+    return process_.standardDeviation(metric_.map(q)).tail<2>();
 }
 
 double AerodynamicModel::relativeError(const Eigen::Ref<const Eigen::VectorXd>& q) const

@@ -4,13 +4,15 @@
 // At a fixed shape the pressure forces scale with the dynamic pressure:
 // F_j(q, U) = lambda c_j(q), lambda = 1/2 rho U^2 (measured; see
 // docs/results.md). Every stored flow solve gives one sample of c(q) = F / lambda
-// (and of drag / lambda, lift / lambda); a Gaussian process over the scaled
-// coordinates q / coordinateScale interpolates them, with its exact Jacobian
+// (and of drag / lambda, lift / lambda); a Gaussian process over the shape
+// coordinates x = T q of a ShapeMetric (by default q / coordinateScale)
+// interpolates them, with its exact Jacobian
 // dc/dq (the aerodynamic stiffness) and a posterior standard deviation (the
 // model's error) that decides where the next flow solve goes.
 #pragma once
 
 #include "aero/GaussianProcess.hpp"
+#include "aero/ShapeMetric.hpp"
 #include "loads/LoadModel.hpp"
 
 #include <string>
@@ -35,6 +37,10 @@ public:
     /// coordinates, lambda <= 0 or non-finite values.
     AerodynamicModel(std::vector<AerodynamicSample> samples, const Eigen::Ref<const Eigen::VectorXd>& coordinateScale,
                      const GaussianProcessOptions& options = {});
+    /// The same over the inputs of another shape metric (its size must be
+    /// the scale's). The errors (relativeError) stay in the coordinate scale.
+    AerodynamicModel(std::vector<AerodynamicSample> samples, const Eigen::Ref<const Eigen::VectorXd>& coordinateScale,
+                     const ShapeMetric& metric, const GaussianProcessOptions& options = {});
 
     Eigen::VectorXd forces(const Eigen::Ref<const Eigen::VectorXd>& q) const override;  ///< c(q)
     Eigen::MatrixXd forceJacobian(const Eigen::Ref<const Eigen::VectorXd>& q) const override;
@@ -54,10 +60,15 @@ public:
     const std::vector<AerodynamicSample>& samples() const { return samples_; }
     const GaussianProcess& process() const { return process_; }
     const Eigen::VectorXd& coordinateScale() const { return scale_; }
+    const ShapeMetric& metric() const { return metric_; }
+    /// Distance (in the metric) from q to the nearest sample: how far the
+    /// model extrapolates there.
+    double distanceToNearestSample(const Eigen::Ref<const Eigen::VectorXd>& q) const;
 
 private:
     std::vector<AerodynamicSample> samples_;
     Eigen::VectorXd scale_;
+    ShapeMetric metric_;
     GaussianProcess process_;
 };
 

@@ -43,7 +43,29 @@ void AeroelasticStudyOptions::validate() const
     if (!(meshForceBiasUncertainty >= 0) || meshForceBiasUncertainty > 1)
         throw InputError("continuation: meshForceBiasUncertainty must be in [0, 1]");
     if (modelTolerance >= 1) throw InputError("continuation: modelTolerance must be below 1 (a fraction)");
+    if (shapeMetric != "coordinateScale" && shapeMetric != "surfaceSlope")
+        throw InputError("continuation: shapeMetric '" + shapeMetric + "' is not known (coordinateScale or surfaceSlope)");
+    if (fitWeights != "uniform" && fitWeights != "load")
+        throw InputError("continuation: fitWeights '" + fitWeights + "' is not known (uniform or load)");
     process.validate();
+}
+
+AerodynamicModel makeAerodynamicModel(std::vector<AerodynamicSample> samples, const ShellEnergyModel& model,
+                                      const AeroelasticStudyOptions& options)
+{
+    const Eigen::VectorXd scale = model.coordinateScale();
+    GaussianProcessOptions process = options.process;
+    if (options.fitWeights == "load" && !samples.empty()) {
+        const Eigen::Index n = scale.size();
+        Eigen::VectorXd share = Eigen::VectorXd::Zero(n);
+        for (const auto& s : samples)
+            if (s.forces.size() == n) share += (s.forces / s.lambda).cwiseProduct(scale).cwiseAbs2();
+        process.outputWeights = Eigen::VectorXd::Ones(n + 2);
+        if (share.sum() > 0) process.outputWeights.head(n) = static_cast<double>(n) * share / share.sum();
+    }
+    return AerodynamicModel(std::move(samples), scale,
+                            ShapeMetric::named(options.shapeMetric, model.kinematics(), model.parameters().planform, scale),
+                            process);
 }
 
 namespace {
@@ -338,9 +360,7 @@ public:
 
     double distanceToSamples(const Eigen::VectorXd& q) const
     {
-        double best = 1e300;
-        for (const auto& s : aero_.samples()) best = std::min(best, (q - s.q).cwiseQuotient(scale_).norm());
-        return best;
+        return aero_.distanceToNearestSample(q);
     }
 
     // The best holding lambda of a solved shape and what it leaves unbalanced.
@@ -620,7 +640,7 @@ AeroelasticStudyResult runAeroelasticStudy(const ShellEnergyModel& model, const 
         out.seconds.emplace_back(what, std::chrono::duration<double>(now - clock).count());
         clock = now;
     };
-    const AerodynamicModel aero(samples, model.coordinateScale(), options.process);
+    const AerodynamicModel aero = makeAerodynamicModel(samples, model, options);
     out.hyperparameters = aero.process().hyperparameters();
     out.forcesNoise = aero.forcesNoise();
     const Study study(model, aero, options);
@@ -744,9 +764,9 @@ AeroelasticStudyResult runAeroelasticStudy(const ShellEnergyModel& model, const 
             // One solve informs the model within about trustRadius: closer seeds share it.
             if (study.distanceToSamples(c.q) < options.trustRadius) continue;
             bool near = false;
-            for (const auto& q : chosen) near = near || (q - c.q).cwiseQuotient(scale).norm() < options.trustRadius;
+            for (const auto& q : chosen) near = near || aero.metric().distance(q, c.q) < options.trustRadius;
             for (const auto& u : out.unexploredSeeds)
-                near = near || (u.q - c.q).cwiseQuotient(scale).norm() < options.trustRadius;
+                near = near || aero.metric().distance(u.q, c.q) < options.trustRadius;
             if (near) continue;
             if (!chosen.empty()) break;  // one a round: the next seeds are judged with its answer
             if (budgetSpent || explored >= options.maxExploreSamples) {
@@ -1086,6 +1106,8 @@ void writeAeroFoldsJson(const std::string& path, const ShellEnergyModel& model, 
     j["modelTolerance"] = options.modelTolerance;
     j["velocityTolerance_m_s"] = options.velocityTolerance;
     j["trustRadius"] = options.trustRadius;
+    j["shapeMetric"] = options.shapeMetric;
+    j["fitWeights"] = options.fitWeights;
     j["meshForceBias"] = options.meshForceBias;
     j["meshForceBiasUncertainty"] = options.meshForceBiasUncertainty;
     j["flowSolves"] = r.samples;

@@ -44,7 +44,20 @@ struct AeroelasticStudyOptions {
     /// so U (c + dc) differs by 1/2 U |dc|/|c|; the model must be accurate where
     /// the load matters (fast flow, folds), not where it hardly moves the shell.
     double velocityTolerance = 0.5;  ///< m/s
-    /// Scaled distance (q / coordinateScale) from the nearest flow solve beyond
+    /// The distance between shapes that the model of c(q) works in, its length
+    /// scale and trustRadius are stated in: "coordinateScale" (q / scale) or
+    /// "surfaceSlope" (the surface's RMS slope change, the same for any
+    /// kinematics; aero/ShapeMetric.hpp).
+    std::string shapeMetric = "coordinateScale";
+    /// How the outputs of the model of c(q) (the N generalised forces, drag,
+    /// lift) weigh in the fit of its shared hyperparameters: "uniform" (1
+    /// each) or "load" (force j by its share of the samples' scaled load,
+    /// N (c_j scale_j)^2 / sum_k (c_k scale_k)^2 in RMS over the samples;
+    /// drag and lift 1 each): with 36 forces most are small and
+    /// noise-dominated, and an unweighted fit follows them to a short length
+    /// scale and a large noise.
+    std::string fitWeights = "uniform";
+    /// Distance (in shapeMetric) from the nearest flow solve beyond
     /// which the model is never trusted, whatever its own sd says: a Gaussian
     /// process fitted to a handful of solves is overconfident (the first aileron
     /// round trusted two solves at one shape 1.9 scaled units away).
@@ -65,6 +78,11 @@ struct AeroelasticStudyOptions {
     GaussianProcessOptions process;
     void validate() const;           ///< throws InputError naming the entry
 };
+
+/// The model of c(q) over the samples, in the options' shape metric and
+/// Gaussian-process options: the one used by every round and probe.
+AerodynamicModel makeAerodynamicModel(std::vector<AerodynamicSample> samples, const ShellEnergyModel& model,
+                                      const AeroelasticStudyOptions& options);
 
 struct AeroBranchPoint {
     Eigen::VectorXd q;

@@ -139,8 +139,8 @@ std::vector<int> shareFactors(const Eigen::VectorXd& noise)
 // kernel matrix does not factorise (that point of the search is skipped).
 class Likelihood {
 public:
-    Likelihood(const SampleGeometry& geometry, Eigen::MatrixXd y, Eigen::VectorXd noiseUnit)
-        : geometry_(geometry), y_(std::move(y)), noiseUnit_(std::move(noiseUnit))
+    Likelihood(const SampleGeometry& geometry, Eigen::MatrixXd y, Eigen::VectorXd noiseUnit, Eigen::VectorXd weight)
+        : geometry_(geometry), y_(std::move(y)), noiseUnit_(std::move(noiseUnit)), weight_(std::move(weight))
     {
     }
     double operator()(const GaussianProcessHyperparameters& h) const
@@ -153,7 +153,7 @@ public:
         for (int j = 0; j < noise.size(); ++j) {
             if (of[j] == j && !factoriseWithJitter(K, noise[j], llt[j]))
                 return -infinity;
-            sum += logMarginal(llt[of[j]], y_.col(j));
+            sum += weight_[j] * logMarginal(llt[of[j]], y_.col(j));
         }
         return std::isfinite(sum) ? sum : -infinity;
     }
@@ -162,6 +162,7 @@ private:
     const SampleGeometry& geometry_;
     Eigen::MatrixXd y_;          // informative standardised outputs
     Eigen::VectorXd noiseUnit_;  // their RMS in standardised units
+    Eigen::VectorXd weight_;     // their weights in the sum
 };
 
 // Nelder-Mead minimisation in a box (points outside are projected onto it):
@@ -291,6 +292,12 @@ void GaussianProcessOptions::validate() const
     if (lengthScaleMax < lengthScaleMin)
         throw InputError("GaussianProcess lengthScaleMax (" + str(lengthScaleMax) + ") is below lengthScaleMin ("
                          + str(lengthScaleMin) + ")");
+    for (Eigen::Index j = 0; j < outputWeights.size(); ++j)
+        if (!(std::isfinite(outputWeights[j]) && outputWeights[j] >= 0.0))
+            throw InputError("GaussianProcess outputWeights[" + std::to_string(j) + "] must be finite and >= 0 ("
+                             + str(outputWeights[j]) + ")");
+    if (outputWeights.size() > 0 && !(outputWeights.sum() > 0.0))
+        throw InputError("GaussianProcess outputWeights: at least one must be positive");
 }
 
 GaussianProcess::GaussianProcess(const Eigen::Ref<const Eigen::MatrixXd>& inputs,
@@ -353,9 +360,14 @@ void GaussianProcess::fit(const GaussianProcessOptions& options)
 
     // Outputs that are constant over the samples carry no information on the
     // hyperparameters (their likelihood only rewards vanishing variances).
+    // So do outputs of weight zero.
+    if (options.outputWeights.size() != 0 && options.outputWeights.size() != outputs())
+        throw InputError("GaussianProcess: " + std::to_string(options.outputWeights.size()) + " output weights for "
+                         + std::to_string(outputs()) + " outputs");
+    const auto weightOf = [&](int j) { return options.outputWeights.size() ? options.outputWeights[j] : 1.0; };
     std::vector<int> informative;
     for (int j = 0; j < outputs(); ++j)
-        if (standardised_.col(j).norm() > 1e-9 * std::sqrt(static_cast<double>(samples())))
+        if (weightOf(j) > 0.0 && standardised_.col(j).norm() > 1e-9 * std::sqrt(static_cast<double>(samples())))
             informative.push_back(j);
     // All samples at one shape (one sample, or repeated solves of one shape):
     // the data say nothing about how the outputs vary, so the prior says they
@@ -373,13 +385,14 @@ void GaussianProcess::fit(const GaussianProcessOptions& options)
         return;
     }
     Eigen::MatrixXd y(samples(), static_cast<Eigen::Index>(informative.size()));
-    Eigen::VectorXd noiseUnit(y.cols());
+    Eigen::VectorXd noiseUnit(y.cols()), weight(y.cols());
     for (std::size_t k = 0; k < informative.size(); ++k) {
         y.col(static_cast<Eigen::Index>(k)) = standardised_.col(informative[k]);
         noiseUnit[static_cast<Eigen::Index>(k)] = outputRms_[informative[k]] / outputSpread_[informative[k]];
+        weight[static_cast<Eigen::Index>(k)] = weightOf(informative[k]);
     }
     const SampleGeometry geometry = sampleGeometry(inputs_, centre_);
-    const Likelihood likelihood(geometry, y, noiseUnit);
+    const Likelihood likelihood(geometry, y, noiseUnit, weight);
     const double rho2 = geometry.centredProduct.trace() / samples() > 0.0 ? geometry.centredProduct.trace() / samples()
                                                                           : 1.0;
 

@@ -13,7 +13,8 @@
 //              remeshing noise of a flow solve)
 // Each output is standardised (minus its sample mean, over its sample spread)
 // and shares the hyperparameters (l, s_f, s_b, s_l, s_n), chosen by maximising
-// the summed log marginal likelihood (a coarse grid, then a local refinement).
+// the summed log marginal likelihood (a coarse grid, then a local refinement;
+// optionally weighted per output).
 // The noise can instead be fixed as a fraction of each output's RMS size.
 // With every sample at one point nothing but the noise can be fitted: the
 // other variances then say the outputs may vary by their own size per scaled unit.
@@ -38,6 +39,11 @@ struct GaussianProcessOptions {
     double noiseFractionMax = 0.2;
     double lengthScaleMin = 0.05;     ///< bounds of l in scaled input units
     double lengthScaleMax = 20.0;
+    /// Weight of each output's log marginal likelihood in the fit (empty: 1
+    /// each). The outputs share the hyperparameters; with many outputs of very
+    /// different importance (36 generalised forces, most of them small and
+    /// noise-dominated) the unweighted fit is driven by the unimportant ones.
+    Eigen::VectorXd outputWeights;
     void validate() const;            ///< throws InputError
 };
 

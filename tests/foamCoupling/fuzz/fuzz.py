@@ -577,6 +577,7 @@ STORE = os.path.join(HERE, "..", "aileronStore", "solves.json")
 # system/continuation of cases/aileron (the entries shellContinuation reads)
 BASE_CONTINUATION = [
     ("Umax", "60"), ("solveVelocityMin", "10"), ("modelTolerance", "0.2"), ("velocityTolerance", "0.5"),
+    ("shapeMetric", "coordinateScale"), ("fitWeights", "uniform"),
     ("trustRadius", "0.5"), ("lengthScaleMin", "0.25"), ("lengthScaleMax", "5"), ("verifyTolerance", "0.05"),
     ("verifyPointsPerBranch", "3"), ("maxExploreSamples", "6"), ("meshForceBias", "0.07"),
     ("meshForceBiasUncertainty", "0.03"), ("noiseFraction", "-1"),
@@ -655,6 +656,8 @@ def continuation_cases():
     add("cont.verifyPointsPerBranch.million", m_set(("verifyPointsPerBranch",), "1000000"), [],
         ["verifyPointsPerBranch"])
     add("cont.maxExploreSamples.billion", m_set(("maxExploreSamples",), "1000000000"), [], ["maxExploreSamples"])
+    add("cont.shapeMetric.unknown", m_set(("shapeMetric",), "euclidean"), [], ["shapeMetric"])
+    add("cont.fitWeights.unknown", m_set(("fitWeights",), "heavy"), [], ["fitWeights"])
     add("cont.file.missing", None, [], ["continuation"],
         lambda d: os.remove(os.path.join(d, "system", "continuation")))
     add("cont.file.empty", None, [], ["Umax", "continuation"],
