@@ -319,3 +319,48 @@ TEST(GaussianProcess, MeanAndJacobianAreCheap)
     std::printf("fit %.3g s, mean + Jacobian %.3g us (checksum %.3g)\n", fitSeconds, 1e6 * perEvaluation, sum);
     EXPECT_LT(perEvaluation, 1e-3);
 }
+
+TEST(GaussianProcess, OutputWeightsLetTheImportantOutputsChooseTheHyperparameters)
+{
+    // One smooth output beside five that are pure noise (as the many small,
+    // noise-dominated generalised forces of a 36-coordinate shell are beside
+    // its few large ones). Unweighted, the noise outputs pull the shared fit to
+    // a large noise; weighted (1, 0, ..., 0), the fit is that of the smooth
+    // output alone, hyperparameter for hyperparameter.
+    const Eigen::MatrixXd X = uniformPoints(40, 1.0, 31);
+    const Eigen::MatrixXd smooth = fieldAt(X).leftCols(1);
+    Eigen::MatrixXd Y(X.rows(), 6);
+    Y.col(0) = smooth;
+    std::mt19937 random(37);
+    std::normal_distribution<double> normal(0.0, 1.0);
+    for (Eigen::Index i = 0; i < Y.rows(); ++i)
+        for (int j = 1; j < 6; ++j)
+            Y(i, j) = normal(random);
+    const GaussianProcess alone(X, smooth);
+    GaussianProcessOptions weighted;
+    weighted.outputWeights = Eigen::VectorXd::Zero(6);
+    weighted.outputWeights[0] = 1.0;
+    const GaussianProcess gpWeighted(X, Y, weighted);
+    const GaussianProcess gpUniform(X, Y);
+    const auto &a = alone.hyperparameters(), &w = gpWeighted.hyperparameters(), &u = gpUniform.hyperparameters();
+    std::printf("noise fraction: alone %.3g, weighted %.3g, uniform %.3g; length scale %.3g %.3g %.3g\n",
+                a.noiseFraction, w.noiseFraction, u.noiseFraction, a.lengthScale, w.lengthScale, u.lengthScale);
+    EXPECT_NEAR(w.lengthScale, a.lengthScale, 1e-9 * a.lengthScale);
+    EXPECT_NEAR(w.noiseFraction, a.noiseFraction, 1e-9 * a.noiseFraction);
+    EXPECT_NEAR(w.signalVariance, a.signalVariance, 1e-9 * a.signalVariance);
+    EXPECT_GT(u.noiseFraction, 10 * a.noiseFraction);  // the test can tell the two fits apart
+    // And the smooth output is predicted as well as alone.
+    const Eigen::MatrixXd T = uniformPoints(20, 0.8, 41);
+    const Eigen::MatrixXd truth = fieldAt(T).leftCols(1);
+    for (Eigen::Index i = 0; i < T.rows(); ++i)
+        EXPECT_NEAR(gpWeighted.mean(T.row(i).transpose())[0], alone.mean(T.row(i).transpose())[0], 1e-9);
+
+    GaussianProcessOptions bad;
+    bad.outputWeights = Eigen::VectorXd::Ones(5);  // six outputs
+    EXPECT_THROW(GaussianProcess(X, Y, bad), InputError);
+    bad.outputWeights = Eigen::VectorXd::Zero(6);
+    EXPECT_THROW(GaussianProcess(X, Y, bad), InputError);
+    bad.outputWeights = Eigen::VectorXd::Ones(6);
+    bad.outputWeights[2] = -1;
+    EXPECT_THROW(GaussianProcess(X, Y, bad), InputError);
+}
