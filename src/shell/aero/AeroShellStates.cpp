@@ -2,6 +2,7 @@
 #include "aero/AeroShellStates.hpp"
 
 #include "core/Error.hpp"
+#include "core/Format.hpp"
 #include "equilibria/Continuation.hpp"
 #include "equilibria/Equilibria.hpp"
 #include "equilibria/FrozenLoadStudy.hpp"
@@ -52,12 +53,7 @@ private:
     std::uint64_t h_ = 0xcbf29ce484222325ULL;
 };
 
-std::string fmt(double v)
-{
-    std::ostringstream os;
-    os << std::setprecision(4) << v;
-    return os.str();
-}
+std::string fmt(double v) { return formatNumber(v); }
 
 double tipRotation(const ShellEnergyModel& model, const Eigen::VectorXd& q)
 {
