@@ -12,9 +12,12 @@ bench/warmStart.py, bench/surfaceDensity.py, bench/flowHardCases.py.
   postProcessing/shellForces/0/shellForces.dat (drag, lift, F_q per
   iteration) joined with the solver log (initial residuals, ExecutionTime,
   ClockTime per iteration).
-- window_stop(): shellForces' own stopping rule (windowVariation of
-  src/foamCoupling/shellForces/shellForces.C) replayed on a history for any
-  window, tolerance and minIterations.
+- window_stop(): shellForces' own stopping rule (snapfoam::shell::
+  ForceSettling, as shellForces.C applies it: drag (max-min)/|mean| and the
+  scaled diameter of the generalised forces relative to their scaled mean,
+  with the coordinateScale of the solve's result.json) replayed on a history
+  for any window, tolerance and minIterations. per_force_stop(): the rule
+  before it (each force on its own), for the records made with it.
 - states(): the consistent upward-branch shapes q(U) of the moving-mesh loop
   record docs/benchmarks/loops/loop-movingMesh.csv (read by meshStudy's
   record_states).
@@ -218,6 +221,12 @@ def history(case, solver_log="log.simpleFoam"):
         out["res_" + key] = [lg.get(i, {}).get("res", {}).get(key) for i in out["iteration"]]
     out["cpu"] = [lg.get(i, {}).get("cpu") for i in out["iteration"]]
     out["clock"] = [lg.get(i, {}).get("clock") for i in out["iteration"]]
+    result = os.path.join(case, "postProcessing", "shellForces", "result.json")
+    if os.path.isfile(result):
+        with open(result) as f:
+            scale = json.load(f).get("coordinateScale")
+        if scale:   # absent in solves before shellForces' scaled test
+            out["coordinateScale"] = {"F_" + s["name"]: s["value"] for s in scale}
     return out
 
 
@@ -226,7 +235,41 @@ def forces_names(h):
 
 
 def window_stop(h, window=30, tolerance=2e-3, min_iterations=40, start=0):
-    """shellForces' rule replayed: the first iteration (index into h) where
+    """shellForces' rule replayed (ForceSettling): the first iteration (index
+    into h) where, over the last `window` iterations, the drag's (max - min)
+    / |mean| and max_ij |(F_i - F_j) o s| / |mean(F) o s| (s the solve's
+    coordinateScale, from its result.json) are both below tolerance, with at
+    least min_iterations executed. start: index of the first iteration of the
+    window history (the function object's first execute). None when never
+    met; a RuntimeError for a history without the scale (a solve before the
+    scaled test: per_force_stop replays the rule it ran with)."""
+    if "coordinateScale" not in h:
+        raise RuntimeError("the history has no coordinateScale (result.json of a solve before shellForces' "
+                           "scaled test): replay its rule with per_force_stop")
+    names = forces_names(h)
+    scale = [h["coordinateScale"][c] for c in names]
+    n = len(h["iteration"])
+    for i in range(start, n):
+        executed = i - start + 1
+        if executed < window or executed < min_iterations:
+            continue
+        lo = i - window + 1
+        drag = h["drag"][lo:i + 1]
+        mean = sum(drag) / window
+        dvar = 0.0 if max(drag) == min(drag) else (abs(max(drag) - min(drag)) / abs(mean) if mean
+                                                   else float("inf"))
+        F = [[h[c][k] * s for c, s in zip(names, scale)] for k in range(lo, i + 1)]
+        meanF = [sum(col) / window for col in zip(*F)]
+        diameter = max(sum((a - b) ** 2 for a, b in zip(u, v)) ** 0.5 for u in F for v in F)
+        size = sum(x * x for x in meanF) ** 0.5
+        fvar = 0.0 if diameter == 0 else (diameter / size if size else float("inf"))
+        if dvar < tolerance and fvar < tolerance:
+            return i
+    return None
+
+
+def per_force_stop(h, window=30, tolerance=2e-3, min_iterations=40, start=0):
+    """shellForces' rule before the scaled test, replayed: the first iteration (index into h) where
     the range over the last `window` iterations of drag and each F_j,
     relative to |mean| (F_j: max(|mean|, 1e-3 max_k |mean F_k|)), is below
     tolerance, with at least min_iterations executed. start: index of the

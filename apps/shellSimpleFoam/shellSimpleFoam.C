@@ -40,16 +40,19 @@ Description
       capped        maxCouplings shell updates without convergence, or
       iterationCap  maxIterations flow iterations.
 
-    Forces settled: shellForces' window (drag and every generalised force
-    each within its tolerance of its own mean over its window), or, judged
-    here over the same window and tolerance (controlDict functions
-    shellForces window, tolerance), the drag so and the generalised forces
-    as one vector in the scaled load norm of the coupling (snapfoam::shell::
-    ForceSettling: their scaled diameter relative to their scaled mean). The
-    second is what the residual sees: a force small in that norm moves the
-    state little however noisy it is relative to itself, and with 36
-    coordinates the per-force test held consistent states (residual below
-    tolerance) until maxCouplings. With one coordinate both are the same.
+    Forces settled: shellForces' settled() (its window test, or its
+    residualFloor), or, judged here over the same window and tolerance
+    (controlDict functions shellForces window, tolerance), the drag and the
+    generalised forces as one vector in the scaled load norm of the coupling
+    (snapfoam::shell::ForceSettling: their scaled diameter relative to their
+    scaled mean). That is what the residual sees: a force small in that norm
+    moves the state little however noisy it is relative to itself, and with
+    36 coordinates a per-force test held consistent states (residual below
+    tolerance) until maxCouplings. shellForces' window test is now the same
+    ForceSettling with the same scale (one meaning of "settled" for fixed-
+    shape and coupled solves), so the solver's own differs from it only
+    before shellForces' minIterations (counted over the run, not per shape)
+    and is kept as the record's "scaledForceVariation".
 
     Mesh quality: a motion is accepted when every cell stays valid for a
     finite-volume solve and no face is beyond the limits of system/

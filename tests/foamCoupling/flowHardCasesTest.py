@@ -188,12 +188,23 @@ def flat(case, apps, work):
                                 and isinstance(r.data.get("windowVariation"), (int, float))):
         fail(f"flat sheet: an unsettled end is not recorded as such ({folder}/postProcessing/shellForces/"
              "result.json)")
+    # shellForces' test (ForceSettling): the variation is the larger of the drag's and the
+    # scaled forces', and an unsettled end has it at or above the tolerance
+    parts = [r.data.get(k) for k in ("dragVariation", "forceVariation")]
+    if not all(isinstance(x, (int, float)) for x in parts) or (
+            isinstance(r.data.get("windowVariation"), (int, float))
+            and r.data["windowVariation"] != max(parts)):
+        fail(f"flat sheet: windowVariation {r.data.get('windowVariation')} is not max(dragVariation, "
+             f"forceVariation) {parts}")
+    if r.converged != (max(parts) < r.data["tolerance"]) and r.data.get("convergedBy") != "residuals":
+        fail(f"flat sheet: converged {r.converged} with variations {parts}, tolerance {r.data['tolerance']}")
     if abs(cd) >= FLAT_DRAG:
         fail(f"flat sheet along the flow: pressure drag coefficient {cd:.3g}, not below {FLAT_DRAG}")
     if abs(cl) >= FLAT_LIFT:
         fail(f"flat sheet along the flow: lift coefficient {cl:.3g}, not below {FLAT_LIFT} (symmetry)")
     print(f"flowHardCasesTest flat: passed (C_D {cd:.2g}, C_L {cl:.2g}; "
-          f"{'settled' if r.converged else 'not settled by the window rule, recorded'})")
+          f"{'settled' if r.converged else 'not settled by the window rule, recorded'}; drag variation "
+          f"{parts[0]:.3g}, scaled forces {parts[1]:.3g})")
 
 
 def main():

@@ -41,12 +41,18 @@ Checks:
             (the solver's record also carries its divergence factor, which
             must be the fixed point's coupling.DIVERGENCE_FACTOR: one rule)
   manyCoordinates  six Legendre coordinates (x^2 P_n(2x/Lx-1) P_m(2y/Ly),
-            n + m <= 3, m even): the coupled solve at 0.5 m/s converges, and
-            the forces are judged settled by the scaled test (ForceSettling)
-            where shellForces' per-force window is still far from its
-            tolerance (a small force varying by much of itself); without the
-            scaled test it waited for that window (measured: 7 updates
-            instead of 5), and the check that says which test settled fails
+            n + m <= 3, m even): the coupled solve at 0.5 m/s converges with
+            the forces settled by the scaled test (ForceSettling), which
+            shellForces now applies itself: its window variation at the last
+            update, recomputed here from shellForces.dat's last `window` lines
+            and the coordinate scale of its result.json, is max(drag
+            (max-min)/|mean|, scaled force diameter / scaled mean norm), below
+            the tolerance, and the solver's own ForceSettling over the same
+            window gives the same force part (one test for both); premise:
+            the per-force test shellForces had before, recomputed on the same
+            lines, is still above the tolerance there (a small force varying
+            by much of itself; with that test the solve waited for it,
+            measured: 7 updates instead of 5)
   diverged  the driver's reaction to a diverging coupled solve, on stand-in
             solver runs (no OpenFOAM; the solver's own end "diverged" is
             tested on an expansive coupling in tests/shell/CouplingStop-
@@ -404,24 +410,75 @@ LEGENDRE6 = "kinematics\n{\n" + "".join(
     for n, m in ((0, 0), (1, 0), (2, 0), (0, 2), (3, 0), (1, 2))) + "}"
 
 
+RECOMPUTED = 1e-4   # relative: the variations recomputed from shellForces.dat's 8-digit lines
+
+
+def shell_forces_window(folder, iteration, window):
+    """shellForces' result.json and its .dat lines (drag, [F...]) of the `window`
+    iterations ending at `iteration`."""
+    base = os.path.join(folder, "postProcessing", "shellForces")
+    with open(os.path.join(base, "result.json")) as f:
+        result = json.load(f)
+    n = len(result["generalisedForces"])
+    rows = {}
+    for start in os.listdir(base):
+        dat = os.path.join(base, start, "shellForces.dat")
+        if os.path.isfile(dat):
+            with open(dat) as f:
+                for line in f:
+                    if line.strip() and not line.startswith("#"):
+                        v = line.split()
+                        rows[int(v[0])] = (float(v[1]), [float(x) for x in v[4:4 + n]])
+    wanted = list(range(iteration - window + 1, iteration + 1))
+    check(all(i in rows for i in wanted), f"{folder}: shellForces.dat misses iterations of {wanted}")
+    return result, [rows[i] for i in wanted]
+
+
+def variations(lines, scale):
+    """ForceSettling's drag and scaled-force variations, and the per-force
+    variation shellForces used before (each force on its own, floored at 1e-3
+    of the largest mean)."""
+    drags = [d for d, _ in lines]
+    drag = (max(drags) - min(drags)) / abs(sum(drags) / len(drags))
+    scaled = [[f * s for f, s in zip(F, scale)] for _, F in lines]
+    mean = [sum(c) / len(scaled) for c in zip(*scaled)]
+    force = max(math.dist(u, v) for u in scaled for v in scaled) / math.sqrt(sum(x * x for x in mean))
+    raw_mean = [sum(c) / len(lines) for c in zip(*(F for _, F in lines))]
+    floor = 1e-3 * max(abs(x) for x in raw_mean)
+    per_force = max((max(c) - min(c)) / max(abs(m), floor)
+                    for c, m in zip(zip(*(F for _, F in lines)), raw_mean))
+    return drag, force, per_force
+
+
 def do_many_coordinates(args):
     s = Setup(args, "manyCoordinates", kinematics=LEGENDRE6)
     check(len(s.q0) == 6, f"{len(s.q0)} coordinates, not 6")
     result = s.ctx.coupled_flow(s.q0, U_TEST, "step")
     with open(os.path.join(s.case, "system", "controlDict")) as f:
-        m = re.search(r"shellForces\s*\{[^}]*?\n\s*tolerance\s+([0-9.eE+-]+)\s*;", f.read(), re.S)
-    check(m is not None, "system/controlDict: no shellForces tolerance")
-    tolerance = float(m.group(1))
+        text = f.read()
+    m = re.search(r"shellForces\s*\{[^}]*?\n\s*tolerance\s+([0-9.eE+-]+)\s*;", text, re.S)
+    w = re.search(r"shellForces\s*\{[^}]*?\n\s*window\s+([0-9]+)\s*;", text, re.S)
+    check(m is not None and w is not None, "system/controlDict: no shellForces tolerance or window")
+    tolerance, window = float(m.group(1)), int(w.group(1))
     last = result.updates[-1]
     iterations = sum(r["record"].get("flowIterations", 0) for r in result.runs)
+    forces, lines = shell_forces_window(result.runs[-1]["folder"], last["iteration"], window)
+    scale = [x["value"] for x in forces["coordinateScale"]]
+    drag, force, per_force = variations(lines, scale)
     print(f"manyCoordinates: {result.end} after {len(result.updates)} updates, {iterations} iterations over "
-          f"{len(result.runs)} runs; last "
-          f"update: residual {last['residual']:.3g}, settled by {last.get('settledBy')!r}, per-force window "
-          f"variation {last['windowVariation']:.3g}, scaled {last['scaledForceVariation']:.3g} (tolerance {tolerance:g})")
+          f"{len(result.runs)} runs; last update: residual {last['residual']:.3g}, settled by "
+          f"{last.get('settledBy')!r}, shellForces' variation {last['windowVariation']:.6g} (recomputed: drag "
+          f"{drag:.6g}, scaled forces {force:.6g}), the solver's scaled {last['scaledForceVariation']:.6g}, "
+          f"the per-force test before {per_force:.3g} (tolerance {tolerance:g}, window {window})")
     check(result.converged, f"not converged with 6 coordinates: {result.end}, residual {result.residual}")
-    check(last.get("settledBy") == "scaledForces" and last["scaledForceVariation"] < tolerance,
-          f"settled by {last.get('settledBy')!r}: the case no longer tests the scaled settling")
-    check(last["windowVariation"] > tolerance, "premise: the per-force window would have settled too")
+    check(last.get("settled") and last["windowVariation"] < tolerance,
+          f"settled {last.get('settled')} by {last.get('settledBy')!r}, shellForces' variation "
+          f"{last['windowVariation']}: the forces did not settle by shellForces' own test")
+    check(abs(last["windowVariation"] - max(drag, force)) <= RECOMPUTED * max(drag, force),
+          f"shellForces' variation {last['windowVariation']} is not max(drag {drag}, scaled forces {force})")
+    check(abs(last["scaledForceVariation"] - force) <= RECOMPUTED * force,
+          f"the solver's ForceSettling {last['scaledForceVariation']} differs from the recomputed {force}")
+    check(per_force > tolerance, f"premise: the per-force test would have settled too ({per_force:.3g})")
 
 
 def loop_case(args, name, edits):

@@ -21,6 +21,9 @@
 #                                  not map (FatalError naming the counts and tolerances)
 #   shellForces.tolerated(.check)  (8) the same below maxUnmappedFraction 1: the run goes on,
 #                                  the faces included (total = forces) and reported each line
+#   shellForces.legendre(.check)   (9) 36 Legendre coordinates on the serial case's shape:
+#                                  converged by the scaled test (ForceSettling, recomputed from
+#                                  the .dat) where the per-force test is not; the serial forces
 #   shellForces.tools              every tool the tests need is there ("<tool> not found")
 
 # Debian's python3 (the checks use only the standard library)
@@ -109,6 +112,11 @@ shell_forces_test(tolerated REQUIRED shellForcesMesh SETUP shellForcesTolerated
   COMMAND ${SHELL_FORCES_RUN} tolerated ${SHELL_FORCES_WORK})
 shell_forces_test(tolerated.check REQUIRED shellForcesTolerated
   COMMAND ${SHELL_FORCES_CHECK} tolerated ${SHELL_FORCES_WORK}/tolerated)
+# (9) Many coordinates: the convergence test is the scaled one of the coupled solver
+shell_forces_test(legendre REQUIRED shellForcesMesh SETUP shellForcesLegendre
+  COMMAND ${SHELL_FORCES_RUN} legendre ${SHELL_FORCES_WORK})
+shell_forces_test(legendre.check REQUIRED "shellForcesLegendre;shellForcesSerial"
+  COMMAND ${SHELL_FORCES_CHECK} legendre ${SHELL_FORCES_WORK}/legendre ${SHELL_FORCES_WORK}/serial)
 # The mapping failure writes result.json (writtenAt mappingFailure, the counts)
 add_test(NAME foamCoupling.shellForces.mismatch.check
   COMMAND ${SHELL_FORCES_CHECK} mismatch ${SHELL_FORCES_WORK}/mismatch)

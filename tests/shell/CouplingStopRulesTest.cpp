@@ -190,6 +190,27 @@ TEST(ForceSettling, TheDragMustSettleToo)
     EXPECT_FALSE(s.settled());
 }
 
+// A mirrored case (shellForces with mirrorY) reports the forces of terms odd
+// in y as exactly 0: in the vector they add nothing to the diameter or the
+// mean, so the verdict is that of the other forces alone, whatever their
+// scale (the per-force test needed a floor for them).
+TEST(ForceSettling, ForcesZeroBySymmetryChangeNothing)
+{
+    const int window = 4;
+    const std::vector<double> even{-2.0e-5, -2.002e-5, -1.999e-5, -2.001e-5};
+    ForceSettling alone(Eigen::VectorXd::Constant(1, 10.0), window, 2e-3);
+    ForceSettling mirrored(Eigen::Vector3d(10.0, 3e4, 1e-3), window, 2e-3);
+    for (double f : even) {
+        alone.add(0.012, Eigen::VectorXd::Constant(1, f));
+        mirrored.add(0.012, Eigen::Vector3d(f, 0.0, 0.0));
+    }
+    EXPECT_GT(mirrored.forceVariation(), 0.0);
+    EXPECT_NEAR(mirrored.forceVariation(), alone.forceVariation(), 1e-15);
+    EXPECT_EQ(mirrored.settled(), alone.settled());
+    EXPECT_NEAR(mirrored.forceVariation(), 3e-8 / 2.0005e-5, 1e-12);
+    EXPECT_TRUE(mirrored.settled());  // 1.5e-3 < 2e-3
+}
+
 TEST(ForceSettling, BadSettingsAreNamed)
 {
     expectInputError([] { ForceSettling(Eigen::VectorXd::Ones(2), 1, 2e-3); }, "window");

@@ -20,6 +20,7 @@ License
 #include "ListListOps.H"
 
 #include "core/Error.hpp"
+#include "model/ShellEnergyModel.hpp"
 #include "surface/GeneralisedForces.hpp"
 #include "surface/ShellSurface.hpp"
 
@@ -31,6 +32,7 @@ License
 #include <cstdio>
 #include <fstream>
 #include <limits>
+#include <sstream>
 #include <string>
 
 namespace sh = ::snapfoam::shell;
@@ -107,6 +109,23 @@ nlohmann::ordered_json jsonOptional(double v)
 nlohmann::ordered_json jsonVector(const Foam::vector& v)
 {
     return {jsonNumber(v.x()), jsonNumber(v.y()), jsonNumber(v.z())};
+}
+
+
+// A list on one line, "(a b c)": OpenFOAM writes a list of more than 10
+// numbers over several lines, which would leave the header's comment
+// (36 coordinates: numbers read as data lines)
+Foam::string oneLine(const Foam::scalarList& values, const int precision)
+{
+    std::ostringstream os;
+    os.precision(precision);
+    os << '(';
+    forAll(values, j)
+    {
+        os << (j ? " " : "") << values[j];
+    }
+    os << ')';
+    return os.str();
 }
 
 
@@ -203,6 +222,41 @@ void Foam::functionObjects::shellForces::readShell(const dictionary& dict)
         FatalIOErrorInFunction(stateDict)
             << "Invalid shell state in " << stateDict.name() << ": "
             << e.what() << nl << exit(FatalIOError);
+    }
+
+    // The convergence test (master only): ForceSettling with the scale of
+    // the coupled solver (apps/shellSimpleFoam: the energy model's
+    // coordinateScale(), the same vector). Building the model costs
+    // 0.002 s at 3 coordinates, 0.4 s at 36 (measured, once per run)
+    if (Pstream::master())
+    {
+        try
+        {
+            const auto t0 = std::chrono::steady_clock::now();
+            const Eigen::VectorXd scale =
+                sh::ShellEnergyModel
+                (
+                    in.parameters, in.kinematics, in.airyOrder
+                ).coordinateScale();
+            scaleSeconds_ = seconds(t0, std::chrono::steady_clock::now());
+            coordinateScale_.setSize(n);
+            for (label j = 0; j < n; ++j)
+            {
+                coordinateScale_[j] = scale[j];
+            }
+            settling_.reset
+            (
+                new sh::ForceSettling(scale, int(window_), tolerance_)
+            );
+        }
+        catch (const sh::InputError& e)
+        {
+            FatalIOErrorInFunction(propsDict)
+                << "shellForces " << name() << ": the convergence test"
+                << " (coordinate scale of the shell model in "
+                << propsDict.name() << "): " << e.what() << nl
+                << exit(FatalIOError);
+        }
     }
 }
 
@@ -448,52 +502,6 @@ Foam::functionObjects::shellForces::evaluate()
 }
 
 
-Foam::scalar Foam::functionObjects::shellForces::windowVariation() const
-{
-    if (label(history_.size()) < window_)
-    {
-        return -1;
-    }
-    const std::size_t n = history_.front().size();
-    std::vector<scalar> lo(history_.front()), hi(history_.front());
-    std::vector<scalar> mean(n, 0.0);
-    for (const std::vector<scalar>& h : history_)
-    {
-        for (std::size_t k = 0; k < n; ++k)
-        {
-            lo[k] = std::min(lo[k], h[k]);
-            hi[k] = std::max(hi[k], h[k]);
-            mean[k] += h[k]/scalar(history_.size());
-        }
-    }
-    // Entry 0 is the drag, 1.. the generalised forces
-    scalar largestF = 0;
-    for (std::size_t k = 1; k < n; ++k)
-    {
-        largestF = std::max(largestF, std::abs(mean[k]));
-    }
-    scalar variation = 0;
-    for (std::size_t k = 0; k < n; ++k)
-    {
-        const scalar range = hi[k] - lo[k];
-        if (range == 0)
-        {
-            continue;
-        }
-        const scalar scale =
-            k == 0
-          ? std::abs(mean[k])
-          : std::max(std::abs(mean[k]), 1e-3*largestF);
-        if (scale == 0)
-        {
-            return GREAT;
-        }
-        variation = std::max(variation, range/scale);
-    }
-    return variation;
-}
-
-
 Foam::scalar Foam::functionObjects::shellForces::initialResidual
 (
     const word& fieldName
@@ -515,7 +523,7 @@ void Foam::functionObjects::shellForces::writeFileHeader(Ostream& os) const
     writeHeaderValue(os, "patches", patchNames_);
     writeHeaderValue(os, "rhoInf", rhoInf_);
     writeHeaderValue(os, "surfaceModel", surfaceModelName_);
-    writeHeaderValue(os, "q", q_);
+    writeHeaderValue(os, "q", oneLine(q_, os.precision()));
     writeHeaderValue
     (
         os,
@@ -539,6 +547,21 @@ void Foam::functionObjects::shellForces::writeFileHeader(Ostream& os) const
     );
     writeHeaderValue(os, "window", window_);
     writeHeaderValue(os, "tolerance", tolerance_);
+    writeHeaderValue
+    (
+        os,
+        "convergence test",
+        string
+        (
+            "drag (max-min)/|mean| and max_ij |(F_i-F_j) o s|/|mean(F) o s|"
+            " over the window, both below tolerance (ForceSettling);"
+            " variation = the larger"
+        )
+    );
+    writeHeaderValue
+    (
+        os, "coordinateScale s", oneLine(coordinateScale_, os.precision())
+    );
     writeCommented(os, "Iteration");
     writeTabbed(os, "drag");
     writeTabbed(os, "lift");
@@ -661,7 +684,15 @@ void Foam::functionObjects::shellForces::writeResult
     };
     r["window"] = window_;
     r["tolerance"] = jsonNumber(tolerance_);
+    r["minIterations"] = minIterations_;
+    r["settlingTest"] =
+        "drag (max-min)/|mean| and scaled force diameter"
+        " max_ij |(F_i-F_j) o s|/|mean(F) o s| over the window, both below"
+        " tolerance (snapfoam::shell::ForceSettling, as apps/shellSimpleFoam)";
+    r["coordinateScale"] = namedValues(coordinateScale_);
     r["windowVariation"] = jsonOptional(e.variation);
+    r["dragVariation"] = jsonOptional(e.dragVariation);
+    r["forceVariation"] = jsonOptional(e.forceVariation);
     r["residualFloor"] = jsonNumber(residualFloor_);
     r["initialResiduals"] =
     {
@@ -674,6 +705,7 @@ void Foam::functionObjects::shellForces::writeResult
     r["timing"] =
     {
         {"projectorSeconds", jsonNumber(projectorSeconds_)},
+        {"coordinateScaleSeconds", jsonNumber(scaleSeconds_)},
         {"fullMappingSeconds", jsonNumber(fullMappingSeconds_)},
         {
             "mappingSecondsPerExecute",
@@ -817,10 +849,13 @@ Foam::functionObjects::shellForces::shellForces
     writeInterval_(1),
     projectorSeconds_(0),
     surface_(),
+    coordinateScale_(),
+    scaleSeconds_(0),
     coupled_(false),
     shellMoved_(false),
     couplingRecord_(),
     executed_(0),
+    settling_(),
     last_(),
     converged_(false),
     reason_(),
@@ -991,10 +1026,18 @@ bool Foam::functionObjects::shellForces::read(const dictionary& dict)
         << "    convergence: window " << window_ << ", tolerance "
         << tolerance_ << ", minIterations " << minIterations_
         << ", residualFloor " << residualFloor_ << ", stopOnConvergence "
-        << stopOnConvergence_ << nl;
+        << stopOnConvergence_ << nl
+        << "    convergence test (ForceSettling, as shellSimpleFoam): drag"
+        << " (max-min)/|mean| and the generalised forces' scaled diameter"
+        << " max_ij |(F_i-F_j) o s|/|mean(F) o s| over the window, both"
+        << " below the tolerance" << nl;
     if (Pstream::master())
     {
-        Info<< "    surface projector built in " << projectorSeconds_ << " s"
+        Info<< "    coordinate scale s "
+            << oneLine(coordinateScale_, IOstream::defaultPrecision())
+            << " (built in "
+            << scaleSeconds_ << " s)" << nl
+            << "    surface projector built in " << projectorSeconds_ << " s"
             << nl;
     }
     Info<< endl;
@@ -1013,22 +1056,23 @@ bool Foam::functionObjects::shellForces::execute()
     word reason;
     if (Pstream::master())
     {
-        std::vector<scalar> h(1 + e.generalised.size());
-        h[0] = e.force.x();
+        Eigen::VectorXd F(e.generalised.size());
         forAll(e.generalised, j)
         {
-            h[1 + j] = e.generalised[j];
+            F[j] = e.generalised[j];
         }
-        history_.push_back(h);
-        while (label(history_.size()) > window_)
-        {
-            history_.pop_front();
-        }
-        e.variation = windowVariation();
+        settling_->add(e.force.x(), F);
+        // A zero mean under a moving window (HUGE_VAL) is reported as GREAT
+        e.dragVariation = min(settling_->dragVariation(), GREAT);
+        e.forceVariation = min(settling_->forceVariation(), GREAT);
+        e.variation =
+            settling_->full()
+          ? max(e.dragVariation, e.forceVariation)
+          : scalar(-1);
 
         if (executed_ >= minIterations_)
         {
-            if (e.variation >= 0 && e.variation < tolerance_)
+            if (settling_->settled())
             {
                 converged = true;
                 reason = "window";
@@ -1052,6 +1096,8 @@ bool Foam::functionObjects::shellForces::execute()
     Pstream::scatter(e.force);
     Pstream::scatter(e.generalised);
     Pstream::scatter(e.variation);
+    Pstream::scatter(e.dragVariation);
+    Pstream::scatter(e.forceVariation);
 
     const bool newlyConverged = converged && !converged_;
     converged_ = converged;
@@ -1071,7 +1117,8 @@ bool Foam::functionObjects::shellForces::execute()
         Log << type() << ' ' << name() << " iteration " << e.iteration
             << ": drag " << e.force.x() << " lift " << e.force.z()
             << " side " << e.force.y() << " F " << e.generalised
-            << " variation " << e.variation << nl;
+            << " variation " << e.variation << " (drag " << e.dragVariation
+            << ", scaled forces " << e.forceVariation << ')' << nl;
     }
 
     if (newlyConverged)
@@ -1131,7 +1178,10 @@ void Foam::functionObjects::shellForces::moveShell(const scalarList& q)
     // Every face again at the next execute(); the window restarts
     shellMoved_ = true;
     cacheChecked_ = false;
-    history_.clear();
+    if (settling_)
+    {
+        settling_->restart();
+    }
     converged_ = false;
     reason_.clear();
 }

@@ -64,15 +64,34 @@ Description
     generalised forces of terms odd in y are zero (the mirrored flow makes
     them cancel). The output says so.
 
-    Convergence: over the last \c window iterations the relative variation
-    (max - min)/|mean| of the drag and of every generalised force is below
-    \c tolerance (for a generalised force the denominator is at least
-    1e-3 of the largest |mean F_k|, so that a force that is zero by
-    symmetry cannot block convergence), after at least \c minIterations
+    Convergence: over the last \c window iterations at the current shape
+    both
+    \verbatim
+        drag    (max - min)/|mean|                              < tolerance
+        forces  max_ij |(F_i - F_j) o s| / |mean(F) o s|          < tolerance
+    \endverbatim
+    with F_i the generalised forces of iteration i and s the coordinates'
+    scale (snapfoam::shell::ShellEnergyModel::coordinateScale(), built
+    once when the shell is read): the scaled diameter of the force vector
+    relative to its scaled mean norm, the test of
+    snapfoam::shell::ForceSettling, which the coupled solver
+    apps/shellSimpleFoam applies too (one meaning of "settled" for a
+    fixed-shape and a coupled solve). After at least \c minIterations
     iterations; or the initial residuals of p and U are both below
-    \c residualFloor. With \c stopOnConvergence the final result is written
-    and the run ends through Time::writeAndEnd(), which also writes the
-    fields of the last iteration.
+    \c residualFloor. With \c stopOnConvergence the final result is
+    written and the run ends through Time::writeAndEnd(), which also
+    writes the fields of the last iteration.
+
+    Why the forces as one scaled vector, not each on its own (the test
+    before): the state responds to a force through its scaled size (F o s
+    is the energy-like load of the coupling iteration), and a force small
+    in that norm moves the state by little however noisy it is relative
+    to itself. With 36 Legendre coordinates the smallest forces still
+    varied by 0.7% of themselves at the iteration cap while the drag was
+    steady to 2e-5, and fixed-shape solves ended unconverged. A force zero
+    by symmetry (mirrorY) is zero in the vector and adds nothing. With one
+    coordinate the two tests are the same; the reported "variation" is the
+    larger of the drag's and the forces' (both in result.json).
 
     Faces off the surface ("unmapped"): a face whose centre is farther than
     \c distanceTolerance from the surface or lands beyond the rim by more
@@ -96,16 +115,20 @@ Description
     - \<startTime\>/shellForces.dat : one line per \c writeInterval
       iterations (and the last one): iteration, drag, lift, side,
       F_j..., faces, outsidePlanform, farFromSurface, maxDistance,
-      unmapped, unmappedForceFraction, relative variation over the
-      window, converged flag (0/1)
+      unmapped, unmappedForceFraction, variation over the window (the
+      larger of the drag's and the scaled forces', above; -1 until the
+      window is full), converged flag (0/1); the header has the
+      coordinate scale
     - result.json : the final result, written when converged and at the
       end of the run (iteration cap): converged, stop reason, iterations,
       drag, lift, side, generalisedForces (names and values, in kinematics
       order), q, surfaceModel, mirrorY, mapping diagnostics (faces,
       outsidePlanform, farFromSurface, unmapped, unmappedFraction,
       maxUnmappedFraction, unmappedForce, unmappedForceFraction,
-      unmappedAbsForceFraction, policy, distances and tolerances), window
-      variation, final initial residuals of p and U, timings. A run that
+      unmappedAbsForceFraction, policy, distances and tolerances), the
+      convergence test (settlingTest, coordinateScale, windowVariation
+      and its parts dragVariation and forceVariation), final initial
+      residuals of p and U, timings. A run that
       did not converge says \c "converged": false; at the iteration cap
       the fields of the last iteration are written as well. Written with
       nlohmann::json (a non-finite number is null), to result.json.tmp
@@ -152,7 +175,7 @@ Usage
         planformTolerance | A face beyond the rim by more is "outside" (m) | no | 1e-4
         maxUnmappedFraction | Largest fraction of faces far or outside, in [0, 1] | no | 1e-3
         window       | Iterations of the convergence window  | yes      |
-        tolerance    | Relative max-min over the window      | yes      |
+        tolerance    | Drag's (max-min)/mean and the forces' scaled diameter/mean norm over the window | yes |
         minIterations | Iterations before convergence is tested | no  | window
         residualFloor | Converged when p and U initial residuals are below it (0: off) | no | 0
         stopOnConvergence | End the run when converged       | yes      |
@@ -199,10 +222,10 @@ SourceFiles
 #include "Switch.H"
 #include "OFstream.H"
 
+#include "coupling/ForceSettling.hpp"
 #include "surface/GeneralisedForces.hpp"
 
 #include <Eigen/Core>
-#include <deque>
 #include <memory>
 #include <string>
 #include <vector>
@@ -244,7 +267,12 @@ public:
         scalar unmappedAbsForceFraction = 0;
         scalar maxDistance = 0;
         scalar rmsDistance = 0;
-        scalar variation = -1;   // -1 until the window is full
+        //- max(dragVariation, forceVariation); -1 until the window is full
+        scalar variation = -1;
+        //- Drag's (max - min)/|mean| over the window (ForceSettling)
+        scalar dragVariation = -1;
+        //- Scaled diameter / scaled mean norm of F over the window
+        scalar forceVariation = -1;
         scalar residualP = -1;
         scalar residualU = -1;
     };
@@ -301,6 +329,12 @@ private:
             //- The surface (kinematics, planform, model), for moveShell
             std::unique_ptr<::snapfoam::shell::ShellSurface> surface_;
 
+            //- The coordinates' scale (ShellEnergyModel::coordinateScale)
+            scalarList coordinateScale_;
+
+            //- Seconds to build it (the energy model; master only)
+            scalar scaleSeconds_;
+
         // Coupling with a moving shell
 
             //- A solver moves the shell: no stop on convergence
@@ -317,8 +351,8 @@ private:
             //- Iterations executed in this run
             label executed_;
 
-            //- Drag and generalised forces over the window (master)
-            std::deque<std::vector<scalar>> history_;
+            //- The convergence test over the window (master only)
+            std::unique_ptr<::snapfoam::shell::ForceSettling> settling_;
 
             //- The latest evaluation
             evaluation last_;
@@ -371,9 +405,6 @@ private:
 
         //- Gather, map and sum; the result on every processor
         evaluation evaluate();
-
-        //- Window variation of drag and F_j (master), -1 until full
-        scalar windowVariation() const;
 
         //- Initial residual of the named field, -1 if not solved
         scalar initialResidual(const word& fieldName) const;

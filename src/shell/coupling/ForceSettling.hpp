@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Have the flow's forces settled at one shape? The test a coupled solver
-// (apps/shellSimpleFoam) applies, beside shellForces' own, before it calls
-// a state consistent: over the last `window` flow iterations at the same
-// shape
+// Have the flow's forces settled at one shape? The test of the shellForces
+// function object (a fixed-shape solve's convergence) and of the coupled
+// solver (apps/shellSimpleFoam, before it calls a state consistent), with
+// the same scale: over the last `window` flow iterations at the same shape
 //   drag      (max - min) / |mean|                          < tolerance, and
 //   forces    max_{i,j} |(F_i - F_j) o scale| / |mean F o scale| < tolerance,
 // F_i the generalised forces of iteration i, `o scale` the product with the
@@ -10,8 +10,8 @@
 // iteration relaxes the load and whose image is the scaled state residual
 // (ShellCouplingIteration::scaledLoadNorm).
 //
-// Why not every force on its own (shellForces' window: each F_k within
-// tolerance of its own mean, floored at 1e-3 of the largest): the residual
+// Why not every force on its own (shellForces' window before: each F_k
+// within tolerance of its own mean, floored at 1e-3 of the largest): the residual
 // sees a force through its scaled size, and a force that is small in that
 // norm moves the state by little however noisy it is relative to itself.
 // With many coordinates (36 Legendre terms) several such forces kept

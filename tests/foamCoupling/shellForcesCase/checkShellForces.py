@@ -7,6 +7,18 @@
 #   checkShellForces.py mirror <half> <full> mirrorY: whole-shell values from the half case
 #   checkShellForces.py mismatch <case>     the mapping failure's result.json (counts, keys)
 #   checkShellForces.py tolerated <case>    unmapped faces below the limit: reported, included
+#   checkShellForces.py legendre <case> <serial>  36 Legendre coordinates on the serial case's
+#                                           shape: converged by the scaled test (5) where the
+#                                           per-force test is not, the same forces as serial
+#
+# The convergence test (5, in every run check) is recomputed here from its
+# definition (ForceSettling, src/shell/coupling/ForceSettling.hpp) on the
+# lines of shellForces.dat: over the last `window` lines the drag's
+# (max - min)/|mean| and the scaled diameter max_ij |(F_i - F_j) o s| /
+# |mean(F) o s| of the generalised forces, s the coordinate scale (for the
+# monomial terms of these cases recomputed too, from its definition in
+# ShellEnergyModel::coordinateScale); converged at a line <=> both below the
+# tolerance (or the residual floor, which the .dat does not show).
 #
 # Sign of F_q1: q1 > 0 curls the shell (centreline angle theta = q1 x turns
 # the tip up and back, towards the oncoming flow). The flow along +x pushes
@@ -21,6 +33,7 @@ import sys
 
 FORCE_TOLERANCE = 1e-8      # shellForces vs forces, same run, relative
 AGREEMENT = 2e-3            # serial vs parallel: the convergence tolerance
+RECOMPUTED = 1e-9           # the variations recomputed from 16-digit .dat lines
 
 
 def fail(message):
@@ -137,8 +150,100 @@ def check_run(case, mirrored=False):
           % (result["convergedBy"], result["iterations"], result["windowVariation"],
              result["tolerance"], result["drag"], result["lift"], result["side"],
              ", ".join("%s %.6g" % (g["name"], g["value"]) for g in result["generalisedForces"])))
-    print("    timing: projector %.3g s, mapping and sums %.3g s per execute"
-          % (result["timing"]["projectorSeconds"], result["timing"]["mappingSecondsPerExecute"]))
+    print("    timing: projector %.3g s, coordinate scale %.3g s, mapping and sums %.3g s per execute"
+          % (result["timing"]["projectorSeconds"], result["timing"]["coordinateScaleSeconds"],
+             result["timing"]["mappingSecondsPerExecute"]))
+    check_convergence(case, rows, result)
+
+
+def monomial_scale(case, names):
+    """coordinateScale of monomial terms c x^a y^b (ShellEnergyModel.cpp): 1 / the
+    largest slope per unit q (w_x at the corner, else w_y, else w / Lx)."""
+    with open(os.path.join(case, "constant", "shellProperties")) as f:
+        text = f.read()
+    number = r"([-+0-9.eE]+)"
+    planform = re.search(r"planform\s*\{\s*Lx\s+" + number + r";\s*Ly\s+" + number + ";", text)
+    Lx, half = float(planform.group(1)), 0.5 * float(planform.group(2))
+    scale = []
+    for name in names:
+        m = re.search(r"\b" + name + r"\s*\{([^}]*)\}", text)
+        entries = dict(re.findall(r"(\w+)\s+([^;\s]+)\s*;", m.group(1)))
+        if "xLegendre" in entries or "yLegendre" in entries:
+            return None     # a Legendre term's scale needs the bending energy
+        a, b, c = int(entries["xPower"]), int(entries["yPower"]), abs(float(entries["coefficient"]))
+        slope = (c * a * Lx ** (a - 1) * half ** b if a > 0
+                 else c * b * half ** (b - 1) if b > 0 else c / Lx)
+        scale.append(1 / slope)
+    return scale
+
+
+def settling(lines, scale):
+    """ForceSettling's two variations over lines [(drag, [F...]), ...]."""
+    drags = [d for d, _ in lines]
+    mean = sum(drags) / len(drags)
+    hi, lo = max(drags), min(drags)
+    drag = 0.0 if hi == lo else (math.inf if mean == 0 else (hi - lo) / abs(mean))
+    scaled = [[f * s for f, s in zip(F, scale)] for _, F in lines]
+    meanF = [sum(col) / len(scaled) for col in zip(*scaled)]
+    diameter = max(math.dist(u, v) for u in scaled for v in scaled)
+    size = math.sqrt(sum(x * x for x in meanF))
+    force = 0.0 if diameter == 0 else (math.inf if size == 0 else diameter / size)
+    return drag, force
+
+
+def check_convergence(case, rows, result):
+    """(5) the convergence test recomputed from the .dat lines (see the top)."""
+    nF = len(result["generalisedForces"])
+    names = [g["name"] for g in result["generalisedForces"]]
+    scale = [s["value"] for s in result["coordinateScale"]]
+    if [s["name"] for s in result["coordinateScale"]] != names or not all(s > 0 for s in scale):
+        fail("coordinateScale " + json.dumps(result["coordinateScale"]))
+    mine = monomial_scale(case, names)
+    if mine is not None and max(abs(a - b) / b for a, b in zip(scale, mine)) > 1e-12:
+        fail("coordinateScale %s, from its definition %s" % (scale, mine))
+    window, tolerance = result["window"], result["tolerance"]
+    its = sorted(rows)
+    if its != list(range(its[0], its[0] + len(its))):
+        fail("shellForces.dat misses iterations (writeInterval 1 expected)")
+    for k, it in enumerate(its):
+        v = rows[it]
+        reported, flag = v[9 + nF], v[10 + nF]
+        if k + 1 < window:
+            if reported != -1 or flag != 0:
+                fail("iteration %d: variation %g, converged %g before the window is full"
+                     % (it, reported, flag))
+            continue
+        lines = [(rows[j][0], rows[j][3:3 + nF]) for j in its[k + 1 - window:k + 1]]
+        drag, force = settling(lines, scale)
+        if abs(reported - max(drag, force)) > RECOMPUTED * max(drag, force, tolerance):
+            fail("iteration %d: variation %.9g, recomputed max(drag %.9g, scaled forces %.9g)"
+                 % (it, reported, drag, force))
+        settled = k + 1 >= result["minIterations"] and max(drag, force) < tolerance
+        if flag == 0 and settled:
+            fail("iteration %d: settled (drag %.3g, scaled forces %.3g < %g) but not converged"
+                 % (it, drag, force, tolerance))
+        if flag == 1 and not settled and result["convergedBy"] != "residuals":
+            fail("iteration %d: converged by %s with drag %.3g, scaled forces %.3g (tolerance %g)"
+                 % (it, result["convergedBy"], drag, force, tolerance))
+    if len(its) < window:
+        fail("%d lines, fewer than the window %d" % (len(its), window))
+    if result["convergedBy"] == "window":
+        if abs(result["dragVariation"] - drag) > RECOMPUTED * tolerance or \
+                abs(result["forceVariation"] - force) > RECOMPUTED * tolerance or \
+                result["windowVariation"] != max(result["dragVariation"], result["forceVariation"]):
+            fail("result.json variations %s, %s, %s; recomputed drag %.9g, forces %.9g"
+                 % (result["windowVariation"], result["dragVariation"], result["forceVariation"],
+                    drag, force))
+    # What the per-force test (before) would have said over the same last window
+    means = [sum(F[j] for _, F in lines) / window for j in range(nF)]
+    largest = max(abs(m) for m in means)
+    per_force = max((max(F[j] for _, F in lines) - min(F[j] for _, F in lines))
+                    / max(abs(means[j]), 1e-3 * largest) for j in range(nF))
+    print("(5) convergence test recomputed on %d lines (scale %s%s): last window drag %.3g, "
+          "scaled forces %.3g (tolerance %g), converged by %s; the per-force test would say %.3g"
+          % (len(its), ", ".join("%.6g" % x for x in scale[:6]) + (", ..." if len(scale) > 6 else ""),
+             ", checked from its definition" if mine is not None else "", drag, force, tolerance,
+             result["convergedBy"], per_force))
 
 
 def compare(a, b):
@@ -216,6 +321,44 @@ def mismatch(case):
                                        m["unmappedAbsForceFraction"], m["maxUnmappedFraction"]))
 
 
+def legendre(case, serial):
+    """(9) 36 coordinates at the serial case's shape (p0_0 is its q1 x^2/2, the rest 0)."""
+    rows, result = shell_forces(case)
+    nF = len(result["generalisedForces"])
+    if nF != 36:
+        fail("%d generalised forces, not 36" % nF)
+    # Every line of the .dat is a comment or a full data line (a list of more than 10 numbers
+    # in the header, q or the scale, once spread over lines)
+    with open(os.path.join(case, "postProcessing", "shellForces", "0", "shellForces.dat")) as f:
+        bad = [l for l in f if not l.startswith("#") and l.strip() and len(l.split()) != 11 + nF + 1]
+    if bad:
+        fail("shellForces.dat: %d lines neither comment nor data, e.g. %r" % (len(bad), bad[0]))
+    if result["convergedBy"] != "window":
+        fail("converged %s by %r: the scaled test did not settle 36 forces" % (result["converged"],
+                                                                                result["convergedBy"]))
+    check_convergence(case, rows, result)
+    window = result["window"]
+    last = [rows[i][3:3 + nF] for i in sorted(rows)[-window:]]
+    means = [sum(F[j] for F in last) / window for j in range(nF)]
+    largest = max(abs(m) for m in means)
+    per_force = max((max(F[j] for F in last) - min(F[j] for F in last)) / max(abs(means[j]), 1e-3 * largest)
+                    for j in range(nF))
+    if not per_force > result["tolerance"]:
+        fail("premise: the per-force test settles too (%.3g < %g): the case no longer tells the tests "
+             "apart" % (per_force, result["tolerance"]))
+    # The same shape, the same faces: the forces of the three-coordinate run
+    _, ref = shell_forces(serial)
+    same = max(abs(result[k] - ref[k]) / abs(ref[k]) for k in ("drag", "lift"))
+    same = max(same, abs(result["generalisedForces"][0]["value"] - ref["generalisedForces"][0]["value"])
+               / abs(ref["generalisedForces"][0]["value"]))
+    if result["iterations"] == ref["iterations"] and same > 1e-9:
+        fail("drag, lift, F_p0_0 differ from the serial run's drag, lift, F_q1 by %.3g" % same)
+    print("(9) 36 Legendre coordinates: converged (window) after %d iterations (serial, 3 terms: %d), "
+          "the per-force test at %.3g there; drag, lift, F_p0_0 = serial's within %.3g; coordinate "
+          "scale built in %.3g s" % (result["iterations"], ref["iterations"], per_force, same,
+                                    result["timing"]["coordinateScaleSeconds"]))
+
+
 def tolerated(case):
     """Unmapped faces below maxUnmappedFraction: included, reported every iteration."""
     rows, result = shell_forces(case)
@@ -255,8 +398,10 @@ if __name__ == "__main__":
         mismatch(sys.argv[2])
     elif len(sys.argv) == 3 and sys.argv[1] == "tolerated":
         tolerated(sys.argv[2])
+    elif len(sys.argv) == 4 and sys.argv[1] == "legendre":
+        legendre(sys.argv[2], sys.argv[3])
     elif len(sys.argv) == 4 and sys.argv[1] == "compare":
         compare(sys.argv[2], sys.argv[3])
     else:
-        fail("usage: checkShellForces.py run <case> | compare <serial> <parallel> | mirror <half> <full> | mismatch <case> | tolerated <case>")
+        fail("usage: checkShellForces.py run <case> | compare <serial> <parallel> | mirror <half> <full> | mismatch <case> | tolerated <case> | legendre <case> <serial>")
     print("OK")
