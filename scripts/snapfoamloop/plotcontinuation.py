@@ -26,6 +26,8 @@ TUNNEL = (("wind tunnel snap-through ~29 m/s", 28.5, 29.5, "tab:purple"),
           ("wind tunnel snap-back 15-17 m/s", 15.0, 17.0, "tab:gray"))
 BRANCH_COLOURS = ("C0", "C1", "C2", "C3", "C5", "C6", "C8", "C9")   # not the bands' colours
 FOLD_MARKERS = {"snapThrough": "^", "snapBack": "v"}                 # others: a diamond
+# Folds that are no event a user sees: marked in grey, not labelled
+NO_EVENT = ("unstableFold", "unresolvedStretch")
 FIXED = ("branch", "point", "lambda", "U")    # the columns before the coordinates
 AFTER = "drag"                                # the first column after them
 
@@ -161,7 +163,7 @@ def plot_continuation(out_dir):
             err = error_bar(fold)
             kind = fold.get("kind", "fold")
             what = {"snapThrough": "snap-through", "snapBack": "snap-back"}.get(kind, kind)
-            colour = "0.55" if kind == "unstableFold" else "k"
+            colour = "0.55" if kind in NO_EVENT else "k"
             ax.errorbar([fold["U"]], [r[key]], xerr=[[err], [err]] if err is not None else None,
                         fmt=FOLD_MARKERS.get(kind, "D"), color=colour, mfc="white", ms=9, mew=2, capsize=5, zorder=5)
             text = f"{what} {fold['U']:.2f}" + (f" ± {err:.2f}" if err is not None else "") + " m/s"
@@ -171,7 +173,7 @@ def plot_continuation(out_dir):
             # of the panel: labels never cover the branches or each other
             # (unless two folds lie within a label's width in U). A fold between
             # unstable stretches is no event a user sees: marked, not labelled.
-            if kind == "unstableFold":
+            if kind in NO_EVENT:
                 if key == "drag":
                     marked["folds"].append({"branch": fold.get("branch"), "kind": kind, "U": fold["U"],
                                             "errorBar": err})
@@ -196,10 +198,11 @@ def plot_continuation(out_dir):
     handles, labels = axes[0].get_legend_handles_labels()
     for kind in sorted({f.get("kind", "fold") for f in folds}, key=lambda k: (k not in FOLD_MARKERS, k)):
         what = {"snapThrough": "snap-through", "snapBack": "snap-back",
-                "unstableFold": "between unstable stretches (no snap)"}.get(kind, kind)
+                "unstableFold": "between unstable stretches (no snap)",
+                "unresolvedStretch": "bounding a stable stretch narrower than its error bar (no snap)"}.get(kind, kind)
         handles.append(Line2D([], [], marker=FOLD_MARKERS.get(kind, "D"), ls="", mfc="white", mew=2,
-                              color="0.55" if kind == "unstableFold" else "k"))
-        labels.append(f"fold {what} (± error bar)" if kind == "unstableFold" else f"{what} fold (± error bar)")
+                              color="0.55" if kind in NO_EVENT else "k"))
+        labels.append(f"fold {what} (± error bar)" if kind in NO_EVENT else f"{what} fold (± error bar)")
     fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 3), fontsize=10, frameon=False)
     bist = summary.get("bistableInterval_m_s")
     extra = f", bistable {bist[0]:.2f}-{bist[1]:.2f} m/s" if isinstance(bist, list) and len(bist) == 2 else ""

@@ -445,3 +445,65 @@ TEST(AeroBranchesCsv, MarginToTheFoldOnTheStableStretch)
     for (int i = 0; i < 3; ++i) EXPECT_NEAR(std::stod(margins[i]), expected[i], 1e-12) << i;
     for (int i = 3; i < 10; ++i) EXPECT_EQ(margins[i], "") << i;
 }
+
+namespace {
+
+// One branch of seven points, stable at points 3 and 4 only, with folds in
+// segments 2 (a lambda minimum) and 4 (a maximum): a stable stretch between
+// two folds whose velocities differ by `width`.
+AeroelasticStudyResult slivered(double width, double modelError)
+{
+    AeroelasticStudyResult r;
+    AeroBranch b;
+    b.id = 0;
+    const double U[] = {20.0, 21.0, 21.5, 21.5 + 0.5 * width, 21.5 + width, 21.0, 20.0};
+    for (int i = 0; i < 7; ++i) {
+        AeroBranchPoint p;
+        p.q = Eigen::VectorXd::Constant(3, i);
+        p.velocity = U[i];
+        p.stable = i == 3 || i == 4;
+        b.points.push_back(p);
+    }
+    r.branches.push_back(b);
+    for (int segment : {2, 4}) {
+        AeroFold f;
+        f.branch = 0;
+        f.segment = segment;
+        f.point = b.points[static_cast<std::size_t>(segment)];
+        f.point.velocity = segment == 2 ? 21.5 : 21.5 + width;
+        f.loadMaximum = segment == 4;
+        f.stableBranchEnds = true;
+        f.kind = f.loadMaximum ? "snapThrough" : "snapBack";
+        f.error.model = modelError;
+        f.error.noise = 0.01;
+        f.error.mesh = 5.0;  // moves both folds alike: not part of the resolution
+        r.folds.push_back(f);
+    }
+    return r;
+}
+
+}  // namespace
+
+TEST(AeroelasticStudy, AStableStretchNarrowerThanItsFoldsErrorBarsIsNoSnap)
+{
+    AeroelasticStudyResult narrow = slivered(0.003, 0.14);
+    markUnresolvedStretches(narrow);
+    for (const auto& f : narrow.folds) EXPECT_EQ(f.kind, "unresolvedStretch");
+    // the stretch's stable segments (points 3 -> 4) are listed
+    ASSERT_FALSE(narrow.unresolvedStretchPoints.empty());
+    EXPECT_NE(std::find(narrow.unresolvedStretchPoints.begin(), narrow.unresolvedStretchPoints.end(),
+                        std::make_pair(0, 4)),
+              narrow.unresolvedStretchPoints.end());
+    // Wider than the two folds' model and noise bars (2 x 0.14): two snaps,
+    // however large the mesh part of the bars.
+    AeroelasticStudyResult wide = slivered(0.4, 0.14);
+    markUnresolvedStretches(wide);
+    EXPECT_EQ(wide.folds[0].kind, "snapBack");
+    EXPECT_EQ(wide.folds[1].kind, "snapThrough");
+    EXPECT_TRUE(wide.unresolvedStretchPoints.empty());
+    // The same narrow stretch with a model good to 1e-3 m/s is resolved.
+    AeroelasticStudyResult sharp = slivered(0.003, 1e-4);
+    for (auto& f : sharp.folds) f.error.noise = 1e-4;
+    markUnresolvedStretches(sharp);
+    EXPECT_EQ(sharp.folds[1].kind, "snapThrough");
+}

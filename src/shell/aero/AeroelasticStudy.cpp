@@ -539,9 +539,43 @@ void locateFrozenLoadLimits(AeroelasticStudyResult& r, const Study& study)
 // points next to it (one on each side) tell. The landing state is a stable
 // state of another stretch at the fold's velocity; the bistable intervals are
 // where two or more stable stretches cover a velocity.
+}  // namespace
+
+// Two folds of one branch that bound a stable stretch narrower in velocity
+// than the model can resolve (the width below the sum of the two folds'
+// model and noise error bars; the mesh bias moves both alike and is left
+// out): whether that stretch exists at all is within the model's error, so
+// neither fold is a snap a user would see. Both become "unresolvedStretch",
+// and the stretch takes no part in landings or bistable intervals. (The
+// 36-coordinate ansatz's unloaded saddle branch has one: stable between
+// 21.642 and 21.645 m/s with a stiffness eigenvalue 3% of the curled
+// state's, against fold error bars of 0.14 m/s.)
+void markUnresolvedStretches(AeroelasticStudyResult& r)
+{
+    const auto resolution = [](const AeroFold& f) { return std::hypot(f.error.model, f.error.noise); };
+    for (std::size_t i = 0; i < r.folds.size(); ++i)
+        for (std::size_t j = 0; j < r.folds.size(); ++j) {
+            AeroFold &a = r.folds[i], &b = r.folds[j];
+            if (i == j || a.branch != b.branch || a.segment >= b.segment || !a.stableBranchEnds || !b.stableBranchEnds)
+                continue;
+            const AeroBranch& br = r.branches[static_cast<std::size_t>(a.branch)];
+            // Stable from just after a to just before b, with no fold between.
+            bool between = true;
+            for (const auto& f : r.folds)
+                between = between && !(f.branch == a.branch && f.segment > a.segment && f.segment < b.segment);
+            for (int k = a.segment + 1; between && k <= b.segment; ++k)
+                between = br.points[static_cast<std::size_t>(k)].stable;
+            if (!between) continue;
+            if (std::abs(a.point.velocity - b.point.velocity) >= resolution(a) + resolution(b)) continue;
+            a.kind = b.kind = "unresolvedStretch";
+            for (int k = a.segment + 1; k <= b.segment; ++k) r.unresolvedStretchPoints.push_back({a.branch, k});
+        }
+}
+
+namespace {
+
 void classifyFolds(AeroelasticStudyResult& r, const Study& study, const AeroelasticStudyOptions& options)
 {
-    const auto stretches = stableStretches(r);
     for (auto& f : r.folds) {
         const AeroBranch& br = r.branches[static_cast<std::size_t>(f.branch)];
         // A stable branch ends here when one side of the fold is stable up to
@@ -561,7 +595,20 @@ void classifyFolds(AeroelasticStudyResult& r, const Study& study, const Aeroelas
             if (p.complexPair) f.complexPairBeforeFold = true;
         }
         f.kind = !f.stableBranchEnds ? "unstableFold" : f.loadMaximum ? "snapThrough" : "snapBack";
-        if (!f.stableBranchEnds) continue;
+    }
+    markUnresolvedStretches(r);
+    // The stretches a shell can rest on: not those the model cannot resolve.
+    std::vector<StableStretch> stretches;
+    for (const auto& s : stableStretches(r)) {
+        const auto& points = r.branches[static_cast<std::size_t>(s.branch)].points;
+        const int k = static_cast<int>(s.b - points.data());
+        const std::pair<int, int> key{s.branch, k};
+        if (std::find(r.unresolvedStretchPoints.begin(), r.unresolvedStretchPoints.end(), key)
+            == r.unresolvedStretchPoints.end())
+            stretches.push_back(s);
+    }
+    for (auto& f : r.folds) {
+        if (!f.stableBranchEnds || f.kind == "unresolvedStretch") continue;
         const double U = f.point.velocity;
         double nearest = 1e300;
         for (const auto& s : stretches) {

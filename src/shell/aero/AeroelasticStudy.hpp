@@ -136,7 +136,9 @@ struct AeroFold {
     AeroBranchPoint point;
     bool loadMaximum = false;        ///< lambda peaks: the branch ends when loading (snap-through)
     /// snapThrough (a stable branch ends at a lambda maximum), snapBack (at a
-    /// lambda minimum), or unstableFold (both sides unstable: no physical event)
+    /// lambda minimum), unstableFold (both sides unstable: no physical event),
+    /// or unresolvedStretch (one of two folds bounding a stable stretch
+    /// narrower than their model and noise error bars: not resolved, no event)
     std::string kind;
     bool stableBranchEnds = false;
     int segment = 0;  ///< the fold lies between branch points segment and segment + 1
@@ -207,6 +209,9 @@ struct AeroelasticStudyResult {
     std::string unloadedMethod;
     std::vector<AeroBranch> branches;
     std::vector<AeroFold> folds;
+    /// (branch, point) of the points ending a stable segment that lies in a
+    /// stretch the model cannot resolve (between two unresolvedStretch folds)
+    std::vector<std::pair<int, int>> unresolvedStretchPoints;
     std::vector<AeroRequest> requests;         ///< the solves still needed
     std::vector<AeroVerification> verifications;
     std::vector<AeroSolveResidual> solveResiduals;  ///< one per stored solve
@@ -247,6 +252,13 @@ AeroelasticStudyResult runAeroelasticStudy(const ShellEnergyModel& model, const 
 /// computed and added (so the caller can store them for the next round).
 AeroelasticStudyResult runAeroelasticStudy(const ShellEnergyModel& model, const std::vector<AerodynamicSample>& samples,
                                            const AeroelasticStudyOptions& options, AeroShellStates& states);
+
+/// Marks as "unresolvedStretch" the two folds of a branch (with their kinds,
+/// stableBranchEnds, segments and error bars set) that bound a stable stretch
+/// narrower in velocity than the sum of their model and noise error bars, and
+/// lists that stretch's points in r.unresolvedStretchPoints. Part of every
+/// study's fold classification; public for its tests.
+void markUnresolvedStretches(AeroelasticStudyResult& r);
 
 /// branches.csv: branch,point,lambda,U,<coordinates>,drag,lift,dragSd,liftSd,
 /// tipRotation_deg,stable,smallestRealPart,complexPair,modelError,

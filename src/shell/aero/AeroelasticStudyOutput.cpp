@@ -39,7 +39,7 @@ void writeAeroBranchesCsv(const std::string& path, const ShellEnergyModel& model
         std::vector<double> margin(b.points.size(), std::numeric_limits<double>::quiet_NaN());
         const auto n = static_cast<int>(b.points.size());
         for (const auto& f : r.folds) {
-            if (f.branch != b.id || f.kind == "unstableFold") continue;
+            if (f.branch != b.id || f.kind == "unstableFold" || f.kind == "unresolvedStretch") continue;
             const double sign = f.kind == "snapThrough" ? 1.0 : -1.0;
             for (int i = f.segment; i >= 0 && i < n && b.points[i].stable; --i)
                 margin[i] = sign * (f.point.velocity - b.points[i].velocity);
