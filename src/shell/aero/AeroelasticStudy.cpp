@@ -875,34 +875,49 @@ AeroelasticStudyResult runAeroelasticStudy(const ShellEnergyModel& model, const 
     lap("barrier");
     // Verification, once the branches are sampled.
     const bool sampled = out.requests.empty();
-    struct Target { std::string what; AeroBranchPoint p; AeroFold* fold; };
+    // A fold is verified by a solve at its own shape; a branch by a solve
+    // anywhere in each of verifyPointsPerBranch equal parts of its eligible
+    // points (a branch is traced afresh every round and its points move along
+    // it: a solve asked for at one round's middle point still verifies that
+    // part of the branch at the next).
+    struct Target { std::string what; AeroBranchPoint p; AeroFold* fold; std::vector<const AeroBranchPoint*> part; };
     std::vector<Target> targets;
     for (std::size_t k = 0; k < out.folds.size(); ++k)
-        targets.push_back({"fold " + std::to_string(k), out.folds[k].point, &out.folds[k]});
+        targets.push_back({"fold " + std::to_string(k), out.folds[k].point, &out.folds[k], {&out.folds[k].point}});
     for (const auto& b : out.branches) {
         std::vector<const AeroBranchPoint*> eligible;
         for (const auto& p : b.points)
             if (p.velocity >= options.solveVelocityMin && study.trusted(p.q, p.lambda)) eligible.push_back(&p);
-        const int n = std::min<int>(options.verifyPointsPerBranch, static_cast<int>(eligible.size()));
+        const std::size_t m = eligible.size();
+        const int n = std::min<int>(options.verifyPointsPerBranch, static_cast<int>(m));
         for (int i = 0; i < n; ++i) {
-            const std::size_t index = (eligible.size() * (2 * i + 1)) / (2 * n);
-            targets.push_back({"branch " + std::to_string(b.id) + " point " + std::to_string(index), *eligible[index], nullptr});
+            const std::size_t index = (m * (2 * i + 1)) / (2 * n);
+            const auto lo = eligible.begin() + static_cast<std::ptrdiff_t>(m * i / n);
+            const auto hi = eligible.begin() + static_cast<std::ptrdiff_t>(m * (i + 1) / n);
+            targets.push_back({"branch " + std::to_string(b.id) + " point " + std::to_string(index)
+                                   + " (part " + std::to_string(i + 1) + " of " + std::to_string(n) + ")",
+                               *eligible[index], nullptr, std::vector<const AeroBranchPoint*>(lo, hi)});
         }
     }
     for (const auto& t : targets) {
         // A solve verifies a point when it is at that shape and velocity: within
-        // verifyMatchDistance (scaled) and 1% in U, and for a fold also within
-        // the fold's error bar (a fold that moved by more than its bar since the
-        // solve was asked is not verified by it).
-        double window = std::max(0.01 * t.p.velocity, 0.02);
-        if (t.fold) window = std::min(window, std::max(t.fold->error.total, 0.02));
+        // verifyMatchDistance (in the model's shape metric) and 1% in U, and for
+        // a fold also within the fold's error bar (a fold that moved by more
+        // than its bar since the solve was asked is not verified by it).
+        const auto windowAt = [&](const AeroBranchPoint& p) {
+            const double w = std::max(0.01 * p.velocity, 0.02);
+            return t.fold ? std::min(w, std::max(t.fold->error.total, 0.02)) : w;
+        };
+        const double window = windowAt(t.p);
         const AerodynamicSample* best = nullptr;
         double bestDistance = 1e300;
         for (const auto& s : samples) {
             if (s.kind != "verify") continue;
-            if (std::abs(s.velocity - t.p.velocity) > window) continue;
-            const double d = (s.q - t.p.q).cwiseQuotient(scale).norm();
-            if (d < bestDistance) { bestDistance = d; best = &s; }
+            for (const AeroBranchPoint* p : t.part) {
+                if (std::abs(s.velocity - p->velocity) > windowAt(*p)) continue;
+                const double d = aero.metric().distance(s.q, p->q);
+                if (d < bestDistance) { bestDistance = d; best = &s; }
+            }
         }
         if (best && bestDistance <= options.verifyMatchDistance) {
             AeroVerification v;
