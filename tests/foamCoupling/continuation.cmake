@@ -88,6 +88,17 @@ set_tests_properties(foamCoupling.continuation.aileronStore PROPERTIES
     ENVIRONMENT "${SNAPFOAM_FOAM_TEST_ENVIRONMENT};PWD=${CMAKE_CURRENT_BINARY_DIR}"
     TIMEOUT 300 FIXTURES_REQUIRED continuationTool)
 
+# The converged ansatz's measured solves (tests/foamCoupling/ansatz36Store, the finished
+# 36-coordinate study of docs/results.md section 5): no CFD, about a minute (N = 36).
+add_test(NAME foamCoupling.continuation.ansatz36Store
+    COMMAND ${SNAPFOAM_LOOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/ansatz36Store/ansatz36StoreTest.py
+            --work ${CMAKE_CURRENT_BINARY_DIR}/continuation/ansatz36Store
+            --apps $<TARGET_FILE_DIR:shellContinuation>
+            --lib $<TARGET_FILE_DIR:snapfoamFoamCoupling>)
+set_tests_properties(foamCoupling.continuation.ansatz36Store PROPERTIES
+    ENVIRONMENT "${SNAPFOAM_FOAM_TEST_ENVIRONMENT};PWD=${CMAKE_CURRENT_BINARY_DIR}"
+    TIMEOUT 600 FIXTURES_REQUIRED continuationTool)
+
 # The diagram's stable states checked by the coupled solver (scripts/coupledVerification.py,
 # apps/shellSimpleFoam) on the snap test case's stored diagram: 4 coupled solves of 14k cells.
 add_test(NAME foamCoupling.continuation.coupledVerification
