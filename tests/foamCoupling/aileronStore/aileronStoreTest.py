@@ -4,13 +4,13 @@
 
 solves.json here is the store of the continuation study of docs/results.md
 section 5 (scripts/continuationStudy.py on cases/aileron, coarse mesh, 27 flow
-solves of 2026-12-16). On a copy of cases/aileron with this store the tool
-must: ask for no solve (the store covers every branch up to Umax, and a
-change of the study that needs new solves fails here, saying which) and find
-the diagram complete or incomplete only for unexplored seeds: the
-exploration budget (maxExploreSamples) is spent and exactly
-UNEXPLORED_SEEDS frozen-direction equilibria of stored solves are left
-(a change of that number fails here); trace one branch from the unloaded state to Umax, stable
+solves of 2026-12-16, and 7 more explore solves of 2026-12-17 that explored
+the frozen-direction seeds the first 27 had left, and the seeds of those). On
+a copy of cases/aileron with this store the tool must: ask for no solve (the
+store covers every branch up to Umax, and a change of the study that needs new
+solves fails here, saying which) and find the diagram complete or incomplete
+only for unexplored seeds: exactly UNEXPLORED_SEEDS frozen-direction
+equilibria of stored solves are left (a change of that number fails here); trace one branch from the unloaded state to Umax, stable
 (no eigenvalue of K with a non-positive real part) and fold-free; pass every
 verification (coupled residual of the direct solves below verifyTolerance);
 find the opened tip-load states not held by the flow (misalignment above
@@ -33,9 +33,11 @@ import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 CASE = os.path.join(HERE, "..", "..", "..", "cases", "aileron")
-# The seeds the 27 stored solves leave unexplored once the exploration budget is
-# spent (docs/results.md section 5: frozen-direction equilibria at 42-48 m/s)
-UNEXPLORED_SEEDS = 4
+# The seeds the 34 stored solves leave unexplored (docs/results.md section 5: the 27
+# of 2026-12-16 left 4, at 42-48 m/s; exploring them and the 2 their solves gave
+# left none)
+UNEXPLORED_SEEDS = 0
+STORED_SOLVES = 34
 
 
 class Failure(Exception):
@@ -91,7 +93,7 @@ def main():
                                         all("unexplored" in w for w in requests["incomplete"])),
           f"the stored solves no longer cover the diagram: the tool asks for {requests['requests'][:3]}, "
           f"incomplete: {requests.get('incomplete')}")
-    check(folds["flowSolves"] == 27, f"{folds['flowSolves']} solves read, the store has 27")
+    check(folds["flowSolves"] == STORED_SOLVES, f"{folds['flowSolves']} solves read, the store has {STORED_SOLVES}")
     # The unexplored seeds: each an equilibrium of a stored solve's load frozen in
     # direction (named by its id), within the study's velocities, left only because
     # the exploration budget is spent; their number is the one the reasons give.
@@ -131,9 +133,13 @@ def main():
     check(len(folds["verifications"]) == 3 and all(v["passed"] for v in folds["verifications"]),
           f"verifications: {folds['verifications']}")
     opened = [s for s in folds["solves"] if s["kind"] == "explore"]
-    check(len(opened) == budget, f"{len(opened)} explore solves, maxExploreSamples {budget}: the seeds are "
-                                 "unexplored only once the budget is spent")
-    check(all(s["misalignment"] > 0.3 for s in opened), f"an explored shape the flow holds: {opened}")
+    check(len(opened) >= budget if seeds else len(opened) <= budget,
+          f"{len(opened)} explore solves, maxExploreSamples {budget}: seeds are left unexplored only once the "
+          "budget is spent, and no more than it is solved")
+    # Not held: at the best velocity at least a fifth of the elastic force is left
+    # unbalanced (the closest, two deeply curled frozen-direction equilibria at
+    # 58-59 m/s, leave 24-26%; a verified equilibrium leaves below verifyTolerance)
+    check(all(s["misalignment"] > 0.2 for s in opened), f"an explored shape the flow holds: {opened}")
     check(abs(folds["scalingDifference"] - 0.00254) < 1e-4, f"U^2 scaling {folds['scalingDifference']}")
     study_wall = time.time() - t0
 
