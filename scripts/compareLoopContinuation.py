@@ -16,13 +16,16 @@ Usage:
       a reference bracket (a fine loop's) each fold is held against.
   compareLoopContinuation.py cost TEMPLATE --work DIR --apps DIR [--lib DIR]
                              [--umax U] [--step H] [--np N] [--out FILE]
+                             [--schemes movingMesh fixedPoint ...]
       In fresh copies of the case TEMPLATE under DIR: the continuation study
       (scripts/continuationStudy.py, system/continuation as it is) and then
-      the consistent velocity loop (scripts/velocityLoop.py, scheme
-      movingMesh, schedule uniform, 0 -> umax -> 0 in steps of H; umax
-      defaults to the continuation's Umax), one after the other in this one
-      run; writes FILE (json): the flow solves, flow iterations and wall
-      time of each and their ratios. Exit 1 when either run fails.
+      the consistent velocity loop of each scheme (scripts/velocityLoop.py,
+      schedule uniform, 0 -> umax -> 0 in steps of H; umax defaults to the
+      continuation's Umax; schemes default to movingMesh), one after the
+      other in this one run; writes FILE (json) after each run: the flow
+      solves, flow iterations and wall time of each and their ratios
+      ("loops" by scheme; "loop" and "ratio" are the first scheme's). Exit 1
+      when any run fails.
 
 What the comparison does. The continuation's branches (branches.csv) are
 cut at every change of stability into stretches; a loop state (U, q) is put
@@ -634,6 +637,31 @@ def run(args, cwd, env, log):
     return p.returncode, time.time() - t0
 
 
+def loop_record(case):
+    """The cost of a finished (or stopped) velocity loop in CASE."""
+    loop_dir = os.path.join(case, "postProcessing", "loop")
+    path = os.path.join(loop_dir, "loop.json")
+    rec = json.load(open(path)) if os.path.isfile(path) else {}
+    iters = 0
+    if os.path.isfile(os.path.join(loop_dir, "solves.csv")):
+        _, srows = read_csv(os.path.join(loop_dir, "solves.csv"))
+        iters = sum(int(_f(r.get("iterations")) or 0) for r in srows)
+    return {"finished": rec.get("finished"), "flowSolves": rec.get("flowSolves"), "flowIterations": iters,
+            "stepsWall_s": rec.get("wall_s"), "steps": rec.get("steps"),
+            "snapThroughBracket_m_s": rec.get("snapThroughBracket"),
+            "snapBackBracket_m_s": rec.get("snapBackBracket")}
+
+
+def cost_ratio(c, lp):
+    if not (c.get("flowSolves") and lp.get("flowSolves")):
+        return None
+    return {"flowSolves": c["flowSolves"] / lp["flowSolves"],
+            "flowIterations": c["flowIterations"] / lp["flowIterations"] if lp["flowIterations"] else None,
+            "wall": c["wall_s"] / lp["wall_s"] if lp["wall_s"] else None,
+            "acceptance": "at most 1/4 of the consistent loop's CFD solves",
+            "meets": c["flowSolves"] <= 0.25 * lp["flowSolves"]}
+
+
 def main_cost(argv):
     p = argparse.ArgumentParser(description="continuation and consistent loop: CFD cost side by side")
     p.add_argument("template")
@@ -643,6 +671,8 @@ def main_cost(argv):
     p.add_argument("--umax", type=float, help="the loop's top velocity (default: system/continuation's Umax)")
     p.add_argument("--step", type=float, required=True, help="the loop's uniform step (m/s)")
     p.add_argument("--np", type=int, default=1)
+    p.add_argument("--schemes", nargs="+", default=["movingMesh"], choices=["movingMesh", "fixedPoint"],
+                   help="the consistent loops to run, in this order (default: movingMesh)")
     p.add_argument("--out", required=True)
     a = p.parse_args(argv)
     env = dict(os.environ)
@@ -653,7 +683,7 @@ def main_cost(argv):
     work = os.path.abspath(a.work)
     template = os.path.abspath(a.template)
     cases = {}
-    for name in ("continuation", "loop"):
+    for name in ["continuation"] + ["loop-" + s for s in a.schemes]:
         c = os.path.join(work, name, os.path.basename(template))
         if os.path.isdir(os.path.dirname(c)):
             shutil.rmtree(os.path.dirname(c))
@@ -662,58 +692,59 @@ def main_cost(argv):
         cases[name] = c
     try:
         umax = a.umax if a.umax is not None else float(read_entry(os.path.join(template, "system", "continuation"), "Umax"))
-        vl = os.path.join(cases["loop"], "system", "velocityLoop")
-        for key, value in (("scheme", "movingMesh"), ("schedule", "uniform"), ("Umax", repr(umax)),
-                           ("step", repr(a.step)), ("fineStep", repr(a.step)), ("np", str(a.np))):
-            edit_entry(vl, key, value)
+        for scheme in a.schemes:
+            vl = os.path.join(cases["loop-" + scheme], "system", "velocityLoop")
+            for key, value in (("scheme", scheme), ("schedule", "uniform"), ("Umax", repr(umax)),
+                               ("step", repr(a.step)), ("fineStep", repr(a.step)), ("np", str(a.np))):
+                edit_entry(vl, key, value)
         edit_entry(os.path.join(cases["continuation"], "system", "continuation"), "np", str(a.np))
     except InputError as e:
         print(f"compareLoopContinuation cost: {e}", file=sys.stderr)
         return 2
     apps = os.path.abspath(a.apps)
     out = {"template": template, "apps": apps, "np": a.np,
-           "loopSettings": {"scheme": "movingMesh", "schedule": "uniform", "Umax_m_s": umax, "step_m_s": a.step}}
+           "loopSettings": {"schemes": a.schemes, "schedule": "uniform", "Umax_m_s": umax, "step_m_s": a.step},
+           "loops": {}}
+
+    def write():
+        with open(a.out, "w") as f:
+            json.dump(out, f, indent=1)
+            f.write("\n")
+
     rc, wall = run([PYTHON, os.path.join(HERE, "continuationStudy.py"), cases["continuation"], "--apps", apps],
                    cases["continuation"], env, os.path.join(work, "continuation.log"))
     folds_path = os.path.join(cases["continuation"], "postProcessing", "continuation", "folds.json")
     folds = json.load(open(folds_path)) if os.path.isfile(folds_path) else {}
     store_path = os.path.join(cases["continuation"], "postProcessing", "aeroStore", "solves.json")
     samples = json.load(open(store_path))["samples"] if os.path.isfile(store_path) else []
+    kinds = {}
+    for s in samples:
+        kinds[s.get("kind")] = kinds.get(s.get("kind"), 0) + 1
     out["continuation"] = {
         "exit": rc, "wall_s": round(wall, 1), "complete": folds.get("complete"),
         "flowSolves": (folds.get("cost") or {}).get("flowSolves", folds.get("flowSolves")),
-        "storedSamples": len(samples),
+        "storedSamples": len(samples), "solvesByKind": kinds,
+        "verifiedByKind": {k: sum(1 for v in folds.get("verifications") or [] if v.get("sampleKind") == k)
+                           for k in {v.get("sampleKind") for v in folds.get("verifications") or []}},
         "flowIterations": sum(int(s.get("iterations") or 0) for s in samples),
         "flowSolveWall_s": (folds.get("cost") or {}).get("flowSolveWall_s"),
         "U_range_m_s": [0, umax], "snapThrough_m_s": folds.get("snapThrough_m_s"),
         "snapBack_m_s": folds.get("snapBack_m_s"), "branches": len(folds.get("branches") or [])}
-    rc2, wall2 = run([PYTHON, os.path.join(HERE, "velocityLoop.py"), cases["loop"], "--apps", apps],
-                     cases["loop"], env, os.path.join(work, "loop.log"))
-    loop_dir = os.path.join(cases["loop"], "postProcessing", "loop")
-    rec = json.load(open(os.path.join(loop_dir, "loop.json"))) if os.path.isfile(os.path.join(loop_dir, "loop.json")) else {}
-    iters = 0
-    if os.path.isfile(os.path.join(loop_dir, "solves.csv")):
-        _, srows = read_csv(os.path.join(loop_dir, "solves.csv"))
-        iters = sum(int(_f(r.get("iterations")) or 0) for r in srows)
-    out["loop"] = {"exit": rc2, "wall_s": round(wall2, 1), "finished": rec.get("finished"),
-                   "flowSolves": rec.get("flowSolves"), "flowIterations": iters, "stepsWall_s": rec.get("wall_s"),
-                   "steps": rec.get("steps"), "snapThroughBracket_m_s": rec.get("snapThroughBracket"),
-                   "snapBackBracket_m_s": rec.get("snapBackBracket")}
-    c, lp = out["continuation"], out["loop"]
-    if c["flowSolves"] and lp["flowSolves"]:
-        out["ratio"] = {"flowSolves": c["flowSolves"] / lp["flowSolves"],
-                        "flowIterations": c["flowIterations"] / lp["flowIterations"] if lp["flowIterations"] else None,
-                        "wall": c["wall_s"] / lp["wall_s"] if lp["wall_s"] else None,
-                        "acceptance": "at most 1/4 of the consistent loop's CFD solves",
-                        "meets": c["flowSolves"] <= 0.25 * lp["flowSolves"]}
-    with open(a.out, "w") as f:
-        json.dump(out, f, indent=1)
-        f.write("\n")
+    write()
+    ok = rc in (0, 3)   # continuationStudy.py's 3: finished but incomplete; its cost is measured all the same
+    for scheme in a.schemes:
+        case = cases["loop-" + scheme]
+        rc2, wall2 = run([PYTHON, os.path.join(HERE, "velocityLoop.py"), case, "--apps", apps],
+                         case, env, os.path.join(work, f"loop-{scheme}.log"))
+        out["loops"][scheme] = dict(exit=rc2, wall_s=round(wall2, 1), **loop_record(case))
+        out["loops"][scheme]["ratio"] = cost_ratio(out["continuation"], out["loops"][scheme])
+        ok = ok and rc2 == 0
+        write()
+    first = out["loops"][a.schemes[0]]
+    out["loop"], out["ratio"] = first, first["ratio"]
+    write()
     print(json.dumps(out, indent=1))
-    # continuationStudy.py's 3 is a finished but incomplete diagram (unexplored
-    # seeds, a failed verification): its cost is measured all the same
-    return 0 if rc in (0, 3) and rc2 == 0 else 1
-
+    return 0 if ok else 1
 
 if __name__ == "__main__":
     argv = sys.argv[1:]

@@ -18,6 +18,8 @@
 
 #include <gtest/gtest.h>
 
+#include <map>
+
 #include <Eigen/Dense>
 #include <cfenv>
 #include <cmath>
@@ -345,8 +347,14 @@ TEST(AeroelasticStudyAnyN, IncompleteWithUnexploredSeedsOrFailedVerification)
     strict.verifyTolerance = 1e-9;  // below any solve's residual (the model's error)
     const auto failed = runAeroelasticStudy(o.model, samples, strict, states);
     EXPECT_FALSE(failed.complete);
-    EXPECT_EQ(failed.failedVerifications.size(), done.verifications.size());
-    EXPECT_TRUE(failed.requests.empty()) << "a failed verification is reported, not asked again";
+    std::size_t byVerify = 0;  // extend solves that verified a target are not counted failed (next test)
+    for (const auto& v : done.verifications) byVerify += v.sampleKind == "verify";
+    ASSERT_GT(byVerify, 0u);
+    EXPECT_EQ(failed.failedVerifications.size(), byVerify);
+    for (const auto& r : failed.requests)
+        EXPECT_EQ(r.kind, "verify") << "a failed verification is reported, not asked again; only the targets an "
+                                       "extend solve had verified are asked";
+    EXPECT_EQ(failed.requests.size(), done.verifications.size() - byVerify);
 
     AeroelasticStudyOptions far = o.options;
     far.verifyMatchDistance = 1e-14;  // no verify solve is at its target any more
@@ -369,6 +377,52 @@ TEST(AeroelasticStudyAnyN, IncompleteWithUnexploredSeedsOrFailedVerification)
     bool named = false;
     for (const auto& why : r.incomplete) named = named || why.find("unexplored") != std::string::npos;
     EXPECT_TRUE(named);
+}
+
+// Any stored solve at a target verifies it when it meets the tolerance: the
+// same solves relabelled "extend" verify the same targets; a verify solve that
+// fails still decides its target; a failing extend solve is not counted for
+// or against a target (it is asked again as a verify solve).
+TEST(AeroelasticStudyAnyN, StoredSolvesOfAnyKindVerifyTheirTargets)
+{
+    const Oracle o = softRoot();
+    std::vector<AerodynamicSample> samples;
+    AeroShellStates states = computeAeroShellStates(o.model);
+    const AeroelasticStudyResult done = o.run(samples, states, 120);
+    ASSERT_TRUE(done.complete) << summariseAeroelasticStudy(done);
+    std::map<std::string, std::string> kindOf;
+    for (const auto& s : samples) kindOf[s.id] = s.kind;
+    int byVerify = 0;
+    for (const auto& v : done.verifications) {
+        EXPECT_EQ(v.sampleKind, kindOf[v.sample]) << v.target;
+        byVerify += v.sampleKind == "verify";
+    }
+    ASSERT_GT(byVerify, 0) << "the oracle study asks at least one verify solve";
+
+    std::vector<AerodynamicSample> relabelled = samples;
+    for (auto& s : relabelled)
+        if (s.kind == "verify") s.kind = "extend";
+    const auto reused = runAeroelasticStudy(o.model, relabelled, o.options, states);
+    EXPECT_TRUE(reused.complete) << summariseAeroelasticStudy(reused);
+    ASSERT_EQ(reused.verifications.size(), done.verifications.size());
+    for (std::size_t k = 0; k < done.verifications.size(); ++k) {
+        // the nearest passing solve: the old verify solve or one still nearer
+        EXPECT_LE(reused.verifications[k].distance, done.verifications[k].distance) << done.verifications[k].target;
+        EXPECT_EQ(reused.verifications[k].sampleKind, "extend") << done.verifications[k].target;
+        EXPECT_TRUE(reused.verifications[k].passed);
+    }
+
+    AeroelasticStudyOptions strict = o.options;
+    strict.verifyTolerance = 1e-9;  // below any solve's residual
+    const auto failedVerify = runAeroelasticStudy(o.model, samples, strict, states);
+    EXPECT_EQ(static_cast<int>(failedVerify.failedVerifications.size()), byVerify);
+    const auto failedExtend = runAeroelasticStudy(o.model, relabelled, strict, states);
+    EXPECT_TRUE(failedExtend.failedVerifications.empty()) << summariseAeroelasticStudy(failedExtend);
+    EXPECT_EQ(failedExtend.unverifiedTargets.size(), done.verifications.size());
+    int asked = 0;
+    for (const auto& r : failedExtend.requests) asked += r.kind == "verify";
+    EXPECT_EQ(asked, static_cast<int>(done.verifications.size()));
+    EXPECT_FALSE(failedExtend.complete);
 }
 
 // The cache record: the states read back are the states written, and a

@@ -875,6 +875,7 @@ AeroelasticStudyResult runAeroelasticStudy(const ShellEnergyModel& model, const 
     lap("barrier");
     // Verification, once the branches are sampled.
     const bool sampled = out.requests.empty();
+    SNAPFOAM_ASSERT(out.solveResiduals.size() == samples.size(), "one residual per stored solve");
     // A fold is verified by a solve at its own shape; a branch by a solve
     // anywhere in each of verifyPointsPerBranch equal parts of its eligible
     // points (a branch is traced afresh every round and its points move along
@@ -909,20 +910,38 @@ AeroelasticStudyResult runAeroelasticStudy(const ShellEnergyModel& model, const 
             return t.fold ? std::min(w, std::max(t.fold->error.total, 0.02)) : w;
         };
         const double window = windowAt(t.p);
-        const AerodynamicSample* best = nullptr;
-        double bestDistance = 1e300;
-        for (const auto& s : samples) {
-            if (s.kind != "verify") continue;
-            for (const AeroBranchPoint* p : t.part) {
-                if (std::abs(s.velocity - p->velocity) > windowAt(*p)) continue;
-                const double d = aero.metric().distance(s.q, p->q);
-                if (d < bestDistance) { bestDistance = d; best = &s; }
+        // The nearest stored solve at the target among those the predicate admits.
+        const auto nearest = [&](auto admits) {
+            std::pair<const AerodynamicSample*, double> found{nullptr, 1e300};
+            for (std::size_t k = 0; k < samples.size(); ++k) {
+                if (!admits(k)) continue;
+                for (const AeroBranchPoint* p : t.part) {
+                    if (std::abs(samples[k].velocity - p->velocity) > windowAt(*p)) continue;
+                    const double d = aero.metric().distance(samples[k].q, p->q);
+                    if (d < found.second) found = {&samples[k], d};
+                }
             }
+            return found;
+        };
+        // A verify solve decides, passed or failed. Without one, any other stored
+        // solve (extend, explore) at the target that meets the tolerance verifies
+        // it as well: it is a direct flow solve at that shape and velocity, and the
+        // residual does not depend on the model. One that fails is not counted
+        // against the target: it was placed by an earlier model and corrected it.
+        auto found = nearest([&](std::size_t k) { return samples[k].kind == "verify"; });
+        if (!found.first || found.second > options.verifyMatchDistance) {
+            const auto other = nearest([&](std::size_t k) {
+                return samples[k].kind != "verify" && out.solveResiduals[k].residual <= options.verifyTolerance;
+            });
+            if (other.first && other.second <= options.verifyMatchDistance) found = other;
         }
+        const AerodynamicSample* best = found.first;
+        const double bestDistance = found.second;
         if (best && bestDistance <= options.verifyMatchDistance) {
             AeroVerification v;
             v.target = t.what;
             v.sample = best->id;
+            v.sampleKind = best->kind;
             v.velocity = best->velocity;
             v.distance = bestDistance;
             v.residual = study.coupledResidual(*best);

@@ -173,6 +173,7 @@ struct AeroRequest {
 struct AeroVerification {
     std::string target;   ///< "fold k" or "branch b point p"
     std::string sample;
+    std::string sampleKind;  ///< "verify", or the extend/explore solve that met the tolerance there
     double velocity = 0;
     double distance = 0;  ///< scaled |q_target - q_sample|
     double residual = 0;

@@ -203,7 +203,7 @@ void writeAeroFoldsJson(const std::string& path, const ShellEnergyModel& model, 
     }
     j["verifications"] = json::Json::array();
     for (const auto& v : r.verifications)
-        j["verifications"].push_back({{"target", v.target}, {"sample", v.sample}, {"U", v.velocity},
+        j["verifications"].push_back({{"target", v.target}, {"sample", v.sample}, {"sampleKind", v.sampleKind}, {"U", v.velocity},
                                       {"distance", v.distance}, {"residual", v.residual}, {"passed", v.passed}});
     j["solves"] = json::Json::array();
     for (const auto& v : r.solveResiduals)
