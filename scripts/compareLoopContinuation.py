@@ -622,6 +622,14 @@ def edit_entry(path, key, value):
         f.write(new)
 
 
+def delete_entry(path, key):
+    """Removes KEY's entry (one line) if present."""
+    with open(path) as f:
+        text = f.read()
+    with open(path, "w") as f:
+        f.write(re.sub(rf"^{key}\s+[^;]*;[^\n]*\n", "", text, flags=re.M))
+
+
 def read_entry(path, key):
     with open(path) as f:
         m = re.search(rf"^{key}\s+([^;]*);", f.read(), flags=re.M)
@@ -697,6 +705,8 @@ def main_cost(argv):
             for key, value in (("scheme", scheme), ("schedule", "uniform"), ("Umax", repr(umax)),
                                ("step", repr(a.step)), ("fineStep", repr(a.step)), ("np", str(a.np))):
                 edit_entry(vl, key, value)
+            for key in ("snapResolution", "foldGuidance"):   # the adaptive schedule's own entries
+                delete_entry(vl, key)
         edit_entry(os.path.join(cases["continuation"], "system", "continuation"), "np", str(a.np))
     except InputError as e:
         print(f"compareLoopContinuation cost: {e}", file=sys.stderr)

@@ -33,6 +33,8 @@ Description
                                      // hyperparameters: uniform, or load (by their share
                                      // of the scaled load)
     trustRadius              0.5;    // distance from a solve beyond which c(q) is not trusted
+    extendLookahead          0.5;    // an extend solve goes this fraction of its distance to
+                                     // the nearest solve further along the branch's tangent
     verifyTolerance          0.05;   // coupled residual of a verification solve
     verifyPointsPerBranch    3;
     maxExploreSamples        4;      // solves spent looking for other branches
@@ -110,6 +112,7 @@ sh::AeroelasticStudyOptions readOptions(const dictionary& dict)
     o.modelTolerance = shellCoupling::readPositiveScalar(dict, "modelTolerance");
     o.velocityTolerance = shellCoupling::readPositiveScalar(dict, "velocityTolerance");
     o.trustRadius = shellCoupling::readPositiveScalar(dict, "trustRadius");
+    o.extendLookahead = shellCoupling::readFiniteScalar(dict, "extendLookahead");
     o.shapeMetric = shellCoupling::readWord(dict, "shapeMetric", wordList({"coordinateScale", "surfaceSlope"}));
     o.fitWeights = shellCoupling::readWord(dict, "fitWeights", wordList({"uniform", "load"}));
     o.verifyTolerance = shellCoupling::readPositiveScalar(dict, "verifyTolerance");
@@ -122,6 +125,7 @@ sh::AeroelasticStudyOptions readOptions(const dictionary& dict)
     o.process.lengthScaleMax = shellCoupling::readPositiveScalar(dict, "lengthScaleMax");
     atMost(dict, "velocityTolerance", o.velocityTolerance, o.velocityMax, "m/s: at most Umax");
     atMost(dict, "trustRadius", o.trustRadius, 100, "a scaled distance: 1 is about a tip rotation of 15 degrees");
+    atMost(dict, "extendLookahead", o.extendLookahead, 2, "a fraction of the distance to the nearest solve");
     atMost(dict, "verifyTolerance", o.verifyTolerance, 1, "a relative residual");
     atMost(dict, "maxExploreSamples", o.maxExploreSamples, 10000, "flow solves");
     atMost(dict, "noiseFraction", o.process.noiseFraction, 1, "a fraction of the forces' RMS; < 0: fitted");

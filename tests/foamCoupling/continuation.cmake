@@ -77,27 +77,23 @@ set_tests_properties(foamCoupling.continuation.shellContinuation PROPERTIES
 continuation_test(study 3600 "velocityLoopTools;continuationTool")
 continuation_test(snapStore 120 continuationTool)
 
-# The aileron's measured solves (tests/foamCoupling/aileronStore/solves.json, the study of
-# docs/results.md section 5): shellContinuation on them, no CFD, a few seconds.
-add_test(NAME foamCoupling.continuation.aileronStore
-    COMMAND ${SNAPFOAM_LOOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/aileronStore/aileronStoreTest.py
-            --work ${CMAKE_CURRENT_BINARY_DIR}/continuation/aileronStore
+# A study's measured solves replayed by shellContinuation, no CFD: the test script
+# <name>/<name>Test.py checks what the diagram of docs/results.md section 5 says.
+function(store_test name timeout)
+  add_test(NAME foamCoupling.continuation.${name}
+    COMMAND ${SNAPFOAM_LOOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/${name}/${name}Test.py
+            --work ${CMAKE_CURRENT_BINARY_DIR}/continuation/${name}
             --apps $<TARGET_FILE_DIR:shellContinuation>
             --lib $<TARGET_FILE_DIR:snapfoamFoamCoupling>)
-set_tests_properties(foamCoupling.continuation.aileronStore PROPERTIES
+  set_tests_properties(foamCoupling.continuation.${name} PROPERTIES
     ENVIRONMENT "${SNAPFOAM_FOAM_TEST_ENVIRONMENT};PWD=${CMAKE_CURRENT_BINARY_DIR}"
-    TIMEOUT 300 FIXTURES_REQUIRED continuationTool)
+    TIMEOUT ${timeout} FIXTURES_REQUIRED continuationTool)
+endfunction()
 
-# The converged ansatz's measured solves (tests/foamCoupling/ansatz36Store, the finished
-# 36-coordinate study of docs/results.md section 5): no CFD, about a minute (N = 36).
-add_test(NAME foamCoupling.continuation.ansatz36Store
-    COMMAND ${SNAPFOAM_LOOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/ansatz36Store/ansatz36StoreTest.py
-            --work ${CMAKE_CURRENT_BINARY_DIR}/continuation/ansatz36Store
-            --apps $<TARGET_FILE_DIR:shellContinuation>
-            --lib $<TARGET_FILE_DIR:snapfoamFoamCoupling>)
-set_tests_properties(foamCoupling.continuation.ansatz36Store PROPERTIES
-    ENVIRONMENT "${SNAPFOAM_FOAM_TEST_ENVIRONMENT};PWD=${CMAKE_CURRENT_BINARY_DIR}"
-    TIMEOUT 600 FIXTURES_REQUIRED continuationTool)
+# The paper model's solves (aileronStore/solves.json): a few seconds.
+store_test(aileronStore 300)
+# The converged 36-coordinate ansatz's finished study: about a minute (N = 36).
+store_test(ansatz36Store 600)
 
 # The diagram's stable states checked by the coupled solver (scripts/coupledVerification.py,
 # apps/shellSimpleFoam) on the snap test case's stored diagram: 4 coupled solves of 14k cells.

@@ -219,11 +219,13 @@ double distanceToStableDiagram(const AeroelasticStudyResult& r, const ShellEnerg
 // The study on the oracle against the sweeps: from the most curled unloaded
 // state up to Umax (the snap-through: its first jump), then back down to 0
 // from where it landed.
-void checkAgainstSweeps(const Oracle& o, const char* what, int budget)
+// solves (when given): the number of solves the study took.
+void checkAgainstSweeps(const Oracle& o, const char* what, int budget, std::size_t* solves = nullptr)
 {
     std::vector<AerodynamicSample> samples;
     AeroShellStates states = computeAeroShellStates(o.model);
     const AeroelasticStudyResult r = o.run(samples, states, budget);
+    if (solves) *solves = samples.size();
     const std::string summary = summariseAeroelasticStudy(r);
     std::cout << "[ " << what << " ] " << samples.size() << " solves\n" << summary;
     ASSERT_TRUE(r.complete) << summary;
@@ -331,6 +333,22 @@ Oracle softRoot()
 TEST(AeroelasticStudyAnyN, SixLegendreCoordinatesMatchTheQuasiStaticSweep) { checkAgainstSweeps(legendre(), "legendre 6", 120); }
 
 TEST(AeroelasticStudyAnyN, SoftRootMatchesTheQuasiStaticSweep) { checkAgainstSweeps(softRoot(), "soft root", 120); }
+
+// Extend solves placed ahead of the first untrusted point (extendLookahead):
+// the same branches and folds as the quasi-static sweep, for fewer solves on
+// a smooth load in six coordinates (44 against 31 when written).
+TEST(AeroelasticStudyAnyN, ExtendLookaheadMatchesTheSweepForFewerSolves)
+{
+    std::size_t atThePoint = 0, looking = 0;
+    checkAgainstSweeps(legendre(), "legendre 6, lookahead 0", 120, &atThePoint);
+    Oracle ahead = legendre();
+    ahead.options.extendLookahead = 0.5;
+    checkAgainstSweeps(ahead, "legendre 6, lookahead 0.5", 120, &looking);
+    EXPECT_LT(looking, atThePoint);
+    AeroelasticStudyOptions bad = ahead.options;
+    bad.extendLookahead = -0.1;
+    EXPECT_THROW(bad.validate(), InputError);
+}
 
 // complete is false while a seed is unexplored, while a verification fails,
 // and while a target has no verify solve close enough to it; each listed.

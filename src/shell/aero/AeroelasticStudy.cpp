@@ -36,6 +36,8 @@ void AeroelasticStudyOptions::validate() const
     requirePositive(verifyMatchDistance, "continuation verifyMatchDistance");
     requirePositive(distinctBranchDistance, "continuation distinctBranchDistance");
     requirePositive(trustRadius, "continuation trustRadius");
+    if (!(extendLookahead >= 0 && extendLookahead <= 2))
+        throw InputError("continuation: extendLookahead must be in [0, 2] (a fraction of the distance to the nearest solve)");
     if (verifyPointsPerBranch < 0 || verifyPointsPerBranch > 100)
         throw InputError("continuation: verifyPointsPerBranch must be in [0, 100]");
     if (maxExploreSamples < 0) throw InputError("continuation: maxExploreSamples must be >= 0");
@@ -454,7 +456,28 @@ public:
         const auto& p = r.points.back();
         AeroRequest q;
         q.q = p.q;
-        q.velocity = std::max(options_.solveVelocityMin, velocityOf(p.lambda));
+        double lambda = p.lambda;
+        // Look ahead: a solve at the first untrusted point trusts the branch about
+        // one trust distance beyond it; one placed further along the trace's
+        // tangent (a fraction of that distance on) covers the stretch between the
+        // two solves from both ends. The solve need not lie on the branch: c(q)
+        // is a function of the shape, learned wherever it is sampled.
+        if (!failed && options_.extendLookahead > 0 && r.points.size() >= 2) {
+            const auto& before = r.points[r.points.size() - 2];
+            const double length = aero_.metric().distance(p.q, before.q);
+            if (length > 0) {
+                const double reach = distanceToSamples(p.q);
+                const double ahead = options_.extendLookahead * reach / length;
+                const Eigen::VectorXd beyond = p.q + ahead * (p.q - before.q);
+                // only into unsampled shapes: where a solve lies ahead, the gap
+                // between the two is what is untrusted, and it is filled at p
+                if (distanceToSamples(beyond) >= reach) {
+                    q.q = beyond;
+                    lambda = std::max(p.lambda + ahead * (p.lambda - before.lambda), 0.0);
+                }
+            }
+        }
+        q.velocity = std::max(options_.solveVelocityMin, velocityOf(lambda));
         q.kind = "extend";
         std::ostringstream os;
         os << what << ": the model's error reaches " << std::setprecision(3) << modelError(p.q) << " (U error "
@@ -929,12 +952,12 @@ AeroelasticStudyResult runAeroelasticStudy(const ShellEnergyModel& model, const 
         // residual does not depend on the model. One that fails is not counted
         // against the target: it was placed by an earlier model and corrected it.
         auto found = nearest([&](std::size_t k) { return samples[k].kind == "verify"; });
-        if (!found.first || found.second > options.verifyMatchDistance) {
-            const auto other = nearest([&](std::size_t k) {
-                return samples[k].kind != "verify" && out.solveResiduals[k].residual <= options.verifyTolerance;
-            });
-            if (other.first && other.second <= options.verifyMatchDistance) found = other;
-        }
+        const auto other = nearest([&](std::size_t k) {
+            return samples[k].kind != "verify" && out.solveResiduals[k].residual <= options.verifyTolerance;
+        });
+        if ((!found.first || found.second > options.verifyMatchDistance) && other.first
+            && other.second <= options.verifyMatchDistance)
+            found = other;
         const AerodynamicSample* best = found.first;
         const double bestDistance = found.second;
         if (best && bestDistance <= options.verifyMatchDistance) {
@@ -966,6 +989,9 @@ AeroelasticStudyResult runAeroelasticStudy(const ShellEnergyModel& model, const 
                 << ")";
         else
             why << "no verify solve within " << std::setprecision(3) << window << " m/s";
+        if (other.first)
+            why << "; the nearest other solve meeting the tolerance (" << other.first->id << ", "
+                << other.first->kind << ") is " << std::setprecision(3) << other.second << " away";
         out.unverifiedTargets.push_back(why.str());
         if (sampled && options.requestVerification)
             out.requests.push_back({t.p.q, t.p.velocity, "verify",

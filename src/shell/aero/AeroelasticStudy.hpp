@@ -62,6 +62,10 @@ struct AeroelasticStudyOptions {
     /// process fitted to a handful of solves is overconfident (the first aileron
     /// round trusted two solves at one shape 1.9 scaled units away).
     double trustRadius = 0.5;
+    /// An extend solve goes this fraction of the first untrusted point's
+    /// distance to the nearest solve beyond that point, along the branch's
+    /// tangent (0: at the point itself).
+    double extendLookahead = 0;
     double verifyTolerance = 0.05;   ///< coupled residual a verification solve must meet
     int verifyPointsPerBranch = 3;   ///< besides the folds
     double verifyMatchDistance = 0.03;  ///< scaled |q - q_sample| within which a solve verifies a point

@@ -22,16 +22,16 @@ paper's lagged scheme jumps). The velocity loop's consistent states
 
 Usage: aileronStoreTest.py --work DIR --apps DIR --lib DIR
 """
-import argparse
 import csv
 import json
 import os
 import shutil
-import subprocess
 import sys
 import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, ".."))
+from storeReplay import arguments, check, main_frame, run, stored_mesh_key, tool_environment  # noqa: E402
 CASE = os.path.join(HERE, "..", "..", "..", "cases", "aileron")
 # The seeds the 34 stored solves leave unexplored (docs/results.md section 5: the 27
 # of 2026-12-16 left 4, at 42-48 m/s; exploring them and the 2 their solves gave
@@ -40,47 +40,19 @@ UNEXPLORED_SEEDS = 0
 STORED_SOLVES = 34
 
 
-class Failure(Exception):
-    pass
-
-
-def check(ok, what):
-    if not ok:
-        raise Failure(what)
-
-
-def run(args, cwd, env):
-    p = subprocess.run(args, cwd=cwd, env=env, capture_output=True, text=True)
-    check(p.returncode == 0, f"{' '.join(args)} failed ({p.returncode}):\n{p.stdout[-2000:]}{p.stderr[-2000:]}")
-    return p.stdout
-
-
 def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--work", required=True)
-    ap.add_argument("--apps", required=True)
-    ap.add_argument("--lib", required=True)
-    a = ap.parse_args()
+    a = arguments()
     case = os.path.join(os.path.abspath(a.work), "aileron")
     shutil.rmtree(case, ignore_errors=True)
     os.makedirs(os.path.join(case, "postProcessing", "aeroStore"))
     for d in ("system", "constant"):
         shutil.copytree(os.path.join(CASE, d), os.path.join(case, d))
     shutil.copy2(os.path.join(HERE, "solves.json"), os.path.join(case, "postProcessing", "aeroStore"))
-    env = dict(os.environ, PWD=case, LD_LIBRARY_PATH=a.lib + ":" + os.environ.get("LD_LIBRARY_PATH", ""))
+    env = tool_environment(case, a.lib)
     tool = os.path.join(a.apps, "shellContinuation")
-
-    # The stored solves are of cases/aileron's flow set-up as it is now: the mesh key of
-    # the case (computed by the driver's code from the case's files) is the samples'. A
-    # change of the case that changes a flow result fails here, and the store must be
-    # made again (./Allrun.continuation with SNAPFOAM_STUDY_ARGS=--fresh).
-    sys.path.insert(0, os.path.join(HERE, "..", "..", "..", "scripts"))
-    from snapfoamloop import aerostore
-    key = aerostore.mesh_key(CASE, "coarse")
-    with open(os.path.join(HERE, "solves.json")) as f:
-        keys = {smp["meshKey"] for smp in json.load(f)["samples"]}
-    check(keys == {key}, f"the stored solves' mesh keys {sorted(keys)} are not cases/aileron's {key}: the case "
-                         "changed what a flow solve gives since they were made")
+    # The stored solves are of cases/aileron's flow set-up as it is now (remade by
+    # ./Allrun.continuation with SNAPFOAM_STUDY_ARGS=--fresh when it changes).
+    key = stored_mesh_key(CASE, os.path.join(HERE, "solves.json"))
 
     t0 = time.time()
     run([tool, "-case", case, "-meshKey", key], case, env)
@@ -124,7 +96,6 @@ def main():
     check(all(r["stable"] == "1" and float(r["smallestRealPart"]) > 0 for r in rows), "an unstable point")
     # No fold, but the staggered (the paper's lagged) iteration flips: its gain passes 1 once, alternating,
     # in the paper's 29-30 m/s jump's neighbourhood (31.8 m/s on the coarse mesh, docs/results.md section 5)
-    sys.path.insert(0, os.path.join(HERE, ".."))
     from staggeredGainCheck import flip_points
     flips = flip_points(rows)
     check(len(flips) == 1 and flips[0]["dominantSign"] < 0 and 28 < flips[0]["U"] < 36,
@@ -170,8 +141,4 @@ def main():
 
 
 if __name__ == "__main__":
-    try:
-        main()
-    except Failure as e:
-        print(f"aileronStoreTest: FAILED: {e}", file=sys.stderr)
-        sys.exit(1)
+    main_frame("aileronStoreTest", main)

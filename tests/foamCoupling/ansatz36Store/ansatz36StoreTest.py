@@ -19,37 +19,24 @@ fails here.
 
 Usage: ansatz36StoreTest.py --work DIR --apps DIR --lib DIR
 """
-import argparse
 import csv
 import gzip
 import json
 import os
 import re
 import shutil
-import subprocess
 import sys
 import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, ".."))
+from storeReplay import arguments, check, main_frame, run, stored_mesh_key, tool_environment  # noqa: E402
 CASE = os.path.join(HERE, "..", "..", "..", "cases", "aileron")
 SETTINGS = {"Umax": "40", "maxSolves": "70", "shapeMetric": "surfaceSlope", "fitWeights": "load"}
 
 
-class Failure(Exception):
-    pass
-
-
-def check(ok, what):
-    if not ok:
-        raise Failure(what)
-
-
 def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--work", required=True)
-    ap.add_argument("--apps", required=True)
-    ap.add_argument("--lib", required=True)
-    a = ap.parse_args()
+    a = arguments()
     case = os.path.join(os.path.abspath(a.work), "ansatz36")
     shutil.rmtree(case, ignore_errors=True)
     for d in ("system", "constant", "0.orig"):
@@ -72,19 +59,14 @@ def main():
             with gzip.open(os.path.join(HERE, name)) as src, open(os.path.join(out, name[:-3]), "wb") as dst:
                 shutil.copyfileobj(src, dst)
 
-    sys.path.insert(0, os.path.join(HERE, "..", "..", "..", "scripts"))
-    from snapfoamloop import aerostore
-    key = aerostore.mesh_key(case, "coarse")
+    # the key of this case (cases/aileron with this kinematics)
+    key = stored_mesh_key(case, os.path.join(HERE, "solves.json"))
     with open(os.path.join(HERE, "solves.json")) as f:
         samples = json.load(f)["samples"]
-    check({s["meshKey"] for s in samples} == {key}, "the stored solves' mesh key is not that of cases/aileron with "
-          "this kinematics: the case changed what a flow solve gives since they were made")
 
-    env = dict(os.environ, PWD=case, LD_LIBRARY_PATH=a.lib + ":" + os.environ.get("LD_LIBRARY_PATH", ""))
     t0 = time.time()
-    p = subprocess.run([os.path.join(a.apps, "shellContinuation"), "-case", case, "-meshKey", key], cwd=case,
-                       env=env, capture_output=True, text=True)
-    check(p.returncode == 0, f"shellContinuation failed ({p.returncode}):\n{p.stdout[-2000:]}{p.stderr[-2000:]}")
+    run([os.path.join(a.apps, "shellContinuation"), "-case", case, "-meshKey", key], case,
+        tool_environment(case, a.lib))
     wall = time.time() - t0
     with open(os.path.join(out, "folds.json")) as f:
         folds = json.load(f)
@@ -120,7 +102,6 @@ def main():
     check(not folds["failedVerifications"] and all(v["passed"] for v in folds["verifications"]),
           f"verification: {folds['failedVerifications']}")
 
-    sys.path.insert(0, os.path.join(HERE, ".."))
     from staggeredGainCheck import flip_points
     flips = flip_points([r for r in rows if int(r["branch"]) == curled])
     check(len(flips) == 1 and flips[0]["dominantSign"] < 0 and abs(flips[0]["U"] - s["U"]) < 0.1,
@@ -133,8 +114,4 @@ def main():
 
 
 if __name__ == "__main__":
-    try:
-        main()
-    except Failure as e:
-        print(f"ansatz36StoreTest: FAILED: {e}", file=sys.stderr)
-        sys.exit(1)
+    main_frame("ansatz36StoreTest", main)

@@ -578,7 +578,7 @@ STORE = os.path.join(HERE, "..", "aileronStore", "solves.json")
 BASE_CONTINUATION = [
     ("Umax", "60"), ("solveVelocityMin", "10"), ("modelTolerance", "0.2"), ("velocityTolerance", "0.5"),
     ("shapeMetric", "coordinateScale"), ("fitWeights", "uniform"),
-    ("trustRadius", "0.5"), ("lengthScaleMin", "0.25"), ("lengthScaleMax", "5"), ("verifyTolerance", "0.05"),
+    ("trustRadius", "0.5"), ("extendLookahead", "0"), ("lengthScaleMin", "0.25"), ("lengthScaleMax", "5"), ("verifyTolerance", "0.05"),
     ("verifyPointsPerBranch", "3"), ("maxExploreSamples", "6"), ("meshForceBias", "0.07"),
     ("meshForceBiasUncertainty", "0.03"), ("noiseFraction", "-1"),
 ]
@@ -642,7 +642,7 @@ def continuation_cases():
     for key in ("verifyPointsPerBranch", "maxExploreSamples"):
         for cls, mut in value_mutations((key,), NUMBER_CLASSES[:6] + LABEL_CLASSES[1:]):
             add("cont.%s.%s" % (key, cls), mut, [], [key])
-    for key in ("meshForceBias", "meshForceBiasUncertainty", "noiseFraction"):
+    for key in ("meshForceBias", "meshForceBiasUncertainty", "noiseFraction", "extendLookahead"):
         for cls, mut in value_mutations((key,), NUMBER_CLASSES + [("huge", "1e300")]):
             add("cont.%s.%s" % (key, cls), mut, [], [key])
     # Values of a valid type that contradict another entry or the physics
@@ -651,6 +651,7 @@ def continuation_cases():
     add("cont.meshForceBias.belowMinusOne", m_set(("meshForceBias",), "-2"), [], ["meshForceBias"])
     add("cont.meshForceBiasUncertainty.negative", m_set(("meshForceBiasUncertainty",), "-0.03"), [],
         ["meshForceBiasUncertainty"])
+    add("cont.extendLookahead.negative", m_set(("extendLookahead",), "-0.5"), [], ["extendLookahead"])
     add("cont.noiseFraction.aboveOne", m_set(("noiseFraction",), "5"), [], ["noiseFraction"])
     add("cont.Umax.above150", m_set(("Umax",), "1e4"), [], ["Umax"])
     add("cont.verifyPointsPerBranch.million", m_set(("verifyPointsPerBranch",), "1000000"), [],
