@@ -137,7 +137,8 @@ class Continuation:
                  "q": [_f(r[n]) for n in self.names], "drag": _f(r["drag"]), "lift": _f(r["lift"]),
                  "stable": r["stable"].strip() in ("1", "true"),
                  "barrier": _f(r.get("frozenLoadBarrier_J")),
-                 "frozenEigenvalue": _f(r.get("frozenLoadSmallestEigenvalue"))}
+                 "frozenEigenvalue": _f(r.get("frozenLoadSmallestEigenvalue")),
+                 "tip": _f(r.get("tipRotation_deg"))}
             if not all(math.isfinite(v) for v in [p["U"]] + p["q"]):
                 raise InputError(f"{self.branches_csv}: branch {p['branch']} point {p['point']} is not finite")
             points.append(p)
@@ -496,35 +497,59 @@ def compare(loop, cont, references):
     return summary, rows
 
 
+def tip_rotation_map(cont):
+    """The tip rotation as a linear map of q, a . q (deg), fitted to the
+    continuation's tipRotation_deg column: the shell's tip rotation is linear
+    in its coordinates, so the fit is exact to rounding where the column is
+    there; None without the column or where the fit is not exact (1e-6 deg)."""
+    import numpy as np
+    pts = [p for p in cont.points if math.isfinite(p.get("tip", float("nan")))]
+    if len(pts) <= len(cont.names):
+        return None
+    Q = np.array([p["q"] for p in pts])
+    t = np.array([p["tip"] for p in pts])
+    a, *_ = np.linalg.lstsq(Q, t, rcond=None)
+    return list(a) if float(np.max(np.abs(Q @ a - t))) < 1e-6 * max(1.0, float(np.max(np.abs(t)))) else None
+
+
 def plot(summary, rows, cont, loop, path):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    # the coordinate that changes most over the branches (in its own range: all are 1) -> the
-    # one with the largest range relative to its largest magnitude
-    j = max(range(len(cont.names)), key=lambda k: cont.span[k] / max(1e-12, max(abs(p["q"][k]) for p in cont.points)))
+    # the tip rotation where it is a known linear map of q (any number of coordinates);
+    # else the coordinate that changes most over the branches (in its own range: all are 1)
+    # -> the one with the largest range relative to its largest magnitude
+    tip = tip_rotation_map(cont)
+    if tip is not None:
+        shape = lambda q: sum(a * x for a, x in zip(tip, q))  # noqa: E731
+        shape_label = "tip rotation (deg)"
+    else:
+        j = max(range(len(cont.names)),
+                key=lambda k: cont.span[k] / max(1e-12, max(abs(p["q"][k]) for p in cont.points)))
+        shape = lambda q: q[j]  # noqa: E731
+        shape_label = cont.names[j]
     fig, axes = plt.subplots(1, 2, figsize=(12.17, 4.6))
-    for ax, key, label in ((axes[0], None, f"{cont.names[j]}"), (axes[1], "drag", "drag (N)")):
+    for ax, key, label in ((axes[0], None, shape_label), (axes[1], "drag", "drag (N)")):
         for s in cont.stretches:
             pts = s["points"]
-            ys = [p["q"][j] if key is None else p[key] for p in pts]
+            ys = [shape(p["q"]) if key is None else p[key] for p in pts]
             ax.plot([p["U"] for p in pts], ys, "-" if s["stable"] else "--", color="C0" if s["stable"] else "0.5",
                     lw=1.8 if s["stable"] else 1.2, label=None)
         for f in cont.folds:
             near = min(cont.points, key=lambda p: cont.distance(p["q"], f["q"])) if isinstance(f.get("q"), list) else None
             if near is None:
                 continue
-            y = near["q"][j] if key is None else near[key]
+            y = shape(near["q"]) if key is None else near[key]
             bar = fold_bar(f)
             ax.errorbar([f["U"]], [y], xerr=[[bar or 0], [bar or 0]], fmt="^" if f.get("kind") == "snapThrough" else "v",
                         color="k", ms=8, capsize=3, zorder=5)
         for direction, marker, colour in (("up", "o", "C3"), ("down", "s", "C2")):
             steps = [st for st in loop.steps if st["direction"] == direction]
-            ax.plot([st["U"] for st in steps], [st["q"][j] if key is None else st[key] for st in steps],
+            ax.plot([st["U"] for st in steps], [shape(st["q"]) if key is None else st[key] for st in steps],
                     marker=marker, color=colour, ls=":", ms=4, lw=0.8, label=f"loop {direction}" if key is None else None)
         for ev in summary["oscillation"]["aboutBranch"] + summary["oscillation"]["betweenSteps"]:
             st = next(x for x in loop.steps if x["step"] == ev["step"])
-            ax.plot([st["U"]], [st["q"][j] if key is None else st[key]], "x", color="k", ms=10, mew=2, zorder=6)
+            ax.plot([st["U"]], [shape(st["q"]) if key is None else st[key]], "x", color="k", ms=10, mew=2, zorder=6)
         for s in summary["snaps"]:
             if s.get("loopBracket_m_s"):
                 lo, hi = sorted(s["loopBracket_m_s"])
