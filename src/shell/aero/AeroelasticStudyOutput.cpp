@@ -214,6 +214,7 @@ void writeAeroFoldsJson(const std::string& path, const ShellEnergyModel& model, 
     j["modelTolerance"] = options.modelTolerance;
     j["velocityTolerance_m_s"] = options.velocityTolerance;
     j["trustRadius"] = options.trustRadius;
+    j["extendLookahead"] = options.extendLookahead;
     j["shapeMetric"] = options.shapeMetric;
     j["fitWeights"] = options.fitWeights;
     j["meshForceBias"] = options.meshForceBias;
