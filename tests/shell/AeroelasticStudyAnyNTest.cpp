@@ -439,8 +439,40 @@ TEST(AeroelasticStudyAnyN, StoredSolvesOfAnyKindVerifyTheirTargets)
     EXPECT_EQ(failedExtend.unverifiedTargets.size(), done.verifications.size());
     int asked = 0;
     for (const auto& r : failedExtend.requests) asked += r.kind == "verify";
-    EXPECT_EQ(asked, static_cast<int>(done.verifications.size()));
+    // one solve for targets at one shape (see the next test)
+    EXPECT_GT(asked, 0);
+    EXPECT_LE(asked, static_cast<int>(done.verifications.size()));
     EXPECT_FALSE(failedExtend.complete);
+}
+
+// Without its verify solves the study asks one solve per shape, not per target:
+// two targets at one shape (two folds close together, a fold and the branch
+// part it lies in) share it, and once the asked solves are in, every target is
+// verified.
+TEST(AeroelasticStudyAnyN, OneVerifySolveServesTargetsAtOneShape)
+{
+    const Oracle o = softRoot();
+    std::vector<AerodynamicSample> samples;
+    AeroShellStates states = computeAeroShellStates(o.model);
+    const AeroelasticStudyResult done = o.run(samples, states, 120);
+    ASSERT_TRUE(done.complete) << summariseAeroelasticStudy(done);
+    std::vector<AerodynamicSample> unverified;
+    for (const auto& s : samples)
+        if (s.kind != "verify") unverified.push_back(s);
+    AeroelasticStudyOptions exact = o.options;
+    exact.verifyTolerance = 1e-9;  // no extend solve verifies: every target must be asked for
+    const auto asking = runAeroelasticStudy(o.model, unverified, exact, states);
+    int asked = 0;
+    for (const auto& r : asking.requests) asked += r.kind == "verify";
+    EXPECT_EQ(asking.unverifiedTargets.size(), done.verifications.size());
+    ASSERT_GT(asked, 0);
+    EXPECT_LT(asked, static_cast<int>(asking.unverifiedTargets.size()))
+        << "the soft root's fold lies in a branch part: one solve for both";
+    for (const auto& r : asking.requests)
+        if (r.kind == "verify") unverified.push_back(o.solve(r, static_cast<int>(unverified.size())));
+    const auto verified = runAeroelasticStudy(o.model, unverified, o.options, states);
+    EXPECT_TRUE(verified.unverifiedTargets.empty()) << summariseAeroelasticStudy(verified);
+    EXPECT_TRUE(verified.failedVerifications.empty()) << summariseAeroelasticStudy(verified);
 }
 
 // The cache record: the states read back are the states written, and a

@@ -993,7 +993,18 @@ AeroelasticStudyResult runAeroelasticStudy(const ShellEnergyModel& model, const 
             why << "; the nearest other solve meeting the tolerance (" << other.first->id << ", "
                 << other.first->kind << ") is " << std::setprecision(3) << other.second << " away";
         out.unverifiedTargets.push_back(why.str());
-        if (sampled && options.requestVerification)
+        // One solve for targets that share a shape (two folds a hundredth of a m/s
+        // apart): a verify solve asked this round that will match this target too
+        // serves it; it is matched to it at the next round.
+        bool servedByAnother = false;
+        for (const auto& r : out.requests) {
+            if (r.kind != "verify") continue;
+            for (const AeroBranchPoint* p : t.part)
+                servedByAnother = servedByAnother
+                                  || (std::abs(r.velocity - p->velocity) <= windowAt(*p)
+                                      && aero.metric().distance(r.q, p->q) <= options.verifyMatchDistance);
+        }
+        if (sampled && options.requestVerification && !servedByAnother)
             out.requests.push_back({t.p.q, t.p.velocity, "verify",
                                     t.what + ": a direct flow solve at the predicted shape and U = "
                                         + fmt(t.p.velocity) + " m/s"});
