@@ -121,15 +121,15 @@ class Loop:
     def command(self, *extra):
         return [PYTHON, DRIVER, self.case, "--apps", self.apps] + list(extra)
 
-    def run(self, *extra):
+    def run(self, *extra, timeout=RUN_TIMEOUT):
         """(exit status, stdout + stderr) of one driver run."""
         self.runs += 1
         t0 = time.time()
         try:
             p = subprocess.run(self.command(*extra), cwd=self.case, env=self.env, stdout=subprocess.PIPE,
-                               stderr=subprocess.STDOUT, text=True, timeout=RUN_TIMEOUT)
+                               stderr=subprocess.STDOUT, text=True, timeout=timeout)
         except subprocess.TimeoutExpired as e:
-            raise Failure(f"the driver did not end within {RUN_TIMEOUT} s:\n{e.output or ''}")
+            raise Failure(f"the driver did not end within {timeout} s:\n{e.output or ''}")
         print(f"--- run {self.runs} ({' '.join(extra) or 'no options'}): exit {p.returncode}, "
               f"{time.time() - t0:.1f} s", flush=True)
         print(p.stdout, flush=True)
@@ -1179,7 +1179,9 @@ def do_many_coordinates_start(args):
     loop = Loop(args, "manyCoordinates")
     with open(os.path.join(loop.case, "constant", "shellProperties"), "w") as f:
         f.write(text)
-    status, output = loop.run("--max-steps", "0", "--start", "flattest")
+    # the 9-coordinate tip-load study alone takes 150-190 s on this machine: more
+    # than one run of the other checks, less than the ctest timeout (400 s)
+    status, output = loop.run("--max-steps", "0", "--start", "flattest", timeout=380)
     check(status == 0, "--max-steps 0 --start flattest failed on the 9-coordinate shell", output)
     start = loop.progress()["start"]
     check(len(loop.progress()["names"]) == 9, f"coordinates {loop.progress()['names']}")
