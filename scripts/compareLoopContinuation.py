@@ -781,6 +781,7 @@ def main_cost(argv):
     print(json.dumps(out, indent=1))
     return 0 if ok else 1
 
+
 if __name__ == "__main__":
     argv = sys.argv[1:]
     sys.exit(main_cost(argv[1:]) if argv[:1] == ["cost"] else main_compare(argv))

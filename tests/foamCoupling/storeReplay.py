@@ -10,6 +10,7 @@ import subprocess
 import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
 
 
 class Failure(Exception):
@@ -30,7 +31,9 @@ def arguments():
 
 
 def tool_environment(case, lib):
-    return dict(os.environ, PWD=case, LD_LIBRARY_PATH=lib + ":" + os.environ.get("LD_LIBRARY_PATH", ""))
+    """velocityLoopTest's tool environment, run in CASE."""
+    from velocityLoopTest import tool_environment as coupled_tools
+    return dict(coupled_tools(lib), PWD=case)
 
 
 def run(args, cwd, env):

@@ -330,6 +330,15 @@ Oracle softRoot()
     return o;
 }
 
+// The soft root's study run to completion on the oracle: the samples, the
+// shell-states cache and the result (bound by name in the tests below).
+struct CompletedSoftRootStudy {
+    Oracle o = softRoot();
+    std::vector<AerodynamicSample> samples;
+    AeroShellStates states = computeAeroShellStates(o.model);
+    AeroelasticStudyResult done = o.run(samples, states, 120);
+};
+
 TEST(AeroelasticStudyAnyN, SixLegendreCoordinatesMatchTheQuasiStaticSweep) { checkAgainstSweeps(legendre(), "legendre 6", 120); }
 
 TEST(AeroelasticStudyAnyN, SoftRootMatchesTheQuasiStaticSweep) { checkAgainstSweeps(softRoot(), "soft root", 120); }
@@ -354,10 +363,8 @@ TEST(AeroelasticStudyAnyN, ExtendLookaheadMatchesTheSweepForFewerSolves)
 // and while a target has no verify solve close enough to it; each listed.
 TEST(AeroelasticStudyAnyN, IncompleteWithUnexploredSeedsOrFailedVerification)
 {
-    Oracle o = softRoot();
-    std::vector<AerodynamicSample> samples;
-    AeroShellStates states = computeAeroShellStates(o.model);
-    const AeroelasticStudyResult done = o.run(samples, states, 120);
+    CompletedSoftRootStudy study;
+    auto& [o, samples, states, done] = study;
     ASSERT_TRUE(done.complete) << summariseAeroelasticStudy(done);
     ASSERT_FALSE(done.verifications.empty());
 
@@ -403,10 +410,8 @@ TEST(AeroelasticStudyAnyN, IncompleteWithUnexploredSeedsOrFailedVerification)
 // or against a target (it is asked again as a verify solve).
 TEST(AeroelasticStudyAnyN, StoredSolvesOfAnyKindVerifyTheirTargets)
 {
-    const Oracle o = softRoot();
-    std::vector<AerodynamicSample> samples;
-    AeroShellStates states = computeAeroShellStates(o.model);
-    const AeroelasticStudyResult done = o.run(samples, states, 120);
+    CompletedSoftRootStudy study;
+    auto& [o, samples, states, done] = study;
     ASSERT_TRUE(done.complete) << summariseAeroelasticStudy(done);
     std::map<std::string, std::string> kindOf;
     for (const auto& s : samples) kindOf[s.id] = s.kind;
@@ -451,10 +456,8 @@ TEST(AeroelasticStudyAnyN, StoredSolvesOfAnyKindVerifyTheirTargets)
 // verified.
 TEST(AeroelasticStudyAnyN, OneVerifySolveServesTargetsAtOneShape)
 {
-    const Oracle o = softRoot();
-    std::vector<AerodynamicSample> samples;
-    AeroShellStates states = computeAeroShellStates(o.model);
-    const AeroelasticStudyResult done = o.run(samples, states, 120);
+    CompletedSoftRootStudy study;
+    auto& [o, samples, states, done] = study;
     ASSERT_TRUE(done.complete) << summariseAeroelasticStudy(done);
     std::vector<AerodynamicSample> unverified;
     for (const auto& s : samples)

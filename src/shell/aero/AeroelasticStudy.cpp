@@ -933,16 +933,21 @@ AeroelasticStudyResult runAeroelasticStudy(const ShellEnergyModel& model, const 
             return t.fold ? std::min(w, std::max(t.fold->error.total, 0.02)) : w;
         };
         const double window = windowAt(t.p);
+        // How far a solve at (q, U) is from the target: the nearest of its points
+        // within their velocity window, in the shape metric (1e300: none).
+        const auto distanceToTarget = [&](const Eigen::VectorXd& q, double U) {
+            double d = 1e300;
+            for (const AeroBranchPoint* p : t.part)
+                if (std::abs(U - p->velocity) <= windowAt(*p)) d = std::min(d, aero.metric().distance(q, p->q));
+            return d;
+        };
         // The nearest stored solve at the target among those the predicate admits.
         const auto nearest = [&](auto admits) {
             std::pair<const AerodynamicSample*, double> found{nullptr, 1e300};
             for (std::size_t k = 0; k < samples.size(); ++k) {
                 if (!admits(k)) continue;
-                for (const AeroBranchPoint* p : t.part) {
-                    if (std::abs(samples[k].velocity - p->velocity) > windowAt(*p)) continue;
-                    const double d = aero.metric().distance(samples[k].q, p->q);
-                    if (d < found.second) found = {&samples[k], d};
-                }
+                const double d = distanceToTarget(samples[k].q, samples[k].velocity);
+                if (d < found.second) found = {&samples[k], d};
             }
             return found;
         };
@@ -996,14 +1001,9 @@ AeroelasticStudyResult runAeroelasticStudy(const ShellEnergyModel& model, const 
         // One solve for targets that share a shape (two folds a hundredth of a m/s
         // apart): a verify solve asked this round that will match this target too
         // serves it; it is matched to it at the next round.
-        bool servedByAnother = false;
-        for (const auto& r : out.requests) {
-            if (r.kind != "verify") continue;
-            for (const AeroBranchPoint* p : t.part)
-                servedByAnother = servedByAnother
-                                  || (std::abs(r.velocity - p->velocity) <= windowAt(*p)
-                                      && aero.metric().distance(r.q, p->q) <= options.verifyMatchDistance);
-        }
+        const bool servedByAnother = std::any_of(out.requests.begin(), out.requests.end(), [&](const AeroRequest& r) {
+            return r.kind == "verify" && distanceToTarget(r.q, r.velocity) <= options.verifyMatchDistance;
+        });
         if (sampled && options.requestVerification && !servedByAnother)
             out.requests.push_back({t.p.q, t.p.velocity, "verify",
                                     t.what + ": a direct flow solve at the predicted shape and U = "
